@@ -1,0 +1,1 @@
+"""Metrics and reports: sample accuracy, class success, robustness, diversity, safety, forgetting."""

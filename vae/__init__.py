@@ -1,0 +1,1 @@
+"""The learner: label-conditioned transformer VAE, losses, online trainer, incremental strategies."""
