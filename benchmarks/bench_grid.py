@@ -1,0 +1,61 @@
+"""Grid speed-up: the same grid on a 1-worker and a 2-worker local pool (one torch thread per worker).
+
+Prints JSON: wall time of each (pool start-up included, as a user sees it), the speed-up and whether it
+meets the issue's 1.7x. The 1-worker run is the baseline, measured in the same run on the same trials.
+Needs the shared ICDL 2022 dataset. Usage: python benchmarks/bench_grid.py [--trials N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from experiments.grid import run_grid
+from experiments.grid_spec import GridSpec
+from pepper_sim.shared_data import icdl2022_dir
+
+TARGET = 1.7
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--trials", type=int, default=8, help="trials in the grid (even; default 8)")
+    args = parser.parse_args()
+    data = icdl2022_dir()
+    if data is None:
+        print(json.dumps({"error": "shared ICDL 2022 dataset not found"}))
+        return 1
+    seeds = tuple(range(args.trials // 2))
+    spec = GridSpec(data=data, seeds=seeds, base={"strategy": "class-specific", "classes": ["dance"]},
+                    grid=({"model.latent_dim": [8, 12]},), source="bench_grid")
+    walls = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            outcome = run_grid(spec, Path(tmp) / f"w{workers}", workers=workers, log=lambda _: None)
+            walls[workers] = time.perf_counter() - t0
+            assert outcome.ran == len(spec.trials())
+    speedup = walls[1] / walls[2]
+    print(json.dumps({
+        "benchmark": "grid_local_pool",
+        "trials": len(spec.trials()),
+        "trial": "class-specific dance, 20 demos, evaluation after each",
+        "cpus": os.cpu_count(),
+        "wall_s_1_worker": round(walls[1], 2),
+        "wall_s_2_workers": round(walls[2], 2),
+        "speedup": round(speedup, 3),
+        "target_speedup": TARGET,
+        "meets_target": speedup >= TARGET,
+    }, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,149 @@
+"""Figures: learning curves (the paper's Fig. 5/6), the accuracy matrix, feature histograms (Fig. 3).
+
+Figures are drawn on a private Agg canvas (no pyplot state, no display) and written atomically;
+the format follows the path's suffix (png, pdf, svg).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from evaluation.features import FEATURES, sequence_features
+from evaluation.forgetting import validate_rows
+from evaluation.intervals import LEVELS
+from pepper_sim.atomic_io import atomic_write
+from pepper_sim.motion_file import PLANAR_COLUMNS, Motions
+
+FORMATS = ("png", "pdf", "svg")
+LEVEL_COLORS = {"easy": "tab:green", "medium": "tab:orange", "difficult": "tab:red"}
+
+
+class PlotError(ValueError):
+    """Bad plot input or output path; names the field and value."""
+
+
+def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in FORMATS:
+        raise PlotError(f"{path}: field 'path': suffix {path.suffix!r} is not one of {['.' + f for f in FORMATS]}")
+    FigureCanvasAgg(fig)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=fmt, dpi=100)
+    return atomic_write(path, lambda f: f.write(buffer.getvalue()))
+
+
+def _curve_classes(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    taught = [row["class"] for row in rows]
+    measured = [label for row in rows for label in row["robustness"]]
+    return list(dict.fromkeys(taught + measured))
+
+
+def plot_learning_curves(curve_rows: Sequence[Mapping[str, Any]], path: str | os.PathLike[str],
+                         title: str | None = None) -> Path:
+    """Write `learning_curves_figure` (the paper's Fig. 5/6 layout) to ``path``."""
+    return _save(learning_curves_figure(curve_rows, title), path)
+
+
+def learning_curves_figure(curve_rows: Sequence[Mapping[str, Any]], title: str | None = None) -> Figure:
+    """One column per class: robustness at the 3 levels (and diversity, dotted) over the global step on top,
+    that class's test loss below; shaded spans mark when each class was taught."""
+    validate_rows(curve_rows)
+    classes = _curve_classes(curve_rows)
+    steps = np.array([row["step"] for row in curve_rows])
+    fig = Figure(figsize=(4.0 * len(classes), 6.0), layout="constrained")
+    axes = fig.subplots(2, len(classes), squeeze=False, sharex=True)
+    spans = _taught_spans(curve_rows)
+    for c, label in enumerate(classes):
+        top, bottom = axes[0, c], axes[1, c]
+        for lv in LEVELS:
+            values = [row["robustness"].get(label, {}).get(lv, np.nan) for row in curve_rows]
+            top.plot(steps, values, color=LEVEL_COLORS[lv], label=lv, marker=".", markersize=3)
+        div = [row.get("diversity", {}).get(label, np.nan) for row in curve_rows]
+        if not np.isnan(div).all():
+            top.plot(steps, div, color="black", linestyle=":", label="diversity")
+        loss = [row.get("test_loss", {}).get(label, np.nan) for row in curve_rows]
+        bottom.plot(steps, loss, color="tab:blue")
+        for taught, (lo, hi) in spans:
+            for ax in (top, bottom):
+                ax.axvspan(lo - 0.5, hi + 0.5, color="0.9" if taught == label else "0.97", zorder=0)
+        top.set_title(label)
+        top.set_ylim(0.0, max(1.05, np.nanmax([1.0, *div]) * 1.05))
+        bottom.set_xlabel("demonstrations presented")
+    axes[0, 0].set_ylabel("robustness")
+    axes[1, 0].set_ylabel("test loss")
+    axes[0, -1].legend(loc="lower right", fontsize="small")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def _taught_spans(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, tuple[int, int]]]:
+    """Contiguous runs of rows taught on one class -> (class, (first step, last step))."""
+    spans: list[tuple[str, tuple[int, int]]] = []
+    for row in rows:
+        if spans and spans[-1][0] == row["class"]:
+            spans[-1] = (row["class"], (spans[-1][1][0], row["step"]))
+        else:
+            spans.append((row["class"], (row["step"], row["step"])))
+    return spans
+
+
+def plot_accuracy_matrix(matrix: np.ndarray, classes: Sequence[str], path: str | os.PathLike[str],
+                         level: str = "medium") -> Path:
+    """Write `accuracy_matrix_figure` to ``path``."""
+    return _save(accuracy_matrix_figure(matrix, classes, level), path)
+
+
+def accuracy_matrix_figure(matrix: np.ndarray, classes: Sequence[str], level: str = "medium") -> Figure:
+    """Heatmap of R[i, j] (robustness of class i after finishing class j), annotated; NaN cells show '-'."""
+    m = np.asarray(matrix, dtype=float)
+    if m.shape != (len(classes), len(classes)):
+        raise PlotError(f"field 'matrix': shape {m.shape} does not match {len(classes)} classes")
+    fig = Figure(figsize=(1.2 * len(classes) + 2.5, 1.0 * len(classes) + 1.5), layout="constrained")
+    ax = fig.subplots()
+    image = ax.imshow(np.ma.masked_invalid(m), vmin=0.0, vmax=1.0, cmap="viridis")
+    for i in range(m.shape[0]):
+        for j in range(m.shape[1]):
+            text = "-" if np.isnan(m[i, j]) else f"{m[i, j]:.2f}"
+            ax.text(j, i, text, ha="center", va="center", color="white" if m[i, j] < 0.6 else "black")
+    ax.set_xticks(range(len(classes)), classes)
+    ax.set_yticks(range(len(classes)), classes)
+    ax.set_xlabel("after finishing class")
+    ax.set_ylabel("robustness of class")
+    ax.set_title(f"accuracy matrix ({level})")
+    fig.colorbar(image, ax=ax)
+    return fig
+
+
+def plot_feature_histograms(motions: Motions, path: str | os.PathLike[str], bins: int = 10) -> Path:
+    """Write `feature_histograms_figure` (the paper's Fig. 3) to ``path``."""
+    return _save(feature_histograms_figure(motions, bins), path)
+
+
+def feature_histograms_figure(motions: Motions, bins: int = 10) -> Figure:
+    """Per joint, histograms of the sequences' means (top) and SDs (bottom), one colour per class."""
+    feats = sequence_features(motions.angles_deg, motions.lengths)
+    fig = Figure(figsize=(16.0, 6.5), layout="constrained")
+    axes = fig.subplots(2, 4, squeeze=False)
+    for f, feat in enumerate(FEATURES):
+        for j, joint in enumerate(PLANAR_COLUMNS):
+            ax = axes[f, j]
+            values = feats[:, j, f]
+            edges = np.histogram_bin_edges(values, bins=bins * len(motions.classes))
+            for label in motions.classes:
+                ax.hist(values[motions.labels == label], bins=edges, alpha=0.6, label=label)
+            ax.set_title(f"{joint} {feat.upper() if feat == 'sd' else feat}", fontsize="medium")
+            ax.set_xlabel("degrees")
+    axes[0, 0].set_ylabel("sequences")
+    axes[1, 0].set_ylabel("sequences")
+    axes[0, -1].legend(fontsize="small")
+    return fig

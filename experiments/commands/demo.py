@@ -1,0 +1,89 @@
+"""`pepper-imitate demo`: the synthetic demonstrator performs a class; angles extracted from its pixels."""
+
+from __future__ import annotations
+
+import argparse
+
+
+class DemoArgumentError(ValueError):
+    """A `demo` option is malformed; the message names the option and the value."""
+
+
+def parse_split(text: str | None, n: int | None) -> tuple[int, list[str] | None]:
+    """``--split TRAIN,TEST`` and ``-n`` -> demonstrations per class and the split column (None without split)."""
+    if text is None:
+        return (20 if n is None else n), None
+    parts = text.split(",")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise DemoArgumentError(f"field '--split': {text!r} is not TRAIN,TEST (two non-negative integers)")
+    train, test = (int(p) for p in parts)
+    if train + test < 1:
+        raise DemoArgumentError(f"field '--split': {text!r} asks for no demonstration")
+    if n is not None and n != train + test:
+        raise DemoArgumentError(f"field '-n': {n} differs from --split {text!r} ({train + test} per class)")
+    return train + test, ["train"] * train + ["test"] * test
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register `demo`."""
+    p = subparsers.add_parser(
+        "demo",
+        help="let the synthetic demonstrator perform classes and write the motion file (angles from pixels)",
+        description="Generate seeded demonstrations from the class specs (pepper_sim/specs/*.yaml), render the "
+        "stick figure from Pepper's head camera (CameraTop, 320x240), detect its joint markers with OpenCV and "
+        "write the dataset's angles, arm-up and hand-open flags as a motion file. Prints the extraction error "
+        "against the generator's ground truth.",
+    )
+    p.add_argument("--label", required=True, help="class label, several separated by commas, or 'all'")
+    p.add_argument("-n", type=int, default=None, help="demonstrations per class (default 20)")
+    p.add_argument("--seed", type=int, default=0, help="demonstrator seed (default 0)")
+    p.add_argument("--split", metavar="TRAIN,TEST", help="mark the first TRAIN demos of each class train, the "
+                   "next TEST test (e.g. 20,10)")
+    p.add_argument("--specs", metavar="DIR", help="folder of class specs (default: the shipped ones)")
+    p.add_argument("--video", metavar="VIDEO.mp4", help="write the camera frames (.mp4 or .gif), detections drawn")
+    p.add_argument("--out", required=True, metavar="MOTIONS.npz", help="motion file to write")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Perform, validate, write; nothing is written on error."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from pepper_sim.demonstrator import Demonstrator, takes_to_motions
+    from pepper_sim.demonstrator.overlay import draw_detections
+    from pepper_sim.motion_file import Motions, write_motions
+    from pepper_sim.render import VIDEO_SUFFIXES, write_video
+
+    out = Path(args.out)
+    if out.suffix != ".npz":
+        raise DemoArgumentError(f"{out}: field '--out': suffix {out.suffix!r} is not '.npz'")
+    if args.video is not None and Path(args.video).suffix.lower() not in VIDEO_SUFFIXES:
+        raise DemoArgumentError(f"{args.video}: field '--video': suffix must be one of {VIDEO_SUFFIXES}")
+    if args.n is not None and args.n < 1:
+        raise DemoArgumentError(f"field '-n': {args.n} is not a positive integer")
+    n, split = parse_split(args.split, args.n)
+    demonstrator = Demonstrator(seed=args.seed, specs=args.specs)
+    labels = demonstrator.classes if args.label == "all" else [s.strip() for s in args.label.split(",")]
+    unknown = [x for x in labels if x not in demonstrator.classes]
+    if unknown:
+        raise DemoArgumentError(f"field '--label': {unknown[0]!r} is not one of {demonstrator.classes} or 'all'")
+    parts, errors, frames = [], [], []
+    for label in labels:
+        takes = demonstrator.record(label, n, keep_frames=args.video is not None)
+        parts.append(takes_to_motions(label, takes, split))
+        errors += [t.errors_deg for t in takes]
+        if args.video is not None:
+            frames += [f for t in takes for f in draw_detections(t.frames, t.keypoints, label)]
+    demonstrator.close()
+    motions = Motions.concatenate(parts)
+    write_motions(out, motions)
+    err = np.concatenate(errors)
+    print(f"wrote {out}: {len(motions)} demonstrations ({n} per class: {', '.join(labels)}), seed {args.seed}; "
+          f"extraction error vs ground truth: median {np.median(err):.2f} deg, p95 {np.percentile(err, 95):.2f} deg, "
+          f"max {err.max():.2f} deg")
+    if args.video is not None:
+        write_video(args.video, frames, fps=motions.fps)
+        print(f"wrote {args.video}: {len(frames)} frames at {motions.fps:g} fps")
+    return 0

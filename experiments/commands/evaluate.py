@@ -1,0 +1,46 @@
+"""`pepper-imitate evaluate RUN --data DATA [--samples 100] [--seed N] [--out eval.json]`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register the ``evaluate`` subcommand."""
+    p = subparsers.add_parser("evaluate", help="score a trained run on a dataset (robustness, diversity, ...)")
+    p.add_argument("run", help="run folder (with checkpoint/) or a checkpoint folder")
+    p.add_argument("--data", required=True, help="ICDL 2022 folder or motion file with a train/test split")
+    p.add_argument("--samples", type=int, default=100, help="prior samples per class")
+    p.add_argument("--seed", type=int, default=0, help="sampling seed")
+    p.add_argument("--out", default=None, help="write the metrics as JSON here (default: print)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Judge the learner's classes against the data's training intervals and test demos."""
+    from evaluation.intervals import Intervals
+    from experiments.commands.sample import checkpoint_dir
+    from experiments.learner_eval import LearnerEvaluator
+    from experiments.train_run import load_dataset
+    from pepper_sim.atomic_io import write_json
+    from vae.strategies import Strategy
+
+    data = load_dataset(args.data)
+    learner = Strategy.load(checkpoint_dir(args.run))
+    train, test = data.where(split="train"), data.where(split="test")
+    missing = [c for c in learner.classes if c not in train.classes]
+    if missing:
+        raise ValueError(f"{args.data}: class {missing[0]!r} of the run has no training demos to judge against")
+    if args.samples < 2:
+        raise ValueError(f"--samples: must be >= 2, got {args.samples}")
+    intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
+    metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed)(learner)
+    result = {"run": str(args.run), "data": str(args.data), "strategy": learner.name, "classes": learner.classes,
+              **metrics}
+    if args.out:
+        write_json(args.out, result)
+        print(f"wrote {args.out}")
+    else:
+        print(json.dumps(result, indent=2))
+    return 0

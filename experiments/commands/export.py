@@ -1,0 +1,36 @@
+"""`pepper-imitate export`: a learned action as the arguments of NAOqi's ALMotion.angleInterpolation."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register `export`."""
+    p = subparsers.add_parser(
+        "export",
+        help="export a learned action for a real Pepper (ALMotion.angleInterpolation JSON)",
+        description="Sample actions of one class from a teaching run's final checkpoint, execute them on the "
+        "simulated Pepper through the safety layer, and write what passed it as names, angleLists (rad), "
+        "timeLists (s) and isAbsolute for ALMotion.angleInterpolation.",
+    )
+    p.add_argument("run", metavar="RUN", help="teaching run folder (pepper-imitate teach --out RUN)")
+    p.add_argument("--label", required=True, help="class to perform, e.g. wave")
+    p.add_argument("-n", type=int, default=1, help="actions played back to back (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    p.add_argument("--lead-in", type=float, default=None, metavar="S",
+                   help="seconds to reach the first key frame (default: the simulator's lead-in from home)")
+    p.add_argument("--out", required=True, metavar="FILE.json", help="output JSON")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from experiments.export_naoqi import export_action
+    from pepper_sim.atomic_io import write_json
+
+    doc = export_action(args.run, args.label, n=args.n, seed=args.seed, lead_in_s=args.lead_in)
+    write_json(args.out, doc)
+    s = doc["safety"]
+    print(f"{args.out}: {args.label}, {len(doc['timeLists'][0])} key frames over {doc['timeLists'][0][-1]:.1f} s, "
+          f"safety layer: {'nothing changed' if s['safe'] else 'clamped/limited (see safety in the file)'}")
+    return 0

@@ -1,0 +1,42 @@
+"""`pepper-imitate sample RUN --label L [-n 100] [--seed N] --out samples.npz` (a motion file in degrees)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register the ``sample`` subcommand."""
+    p = subparsers.add_parser("sample", help="draw class-conditioned samples from a trained run into a motion file")
+    p.add_argument("run", help="run folder (with checkpoint/) or a checkpoint folder")
+    p.add_argument("--label", required=True, help="class to sample")
+    p.add_argument("-n", type=int, default=100, help="number of samples")
+    p.add_argument("--seed", type=int, default=0, help="sampling seed")
+    p.add_argument("--out", required=True, help="output motion file (.npz)")
+    p.set_defaults(func=run)
+
+
+def checkpoint_dir(run_dir: str) -> Path:
+    """``RUN/checkpoint`` if it exists, else RUN itself."""
+    path = Path(run_dir)
+    return path / "checkpoint" if (path / "checkpoint").is_dir() else path
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load the checkpoint, sample, write degrees."""
+    import numpy as np
+
+    from pepper_sim.motion_file import Motions, write_motions
+    from vae.data import denormalize
+    from vae.strategies import Strategy
+
+    if args.n < 1:
+        raise ValueError(f"-n: must be >= 1, got {args.n}")
+    learner = Strategy.load(checkpoint_dir(args.run))
+    x, lengths = learner.sample(args.label, args.n, args.seed)
+    motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),
+                      source=args.out)
+    write_motions(args.out, motions)
+    print(f"wrote {args.n} samples of {args.label!r} to {args.out}")
+    return 0

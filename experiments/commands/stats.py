@@ -1,0 +1,141 @@
+"""`pepper-imitate stats`: feature intervals of a motion set, pass rates, cross-class rejection, Fig. 3."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from evaluation.diversity import diversity
+from evaluation.intervals import LEVELS, Intervals
+from pepper_sim.motion_file import Motions
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register `stats`."""
+    p = subparsers.add_parser(
+        "stats",
+        help="fit the feature intervals of a motion set and report pass and rejection rates",
+        description="Fit the paper's intervals (min/max of each joint's mean and SD over each class's training "
+        "demonstrations), print the Sample Accuracy of every class and split at the 3 tolerance levels, the "
+        "cross-class rejection at medium and the diversity of the test demos; optionally draw the paper's "
+        "Fig. 3 histograms and write the intervals.",
+    )
+    p.add_argument("src", metavar="MOTIONS.npz|DIR", help="motion file or ICDL 2022 folder")
+    p.add_argument("--plot", metavar="FIG3.png", help="write the per-class histograms of means and SDs")
+    p.add_argument("--out", metavar="INTERVALS.json", help="write the intervals (with these statistics)")
+    p.add_argument("--executed", action="store_true",
+                   help="also replay every demonstration in MuJoCo and score the measured motion (planar angles "
+                   "after the inverse retargeting) against the same intervals")
+    p.set_defaults(func=run)
+
+
+def load_source(src: str) -> Motions:
+    """A folder is read as the ICDL 2022 layout, anything else as a motion file."""
+    from pathlib import Path
+
+    from pepper_sim.importers import load_icdl2022
+    from pepper_sim.motion_file import read_motions
+
+    return load_icdl2022(src) if Path(src).is_dir() else read_motions(src)
+
+
+def fitting_set(motions: Motions) -> Motions:
+    """The training split when the motions have one, else all of them."""
+    return motions if motions.split is None else motions.where(split="train")
+
+
+def _subset(motions: Motions, label: str, split: str) -> Motions | None:
+    mask = motions.labels == label
+    if split != "all":
+        mask &= motions.split == split
+    return motions.select(mask) if mask.any() else None
+
+
+def motion_stats(motions: Motions, intervals: Intervals) -> dict[str, Any]:
+    """Pass rates per class x split x level, cross-class rejection at medium, diversity of test vs train."""
+    splits = ["all"] if motions.split is None else list(dict.fromkeys(motions.split.tolist()))
+    pass_rates: dict[str, dict[str, dict[str, float]]] = {}
+    diversities = {}
+    for c in intervals.classes:
+        parts = {s: m for s in splits if (m := _subset(motions, c, s)) is not None}
+        pass_rates[c] = {s: {lv: intervals.sample_accuracy(c, m.angles_deg, m.lengths, lv) for lv in LEVELS}
+                         for s, m in parts.items()}
+        train, test = parts.get("train"), parts.get("test")
+        if train is not None and test is not None and len(train) > 1 and len(test) > 1:
+            diversities[c] = diversity(test.angles_deg, test.lengths, train.angles_deg, train.lengths)
+    rejection = {
+        judge: {other: 1.0 - intervals.sample_accuracy(judge, m.angles_deg, m.lengths, "medium")
+                for other in intervals.classes
+                if other != judge and (m := _subset(motions, other, "all")) is not None}
+        for judge in intervals.classes
+    }
+    stats: dict[str, Any] = {"pass_rates": pass_rates, "cross_class_rejection_medium": rejection}
+    if diversities:
+        stats["diversity_test_vs_train"] = diversities
+    return stats
+
+
+def executed_motions(motions: Motions) -> Motions:
+    """Replay every sequence on the simulated Pepper (safety layer included): the measured planar angles."""
+    from pepper_sim.execute import execute_motions
+
+    measured = [r.planar_deg[: int(n)] for r, n in zip(execute_motions(motions), motions.lengths, strict=True)]
+    return Motions.from_sequences(measured, motions.labels.tolist(), fps=motions.fps,
+                                  split=None if motions.split is None else motions.split.tolist(),
+                                  source=f"{motions.source} (executed)")
+
+
+def executed_hints(executed: Motions, intervals: Intervals) -> dict[str, str]:
+    """Per class, what keeps the executed demonstrations out of their intervals at medium."""
+    from evaluation.failures import describe_failures, failure_breakdown
+
+    return {c: describe_failures(failure_breakdown(intervals, c, m.angles_deg, m.lengths, "medium"))
+            for c in intervals.classes if (m := _subset(executed, c, "all")) is not None}
+
+
+def format_stats(stats: dict[str, Any], intervals: Intervals) -> str:
+    """The statistics as the text table `stats` prints."""
+    fitted = ", ".join(f"{c} {n}" for c, n in zip(intervals.classes, intervals.n_demos, strict=True))
+    lines = [f"intervals fitted on: {fitted} demonstrations",
+             "sample accuracy     " + "".join(f"{lv:>10}" for lv in LEVELS)]
+    for c, per_split in stats["pass_rates"].items():
+        for s, rates in per_split.items():
+            lines.append(f"  {c:<8} {s:<8} " + "".join(f"{rates[lv]:>10.2f}" for lv in LEVELS))
+    lines.append("cross-class rejection at medium (fraction of OTHER's demos rejected by JUDGE's intervals)")
+    for judge, row in stats["cross_class_rejection_medium"].items():
+        lines.append(f"  judge {judge:<8} " + "  ".join(f"{o} {v:.2f}" for o, v in row.items()))
+    if "executed_pass_rates" in stats:
+        lines.append("executed in MuJoCo, sample accuracy of the measured motion")
+        for c, per_split in stats["executed_pass_rates"].items():
+            for s, rates in per_split.items():
+                lines.append(f"  {c:<8} {s:<8} " + "".join(f"{rates[lv]:>10.2f}" for lv in LEVELS))
+        lines.extend(f"  {hint}" for hint in stats["executed_hints_medium"].values())
+    if "diversity_test_vs_train" in stats:
+        lines.append("diversity test vs train: " + "  ".join(
+            f"{c} {v:.2f}" for c, v in stats["diversity_test_vs_train"].items()))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, fit, report; outputs are written only after everything was computed."""
+    from evaluation.plots import FORMATS, PlotError, plot_feature_histograms
+    from pepper_sim.atomic_io import write_json
+
+    if args.plot is not None and args.plot.rsplit(".", 1)[-1].lower() not in FORMATS:
+        raise PlotError(f"{args.plot}: field '--plot': suffix is not one of {list(FORMATS)}")
+    motions = load_source(args.src)
+    train = fitting_set(motions)
+    intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
+    stats = motion_stats(motions, intervals)
+    if args.executed:
+        executed = executed_motions(motions)
+        stats["executed_pass_rates"] = motion_stats(executed, intervals)["pass_rates"]
+        stats["executed_hints_medium"] = executed_hints(executed, intervals)
+    print(format_stats(stats, intervals))
+    if args.plot is not None:
+        plot_feature_histograms(train, args.plot)
+        print(f"wrote {args.plot}")
+    if args.out is not None:
+        write_json(args.out, intervals.to_dict() | {"source": str(args.src), "stats": stats})
+        print(f"wrote {args.out}")
+    return 0

@@ -1,0 +1,97 @@
+"""`pepper-imitate teach`: the feedback-driven teaching loop (demonstrate, learn, perform, judge, repeat)."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import fields
+
+from experiments.teach_config import STRATEGIES, TeachConfig
+
+_DEFAULTS = {f.name: f.default for f in fields(TeachConfig)}
+# CLI option -> TeachConfig field (options left out keep the config's default).
+_OPTIONS = {
+    "classes": "classes",
+    "strategy": "strategy",
+    "target": "target",
+    "consecutive": "consecutive",
+    "max_demos": "max_demos",
+    "samples": "n_samples",
+    "executed": "n_executed",
+    "seed": "seed",
+    "data": "data",
+    "config": "learner_config",
+}
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register `teach`."""
+    p = subparsers.add_parser(
+        "teach",
+        help="run the feedback-driven teaching loop on the simulated Pepper",
+        description="Teach the simulated Pepper class after class: one demonstration, one learner update, "
+        "class-conditioned samples performed in MuJoCo and judged, until the class is learned. Writes "
+        "report.json, summary.md, plots, side-by-side videos and a checkpoint after every demonstration.",
+    )
+    d = _DEFAULTS
+    p.add_argument("--classes", type=lambda s: tuple(c.strip() for c in s.split(",") if c.strip()),
+                   help=f"comma-separated curriculum (default {','.join(d['classes'])})")
+    p.add_argument("--strategy", choices=STRATEGIES, help=f"incremental strategy (default {d['strategy']})")
+    p.add_argument("--target", type=float, help=f"medium robustness that ends a class (default {d['target']})")
+    p.add_argument("--consecutive", type=int,
+                   help=f"demonstrations in a row at the target (default {d['consecutive']})")
+    p.add_argument("--max-demos", type=int, help=f"most demonstrations per class (default {d['max_demos']})")
+    p.add_argument("--samples", type=int, help=f"samples scored as commands (default {d['n_samples']})")
+    p.add_argument("-k", "--executed", type=int,
+                   help=f"samples replayed in MuJoCo and scored as executed (default {d['n_executed']})")
+    p.add_argument("--seed", type=int, help=f"seed of the whole run (default {d['seed']})")
+    p.add_argument("--data", metavar="DIR|motions.npz",
+                   help="real demonstrations (ICDL 2022 folder or motion file with a split), in their order")
+    p.add_argument("--config", metavar="LEARNER.yaml", help="learner settings (model/train/strategy sections)")
+    p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
+                   help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
+                   f"out (default {d['reference_demos']},{d['heldout_demos']})")
+    p.add_argument("--video-size", type=_pair(int, "x"), metavar="WxH",
+                   help=f"size of each video panel (default {d['video_width']}x{d['video_height']})")
+    p.add_argument("--no-video", action="store_true", help="skip the side-by-side videos")
+    p.add_argument("--out", metavar="RUN", help="run folder (default runs/<timestamp>)")
+    p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (the summary is still printed)")
+    p.set_defaults(func=_run)
+
+
+def _pair(kind: type, sep: str):
+    """argparse type for "A<sep>B" -> (A, B)."""
+    def parse(text: str) -> tuple:
+        parts = text.split(sep)
+        if len(parts) != 2:
+            raise argparse.ArgumentTypeError(f"expected two values separated by {sep!r}, got {text!r}")
+        try:
+            return tuple(kind(p) for p in parts)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
+    return parse
+
+
+def _run(args: argparse.Namespace) -> int:
+    from experiments.teach import default_run_dir, resume_teach, run_teach
+
+    given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
+    if args.judge_demos is not None:
+        given["reference_demos"], given["heldout_demos"] = args.judge_demos
+    if args.video_size is not None:
+        given["video_width"], given["video_height"] = args.video_size
+    if args.resume:
+        extra = sorted(given) + (["out"] if args.out else []) + (["no_video"] if args.no_video else [])
+        if extra:
+            raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop option {extra[0]!r}")
+        run_dir = args.resume
+        report = resume_teach(run_dir, progress=not args.quiet)
+    else:
+        if args.no_video:
+            given["videos"] = False
+        cfg = TeachConfig(**given)
+        run_dir = args.out or default_run_dir()
+        report = run_teach(cfg, run_dir, progress=not args.quiet)
+    print(report["summary"]["table"])
+    print(f"run folder: {run_dir}")
+    return 0

@@ -1,0 +1,61 @@
+"""YAML -> the learner's config dataclasses; every error names the file, the field and the value.
+
+A learner config file has up to three mappings, each optional::
+
+    model:    {latent_dim: 12, d_model: 64, ...}       # vae.config.ModelConfig
+    train:    {lr: 0.002, beta: 0.001, ...}             # vae.config.TrainConfig
+    strategy: {replay_ratio: 1.0, ...}                  # vae.config.StrategyConfig
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
+
+SECTIONS = {"model": ModelConfig, "train": TrainConfig, "strategy": StrategyConfig}
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e-3`` (no dot, which YAML 1.1 treats as a string) as a float."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def learner_configs(doc: Any, source: str = "<dict>") -> dict[str, Any]:
+    """{"model", "train", "strategy"} config objects from a parsed document (absent sections: defaults)."""
+    if doc is None:
+        doc = {}
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{source}: the document must be a mapping with sections {list(SECTIONS)}, "
+                          f"got {type(doc).__name__}")
+    unknown = sorted(set(doc) - set(SECTIONS))
+    if unknown:
+        raise ConfigError(f"{source}: unknown section {unknown[0]!r} (known: {list(SECTIONS)})")
+    out = {}
+    for name, cls in SECTIONS.items():
+        section = doc.get(name) or {}
+        out[name] = cls.from_dict(section, f"{source}: section '{name}'")
+    return out
+
+
+def load_learner_config(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a learner YAML file into {"model": ModelConfig, "train": TrainConfig, "strategy": StrategyConfig}."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: config file not found")
+    try:
+        doc = yaml.load(path.read_text(), Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+    return learner_configs(doc, str(path))

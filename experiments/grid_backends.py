@@ -1,0 +1,105 @@
+"""Where grid trials run: `local` (a process pool over the cores) or `ray` (Ray Tune, local or a cluster).
+
+Both take JSON-ready trial payloads, run `experiments.grid_trial.run_trial` on each with one torch
+thread per worker, and hand every finished result to `on_done` in the driver as soon as it arrives (so
+an interrupted grid keeps what finished). They return the failures as (trial_id, message) pairs.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from experiments.grid_trial import run_trial
+
+BACKENDS = ("local", "ray")
+OnDone = Callable[[dict[str, Any]], None]
+
+
+def _init_worker() -> None:
+    """Pool initialiser: one intra-op thread per worker, so N workers use N cores without oversubscription."""
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone) -> list[tuple[str, str]]:
+    """Run the payloads on a pool of `workers` spawned processes; results reach `on_done` as they finish."""
+    failures: list[tuple[str, str]] = []
+    if not payloads:
+        return failures
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker) as pool:
+        futures = {pool.submit(run_trial, p): p["trial_id"] for p in payloads}
+        for future in as_completed(futures):
+            try:
+                result = future.result()
+            except Exception as exc:  # a failed trial must not lose the others: reported after the grid
+                failures.append((futures[future], f"{type(exc).__name__}: {exc}"))
+                continue
+            on_done(result)
+    return failures
+
+
+def _ray_trainable(config: dict[str, Any]) -> None:
+    """Ray Tune function trainable: one grid trial, its result reported as JSON (it crosses machines)."""
+    from ray import tune
+
+    _init_worker()
+    tune.report({"result_json": json.dumps(run_trial(config["trial"]))})
+
+
+def run_ray(
+    payloads: list[dict[str, Any]],
+    workers: int | None,
+    on_done: OnDone,
+    *,
+    storage: Path,
+    address: str | None = None,
+) -> list[tuple[str, str]]:
+    """Run the payloads as one Ray Tune grid (`tune.Tuner`, a grid_search over the payloads).
+
+    `address` joins a running cluster (`ray.init(address=...)`); without it a local instance is started
+    with `workers` CPUs (and shut down after). `workers` also caps the concurrent trials.
+    """
+    try:
+        import ray
+        from ray import tune
+    except ImportError as exc:
+        raise ValueError(f"backend 'ray' needs Ray Tune: pip install '.[distributed]' ({exc})") from None
+    failures: list[tuple[str, str]] = []
+    if not payloads:
+        return failures
+
+    class _Collect(tune.Callback):
+        """Hands each trial's reported result to `on_done` in the driver as it arrives."""
+
+        def on_trial_result(self, iteration: int, trials: list, trial: Any, result: dict, **info: Any) -> None:
+            on_done(json.loads(result["result_json"]))
+
+    started = not ray.is_initialized()
+    if started:
+        if address is not None:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=workers or os.cpu_count(), include_dashboard=False, log_to_driver=False)
+    try:
+        tuner = tune.Tuner(
+            tune.with_resources(_ray_trainable, {"cpu": 1}),
+            param_space={"trial": tune.grid_search(payloads)},
+            tune_config=tune.TuneConfig(max_concurrent_trials=workers),
+            run_config=tune.RunConfig(storage_path=str(storage.resolve()), name="grid", verbose=0,
+                                      callbacks=[_Collect()]),
+        )
+        for res in tuner.fit():
+            if res.error is not None:
+                failures.append((res.config["trial"]["trial_id"], f"{type(res.error).__name__}: {res.error}"))
+    finally:
+        if started:
+            ray.shutdown()
+    return failures

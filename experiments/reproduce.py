@@ -1,0 +1,233 @@
+"""Reproduce the paper's Table I and Fig. 4, 5, 6 on the real dataset, as mean +- std over seeds.
+
+Each experiment of `experiments/configs/reproduce.yaml` varies one axis over the paper's final
+setting; all of them run as one grid (`experiments.grid.run_trials`, so trials shared by two
+experiments run once and an interrupted reproduction resumes). The seeds' learning curves are then
+aggregated per experiment and axis value, and written under the output folder:
+
+- ``reproduction.json``: every aggregated figure and curve (mean and population SD over seeds);
+- ``table1.md``; ``fig4.png``, ``fig5.png``, ``fig6.png``;
+- ``paper_comparison.md``: our numbers beside the paper's, and the differences that stay;
+- ``trials/``, ``results.csv``, ``results.json``: the underlying grid.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from evaluation.intervals import LEVELS
+from experiments.grid import run_trials
+from experiments.grid_metrics import CHECKPOINTS
+from experiments.grid_spec import SECTIONS, GridSpec, GridSpecError, Trial
+from pepper_sim.atomic_io import write_json
+
+EXPERIMENTS = ("table1", "fig4_optimizer", "fig4_latent", "fig5", "fig6")
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "reproduce.yaml"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One of the paper's experiments: a single axis varied over fixed base settings."""
+
+    # Which experiment (one of EXPERIMENTS); decides the table or figure it feeds.
+    name: str
+    # Settings shared by its trials (strategy, classes, config sections), as in a grid spec's `base`.
+    base: dict[str, Any]
+    # The varied key (a grid-spec axis key, e.g. "train.batch_size").
+    axis: str
+    # The values the axis takes.
+    values: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class ReproduceConfig:
+    """Which experiments to reproduce, judged at which level, on how many demonstrations."""
+
+    # The experiments, in file order.
+    experiments: tuple[Experiment, ...]
+    # Robustness level of the tables (the figures show all three where the paper does).
+    level: str = "medium"
+    # Training demonstrations per class (None: all of the dataset's, 20 in ICDL 2022).
+    demos: int | None = None
+    # Where the config came from (for error messages).
+    source: str = "<memory>"
+    # Names of the experiments, for lookups.
+    names: tuple[str, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.level not in LEVELS:
+            raise GridSpecError(f"{self.source}: field 'level': {self.level!r} is not one of {sorted(LEVELS)}")
+        if self.demos is not None and (not isinstance(self.demos, int) or isinstance(self.demos, bool)
+                                       or self.demos < 1):
+            raise GridSpecError(f"{self.source}: field 'demos': {self.demos!r} must be null or an integer >= 1")
+        if not self.experiments:
+            raise GridSpecError(f"{self.source}: field 'experiments': empty")
+        object.__setattr__(self, "names", tuple(e.name for e in self.experiments))
+
+    def spec(self, name: str, data: Path, seeds: int) -> GridSpec:
+        """The grid spec of experiment `name`: its axis over its base, seeds 0..seeds-1."""
+        exp = self.experiments[self.names.index(name)]
+        base = dict(exp.base)
+        if self.demos is not None:
+            base["demos"] = self.demos
+        return GridSpec(data=data, level=self.level, seeds=tuple(range(seeds)), base=base,
+                        grid=({exp.axis: list(exp.values)},), source=f"{self.source}: experiments.{name}")
+
+
+def load_reproduce_config(path: str | os.PathLike[str] | None = None, demos: int | None = None) -> ReproduceConfig:
+    """Read a reproduce YAML (default: the shipped `configs/reproduce.yaml`); `demos` overrides its field."""
+    path = Path(path) if path is not None else DEFAULT_CONFIG
+    src = str(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{src}: reproduce config not found")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise GridSpecError(f"{src}: not valid YAML ({exc})") from None
+    if not isinstance(raw, dict) or not isinstance(raw.get("experiments"), dict):
+        raise GridSpecError(f"{src}: field 'experiments': must be a mapping of experiment name -> {{base, grid}}")
+    unknown = sorted(set(raw) - {"level", "demos", "experiments"})
+    if unknown:
+        raise GridSpecError(f"{src}: unknown field {unknown[0]!r} (known: demos, experiments, level)")
+    experiments = []
+    for name, body in raw["experiments"].items():
+        where = f"{src}: field 'experiments.{name}'"
+        if name not in EXPERIMENTS:
+            raise GridSpecError(f"{where}: unknown experiment (known: {', '.join(EXPERIMENTS)})")
+        if not isinstance(body, dict) or set(body) - {"base", "grid"}:
+            raise GridSpecError(f"{where}: must be a mapping with 'base' and 'grid', got {body!r}")
+        grid = body.get("grid")
+        if not isinstance(grid, dict) or len(grid) != 1:
+            raise GridSpecError(f"{where}.grid: must map exactly one axis to its values, got {grid!r}")
+        (axis, values), = grid.items()
+        if not isinstance(values, list) or not values:
+            raise GridSpecError(f"{where}.grid.{axis}: {values!r} must be a non-empty list")
+        experiments.append(Experiment(name=name, base=dict(body.get("base") or {}), axis=axis, values=tuple(values)))
+    return ReproduceConfig(experiments=tuple(experiments), level=raw.get("level", "medium"),
+                           demos=demos if demos is not None else raw.get("demos"), source=src)
+
+
+def reproduce(
+    config: ReproduceConfig,
+    data: Path,
+    out: str | os.PathLike[str],
+    *,
+    seeds: int = 5,
+    backend: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    log: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Run every experiment of `config` over `seeds` seeds on `data`; write the tables, figures and comparison."""
+    from experiments.reproduce_plots import plot_fig4, plot_fig5, plot_fig6
+    from experiments.reproduce_report import write_paper_comparison, write_table1
+
+    if seeds < 1:
+        raise ValueError(f"seeds: {seeds} must be >= 1")
+    out = Path(out).resolve()
+    t0 = time.perf_counter()
+    per_exp = {name: config.spec(name, data, seeds).trials() for name in config.names}
+    union = list({t.trial_id: t for trials in per_exp.values() for t in trials}.values())
+    outcome = run_trials(union, out, data=data, level=config.level, source=config.source, backend=backend,
+                         workers=workers, address=address, log=log)
+    experiments = {}
+    for exp in config.experiments:
+        experiments[exp.name] = aggregate_experiment(exp, per_exp[exp.name], outcome.results)
+    summary = {
+        "data": str(data),
+        "seeds": seeds,
+        "level": config.level,
+        "demos": config.demos,
+        "trials": len(union),
+        "ran_now": outcome.ran,
+        "wall_s": round(time.perf_counter() - t0, 3),
+        "experiments": experiments,
+    }
+    write_json(out / "reproduction.json", summary)
+    if "table1" in experiments:
+        write_table1(out / "table1.md", experiments["table1"], config.level)
+    if "fig4_optimizer" in experiments or "fig4_latent" in experiments:
+        plot_fig4(out / "fig4.png", experiments.get("fig4_optimizer"), experiments.get("fig4_latent"), config.level)
+    if "fig5" in experiments:
+        plot_fig5(out / "fig5.png", experiments["fig5"])
+    if "fig6" in experiments:
+        plot_fig6(out / "fig6.png", experiments["fig6"], config.level)
+    write_paper_comparison(out / "paper_comparison.md", summary)
+    return summary
+
+
+def aggregate_experiment(exp: Experiment, trials: list[Trial], results: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Per axis value: the seeds' checkpoint figures and learning curves, as mean and SD."""
+    by_value: dict[str, list[dict[str, Any]]] = {}
+    for trial in trials:
+        by_value.setdefault(axis_label(exp, trial.params), []).append(results[trial.trial_id])
+    return {
+        "axis": exp.axis,
+        "values": {label: aggregate_seeds(members) for label, members in by_value.items()},
+    }
+
+
+def axis_label(exp: Experiment, params: dict[str, Any]) -> str:
+    """The text naming a trial's value of the experiment's axis (e.g. "5", "adam", "dance")."""
+    section, _, name = exp.axis.partition(".")
+    value = params[section].get(name, SECTIONS[section]().to_dict()[name]) if name else params[section]
+    return "+".join(value) if isinstance(value, list) else str(value)
+
+
+def aggregate_seeds(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean and SD over the seeds of one config: checkpoints S5-S20 and final per class, and the curves."""
+    classes = results[0]["params"]["classes"]
+    out: dict[str, Any] = {"seeds": sorted(r["params"]["seed"] for r in results),
+                           "time_s": _stat([r["time_s"] for r in results]), "classes": {}}
+    for label in classes:
+        figs = [r["summary"]["per_class"][label] for r in results]
+        points = {}
+        for point in [*(f"S{k}" for k in CHECKPOINTS), "final"]:
+            present = [f[point] for f in figs if f[point] is not None]
+            if not present:
+                points[point] = None
+                continue
+            points[point] = {
+                "robustness": {lv: _stat([p["robustness"][lv] for p in present if p["robustness"]]) for lv in LEVELS},
+                "class_success": _stat([p["class_success"] for p in present]),
+                "diversity": _stat([p["diversity"] for p in present]),
+                "test_loss": _stat([p["test_loss"] for p in present]),
+            }
+        end = [int(row["step"]) for row in results[0]["curve"] if row["class"] == label]
+        out["classes"][label] = {"points": points, "curve": _curve_stats([r["curve"] for r in results], label),
+                                 "end": end[-1] if end else None}
+    return out
+
+
+def _curve_stats(curves: list[list[dict[str, Any]]], label: str) -> dict[str, Any]:
+    """Mean/SD over seeds, row by row, of a class's robustness (3 levels) and test loss from when it is learned."""
+    n = min(len(c) for c in curves)
+    xs = [int(row["step"]) for row in curves[0][:n]]
+    keep = [i for i in range(n) if label in curves[0][i]["robustness"]]
+    stats: dict[str, Any] = {"x": [xs[i] for i in keep], "robustness": {}, "test_loss": {}}
+    for lv in LEVELS:
+        stats["robustness"][lv] = _series([[c[i]["robustness"][label][lv] for c in curves] for i in keep])
+    stats["test_loss"] = _series([[c[i]["test_loss"].get(label) for c in curves] for i in keep])
+    return stats
+
+
+def _series(columns: list[list[float | None]]) -> dict[str, list[float | None]]:
+    stats = [_stat(col) for col in columns]
+    return {"mean": [None if s is None else s["mean"] for s in stats],
+            "std": [None if s is None else s["std"] for s in stats]}
+
+
+def _stat(values: list[float | None]) -> dict[str, float] | None:
+    """{"mean", "std" (population SD), "n"} of the values that are not None; None when there are none."""
+    vals = np.array([v for v in values if v is not None], dtype=float)
+    if vals.size == 0:
+        return None
+    return {"mean": float(vals.mean()), "std": float(vals.std()), "n": int(vals.size)}

@@ -1,0 +1,88 @@
+"""Fig. 4, 5 and 6 of the paper from the aggregated reproduction: mean curves with a +- SD band over seeds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from evaluation.intervals import LEVELS
+from pepper_sim.atomic_io import atomic_write
+
+
+def plot_fig4(path: Path, optimizers: dict[str, Any] | None, latents: dict[str, Any] | None, level: str) -> Path:
+    """Robustness of the dance VAE against demonstrations: per optimiser (left), per latent size (right)."""
+    plt = _pyplot()
+    panels = [(title, exp) for title, exp in (("optimiser", optimizers), ("latent size", latents)) if exp]
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 3.8), squeeze=False)
+    for ax, (title, exp) in zip(axes[0], panels, strict=True):
+        for value, agg in exp["values"].items():
+            curve = agg["classes"]["dance"]["curve"]
+            _band(ax, curve["x"], curve["robustness"][level], label=f"{value}")
+        _style(ax, f"dance: {title} ({level})", "demonstrations", "robustness", ylim=(0, 1.02))
+    return _save(fig, path)
+
+
+def plot_fig5(path: Path, fig5: dict[str, Any]) -> Path:
+    """Per class-specific VAE: robustness at the three levels (top) and test loss (bottom) against demos."""
+    plt = _pyplot()
+    labels = list(fig5["values"])
+    fig, axes = plt.subplots(2, len(labels), figsize=(4.2 * len(labels), 6.5), squeeze=False)
+    for j, label in enumerate(labels):
+        curve = fig5["values"][label]["classes"][label]["curve"]
+        for lv in LEVELS:
+            _band(axes[0, j], curve["x"], curve["robustness"][lv], label=lv)
+        _style(axes[0, j], label, "demonstrations", "robustness", ylim=(0, 1.02))
+        _band(axes[1, j], curve["x"], curve["test_loss"], label="test loss")
+        _style(axes[1, j], "", "demonstrations", "test loss")
+    return _save(fig, path)
+
+
+def plot_fig6(path: Path, fig6: dict[str, Any], level: str) -> Path:
+    """Per strategy: each class's robustness (top) and test loss (bottom) against demonstrations presented."""
+    plt = _pyplot()
+    strategies = list(fig6["values"])
+    fig, axes = plt.subplots(2, len(strategies), figsize=(4.6 * len(strategies), 6.5), squeeze=False)
+    for j, strategy in enumerate(strategies):
+        for label, cls in fig6["values"][strategy]["classes"].items():
+            _band(axes[0, j], cls["curve"]["x"], cls["curve"]["robustness"][level], label=label)
+            _band(axes[1, j], cls["curve"]["x"], cls["curve"]["test_loss"], label=label)
+        _style(axes[0, j], f"{strategy} ({level})", "demonstrations presented", "robustness", ylim=(0, 1.02))
+        _style(axes[1, j], "", "demonstrations presented", "test loss")
+    return _save(fig, path)
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _band(ax: Any, x: list[int], series: dict[str, list[float | None]], label: str) -> None:
+    mean = np.array([np.nan if v is None else v for v in series["mean"]], dtype=float)
+    std = np.array([np.nan if v is None else v for v in series["std"]], dtype=float)
+    (line,) = ax.plot(x, mean, marker=".", label=label)
+    ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2, linewidth=0)
+
+
+def _style(ax: Any, title: str, xlabel: str, ylabel: str, ylim: tuple[float, float] | None = None) -> None:
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def _save(fig: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=110))
+    plt.close(fig)
+    return path

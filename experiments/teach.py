@@ -1,0 +1,170 @@
+"""The feedback-driven teaching loop (the paper's Fig. 1 closed loop, in simulation).
+
+For each class of the curriculum: ask the demonstrator for one demonstration, update the learner,
+have the simulated Pepper perform class-conditioned samples (all scored as commands, K replayed in
+MuJoCo through the safety layer and scored as executed), judge every class learned so far, print one
+progress line, and stop the class once its medium robustness has reached the target for
+``consecutive`` demonstrations in a row (or after ``max_demos``). A checkpoint follows every
+demonstration; `resume_teach` continues an interrupted run to the very report an uninterrupted one
+writes (only the ``timing`` section differs).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from experiments.teach_config import TeachConfig
+from experiments.teach_eval import EVAL_TAG, Judge, evaluate_step, progress_line
+from experiments.teach_sources import DemoSource, derive_seed, make_source
+from experiments.teach_state import (
+    CHECKPOINT_DIR,
+    LEARNER_DIR,
+    ResumeError,
+    TeachState,
+    latest_step_dir,
+    load_state,
+    save_checkpoint,
+)
+from pepper_sim.atomic_io import write_json
+from vae.data import normalize
+from vae.strategies import Strategy, make_strategy
+
+CONFIG_FILE = "teach_config.json"
+
+
+def default_run_dir() -> Path:
+    """``runs/<UTC timestamp>`` under the current folder."""
+    return Path("runs") / datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+
+
+def build_learner(cfg: TeachConfig, accept: Any) -> Strategy:
+    """A fresh strategy of the configured kind (learner YAML settings, else the learner's defaults)."""
+    configs: dict[str, Any] = {}
+    if cfg.learner_config is not None:
+        from experiments.config_io import load_learner_config
+
+        configs = load_learner_config(cfg.learner_config)
+    return make_strategy(cfg.strategy, configs.get("model"), configs.get("train"), configs.get("strategy"),
+                         accept=accept, seed=cfg.seed)
+
+
+class TeachSession:
+    """One run: its config, demonstration source, judge, learner, simulator and state."""
+
+    def __init__(self, cfg: TeachConfig, run_dir: Path, state: TeachState, learner: Any | None) -> None:
+        import torch
+
+        from experiments.learner_eval import make_accept
+        from pepper_sim.simulator import PepperSimulator
+
+        self.started = time.perf_counter()
+        torch.set_num_threads(cfg.threads)
+        self.cfg, self.run_dir, self.state = cfg, run_dir, state
+        self.resumed_at = state.step if learner is not None else None
+        self.stages: dict[str, float] = {}  # wall-clock seconds per stage of this session (report's timing)
+        self.source: DemoSource = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos,
+                                              cfg.heldout_demos, run_dir)
+        with self.timed("judge"):
+            self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe())
+        self.evaluator = self.judge.evaluator(cfg.n_samples, derive_seed(cfg.seed, EVAL_TAG))
+        accept = make_accept(self.judge.intervals)
+        self.learner = build_learner(cfg, accept) if learner is None else Strategy.load(learner, accept)
+        self.sim = PepperSimulator()
+
+    @contextmanager
+    def timed(self, stage: str) -> Iterator[None]:
+        """Add the block's wall-clock time to ``stages[stage]``."""
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.stages[stage] = self.stages.get(stage, 0.0) + time.perf_counter() - start
+
+    def teach(self, progress: bool) -> dict[str, Any]:
+        """Present demonstrations until the curriculum is done, checkpointing after each; then write the outputs."""
+        from experiments.teach_outputs import write_outputs
+
+        cfg, state = self.cfg, self.state
+        total = sum(f["demos"] for f in state.finished) + (len(cfg.classes) - len(state.finished)) * cfg.max_demos
+        with tqdm(total=total, initial=len(state.curve), disable=not progress, unit="demo", leave=False,
+                  dynamic_ncols=True) as bar:
+            while state.class_index < len(cfg.classes):
+                label = cfg.classes[state.class_index]
+                row = self._present(label)
+                bar.update(1)
+                if progress:
+                    bar.write(progress_line(row, cfg.target))
+                if row["class_done"]:
+                    bar.total -= cfg.max_demos - row["demos_seen"]
+                    bar.refresh()
+        return write_outputs(self)
+
+    def _present(self, label: str) -> dict[str, Any]:
+        """One demonstration: update, evaluate, apply the stop rule, checkpoint; returns the curve row."""
+        cfg, state = self.cfg, self.state
+        with self.timed("demonstrate"):
+            demo = self.source.demo(label, state.demos_seen)
+        with self.timed("update"):
+            losses = self.learner.observe([normalize(demo.sequence(0))], label)
+        state.step += 1
+        state.demos_seen += 1
+        row = evaluate_step(self, label, losses)
+        medium = row["robustness"][label]["medium"]
+        state.streak = state.streak + 1 if medium >= cfg.target else 0
+        available = self.source.count(label)
+        limit = cfg.max_demos if available is None else min(cfg.max_demos, available)
+        done = state.streak >= cfg.consecutive or state.demos_seen >= limit
+        row["class_done"] = done
+        if done:
+            with self.timed("update"):
+                retrain = self.learner.end_class(label)
+            if retrain:
+                row.update(evaluate_step(self, label, losses), class_done=True, retrained=retrain)
+            state.finished.append({"class": label, "demos": state.demos_seen,
+                                   "reached_target": state.streak >= cfg.consecutive})
+            state.class_index += 1
+            state.demos_seen = 0
+            state.streak = 0
+        state.curve.append(row)
+        with self.timed("checkpoint"):
+            save_checkpoint(self.run_dir, self.learner, state)
+        return row
+
+
+def run_teach(cfg: TeachConfig, run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
+    """Start a new run in ``run_dir`` (must not hold one already) and teach the whole curriculum."""
+    run_dir = Path(run_dir)
+    if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
+        raise ResumeError(f"{run_dir}: already holds a teaching run; continue it with --resume {run_dir} "
+                          "or choose another --out")
+    write_json(run_dir / CONFIG_FILE, cfg.to_dict())
+    return TeachSession(cfg, run_dir, TeachState(), None).teach(progress)
+
+
+def read_run_config(run_dir: Path) -> TeachConfig:
+    """The settings a run was started with (RUN/teach_config.json)."""
+    path = run_dir / CONFIG_FILE
+    if not path.is_file():
+        raise ResumeError(f"{path}: not found; {run_dir} is not a teaching run")
+    try:
+        return TeachConfig.from_dict(json.loads(path.read_text()), str(path))
+    except json.JSONDecodeError as exc:
+        raise ResumeError(f"{path}: not valid JSON ({exc})") from exc
+
+
+def resume_teach(run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
+    """Continue an interrupted run from its latest checkpoint with the settings it was started with."""
+    run_dir = Path(run_dir)
+    cfg = read_run_config(run_dir)
+    if not (run_dir / CHECKPOINT_DIR).exists():
+        return TeachSession(cfg, run_dir, TeachState(), None).teach(progress)
+    step_dir = latest_step_dir(run_dir)
+    return TeachSession(cfg, run_dir, load_state(step_dir), step_dir / LEARNER_DIR).teach(progress)

@@ -1,0 +1,138 @@
+"""What a finished teaching run leaves in its folder: report.json, summary.md, plots, videos.
+
+``report.json`` holds the config, the judge, every curve row, the per-class summary, the accuracy
+matrix, the extremes of every command that reached the simulated motors and the videos. Everything
+in it is a function of the config and the seed except the ``timing`` section (wall-clock seconds
+and how often the run was resumed), which is the only part allowed to differ between an
+uninterrupted run and a resumed one.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from evaluation.forgetting import accuracy_matrix, forgetting
+from evaluation.plots import plot_accuracy_matrix, plot_learning_curves
+from experiments.teach_state import MotorRange
+from pepper_sim.atomic_io import write_json, write_text
+
+if TYPE_CHECKING:
+    from experiments.teach import TeachSession
+
+REPORT_FILE = "report.json"
+SUMMARY_FILE = "summary.md"
+PLOTS = {"learning_curves": "plots/learning_curves.png", "accuracy_matrix": "plots/accuracy_matrix.png"}
+
+
+def class_summary(session: TeachSession, forgot: dict[str, float]) -> dict[str, dict[str, Any]]:
+    """Per class: demonstrations needed, target reached, and the final row's metrics."""
+    final = session.state.curve[-1]
+    out = {}
+    for done in session.state.finished:
+        label = done["class"]
+        out[label] = {
+            "demos": done["demos"],
+            "reached_target": done["reached_target"],
+            "robustness": final["robustness"][label],
+            "executed_robustness": final["executed_robustness"][label],
+            "diversity": final["diversity"][label],
+            "class_success": final["class_success"][label],
+            "test_loss": final["test_loss"][label],
+            "safety_rate": final["safety_rate"][label],
+            "forgetting": forgot[label],
+        }
+    return out
+
+
+def summary_table(classes: dict[str, dict[str, Any]]) -> str:
+    """The per-class summary as a Markdown table (also what `teach` prints)."""
+    lines = ["| class | demos | target reached | robustness d / m / e | executed m | diversity | class success "
+             "| safety rate | forgetting |",
+             "|---|---:|:---:|---:|---:|---:|---:|---:|---:|"]
+    for label, s in classes.items():
+        r = s["robustness"]
+        lines.append(f"| {label} | {s['demos']} | {'yes' if s['reached_target'] else 'no'} | "
+                     f"{r['difficult']:.2f} / {r['medium']:.2f} / {r['easy']:.2f} | "
+                     f"{s['executed_robustness']['medium']:.2f} | {s['diversity']:.2f} | {s['class_success']:.2f} | "
+                     f"{s['safety_rate']:.2f} | {s['forgetting']:.2f} |")
+    return "\n".join(lines)
+
+
+def summary_markdown(report: dict[str, Any]) -> str:
+    """summary.md: settings, the table, the judge, motor commands, outputs."""
+    cfg, s, motors = report["config"], report["summary"], report["motor_commands"]
+    source = cfg["data"] or "synthetic demonstrator"
+    lines = [
+        "# Teaching run",
+        "",
+        f"Curriculum {', '.join(cfg['classes'])}; strategy `{cfg['strategy']}`; seed {cfg['seed']}; demonstrations "
+        f"from {source}. A class ends when its medium robustness is >= {cfg['target']} for {cfg['consecutive']} "
+        f"demonstrations in a row, or after {cfg['max_demos']}.",
+        "",
+        s["table"],
+        "",
+        f"Demonstrations in all: {s['demos_total']}; every class reached the target: "
+        f"{'yes' if s['all_reached'] else 'no'}.",
+        "",
+        f"Robustness: {cfg['n_samples']} class-conditioned samples per class judged as commands; executed: the first "
+        f"{cfg['n_executed']} replayed in MuJoCo through the safety layer and judged on the measured motion; safety "
+        "rate: fraction of those the safety layer passed unchanged and without self-collision; class success: "
+        "reconstructions of the held-out demonstrations (medium); forgetting: best minus final medium robustness.",
+        "",
+        f"Judge: {report['judge']['source']}.",
+        "",
+        f"Motor commands: {motors['frames']} frames reached the simulated motors; per joint [min, max] rad: "
+        + ", ".join(f"{j} [{lo:.3f}, {hi:.3f}]" for j, lo, hi in zip(motors["joints"], motors["low"], motors["high"],
+                                                                      strict=True)) + ".",
+        "",
+        "Outputs: `report.json`, " + ", ".join(f"`{p}`" for p in report["plots"].values())
+        + "".join(f", `{v['path']}`" for v in report["videos"].values()) + ", `checkpoint/`.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_outputs(session: TeachSession) -> dict[str, Any]:
+    """Write videos, plots, report.json and summary.md for a finished curriculum; return the report."""
+    from experiments.teach_video import write_class_video
+    from pepper_sim.joints import ARM_JOINTS
+
+    cfg, state, run_dir = session.cfg, session.state, session.run_dir
+    motors = MotorRange(list(state.motors.low), list(state.motors.high), state.motors.frames)
+    videos = {}
+    if cfg.videos:
+        with session.timed("videos"):
+            for label in cfg.classes:
+                videos[label] = write_class_video(session, label, motors)
+    classes = list(cfg.classes)
+    forgot = forgetting(state.curve, classes)
+    matrix = accuracy_matrix(state.curve, classes)
+    plot_learning_curves(state.curve, run_dir / PLOTS["learning_curves"])
+    plot_accuracy_matrix(matrix, classes, run_dir / PLOTS["accuracy_matrix"])
+    per_class = class_summary(session, forgot)
+    report: dict[str, Any] = {
+        "config": cfg.to_dict(),
+        "judge": session.judge.describe(),
+        "curve": state.curve,
+        "summary": {
+            "classes": per_class,
+            "demos_total": state.step,
+            "all_reached": all(s["reached_target"] for s in per_class.values()),
+            "table": summary_table(per_class),
+        },
+        "accuracy_matrix": {"classes": classes, "level": "medium",
+                            "robustness": [[None if np.isnan(v) else float(v) for v in r] for r in matrix]},
+        "motor_commands": {"joints": list(ARM_JOINTS), "low": motors.low, "high": motors.high,
+                           "frames": motors.frames},
+        "plots": dict(PLOTS),
+        "videos": videos,
+        "timing": {"wall_s": None, "resumed_at_step": session.resumed_at,
+                   "stages_s": {k: round(v, 3) for k, v in session.stages.items()}},
+    }
+    report["timing"]["wall_s"] = round(time.perf_counter() - session.started, 3)
+    write_json(run_dir / REPORT_FILE, report)
+    write_text(run_dir / SUMMARY_FILE, summary_markdown(report))
+    return report

@@ -1,0 +1,168 @@
+"""Where the teaching loop's demonstrations and its judge come from.
+
+Two sources, one interface (`count`, `demo`, `judge_motions`, `clip`):
+
+- **recorded** (`--data DIR|motions.npz`): the training split of each class, in file order, is the
+  stream of demonstrations; the judge's intervals are fit on that training split (the paper) and
+  class success / test loss use the test split.
+- **synthetic** (the default): the built-in demonstrator performs each demonstration, seeded by
+  (run seed, class, demonstration index), so a resumed run sees exactly the demonstrations an
+  uninterrupted one would. The judge is a separate seeded batch of synthetic demonstrations made
+  up front (``reference_demos`` per class for the intervals, ``heldout_demos`` for class success),
+  saved as ``RUN/judge_demos.npz`` and read back on resume. The demonstrator is calibrated so that
+  these intervals agree with the real dataset's (see its README section); a fresh laptop needs no
+  shared data, and a run's judge never depends on whether the shared data happens to be present.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from experiments.teach_config import TeachConfigError
+from pepper_sim.motion_file import MotionFileError, Motions, read_motions, write_motions
+
+JUDGE_FILE = "judge_demos.npz"
+# Tags that keep the seeds of the different random streams of a run apart.
+STREAM_TAG, JUDGE_TAG, VIDEO_TAG = 1, 2, 3
+
+
+def derive_seed(seed: int, *keys: int) -> int:
+    """A 32-bit seed for one (run seed, keys...) stream; stable across numpy versions."""
+    return int(np.random.SeedSequence([seed, *keys]).generate_state(1)[0])
+
+
+class DemoSource(Protocol):
+    """What the loop asks of a source of demonstrations."""
+
+    def count(self, label: str) -> int | None:
+        """Demonstrations available for a class (None: unlimited)."""
+
+    def demo(self, label: str, index: int) -> Motions:
+        """The index-th demonstration of a class (one sequence)."""
+
+    def judge_motions(self) -> Motions:
+        """Judge data of every curriculum class: split ``train`` fits the intervals, ``test`` is held out."""
+
+    def clip(self, label: str) -> list[np.ndarray]:
+        """RGB frames of one demonstration of the class, for the side-by-side video."""
+
+    def describe(self) -> str:
+        """Where the demonstrations and the judge come from, in words (for the report)."""
+
+
+def check_judge_motions(motions: Motions, classes: tuple[str, ...]) -> Motions:
+    """Every class needs >= 2 train and >= 1 test sequences; raise MotionFileError naming the field."""
+    if motions.split is None:
+        raise MotionFileError(f"{motions.source}: field 'split': absent; teach needs train demonstrations to "
+                              "present and test demonstrations to hold out")
+    for label in classes:
+        n_train = int(np.sum((motions.labels == label) & (motions.split == "train")))
+        n_test = int(np.sum((motions.labels == label) & (motions.split == "test")))
+        if n_train < 2 or n_test < 1:
+            raise MotionFileError(f"{motions.source}: field 'labels': class {label!r} has {n_train} train and "
+                                  f"{n_test} test demonstrations (need >= 2 and >= 1)")
+    return motions
+
+
+class RecordedDemos:
+    """Real demonstrations from an ICDL 2022 folder or a motion file with a train/test split."""
+
+    def __init__(self, data: str | Path, classes: tuple[str, ...]) -> None:
+        from pepper_sim.importers import load_icdl2022
+
+        path = Path(data)
+        motions = load_icdl2022(path) if path.is_dir() else read_motions(path)
+        self._motions = check_judge_motions(motions, classes)
+        self._train = {label: motions.where(label=label, split="train") for label in classes}
+
+    def count(self, label: str) -> int | None:
+        """Training demonstrations of the class."""
+        return len(self._train[label])
+
+    def demo(self, label: str, index: int) -> Motions:
+        """The class's index-th training demonstration, in file order."""
+        return self._train[label].select([index])
+
+    def judge_motions(self) -> Motions:
+        """The data itself: its own split."""
+        return self._motions
+
+    def describe(self) -> str:
+        """The data path and what each split is used for."""
+        return (f"{self._motions.source}: demonstrations and intervals from its train split, class success and "
+                "test loss on its test split")
+
+    def clip(self, label: str) -> list[np.ndarray]:
+        """A stick figure of the first training demonstration, drawn from its planar angles."""
+        from experiments.teach_video import stick_figure_clip
+
+        first = self._train[label].select([0])
+        n = int(first.lengths[0])
+        return stick_figure_clip(first.sequence(0), None if first.arm_up is None else first.arm_up[0, :n])
+
+
+class SyntheticDemos:
+    """The built-in demonstrator: rendered human, angles extracted from its pixels."""
+
+    def __init__(self, seed: int, classes: tuple[str, ...], reference_demos: int, heldout_demos: int,
+                 run_dir: Path) -> None:
+        from pepper_sim.demonstrator import Demonstrator
+
+        self._stream_seed = derive_seed(seed, STREAM_TAG)
+        self._judge_seed = derive_seed(seed, JUDGE_TAG)
+        self._reference = reference_demos
+        self._heldout = heldout_demos
+        self._classes = classes
+        self._judge_path = run_dir / JUDGE_FILE
+        self._demonstrator = Demonstrator(seed=self._stream_seed)
+        missing = [c for c in classes if c not in self._demonstrator.classes]
+        if missing:
+            raise TeachConfigError(f"field 'classes': the synthetic demonstrator has no class {missing[0]!r} "
+                             f"(it performs {self._demonstrator.classes})")
+
+    def count(self, label: str) -> int | None:
+        """Unlimited."""
+        return None
+
+    def _takes(self, label: str, seed: int, indices: range, keep_frames: bool = False) -> list:
+        from pepper_sim.demonstrator.generator import generate
+
+        d = self._demonstrator
+        return [d.take(generate(d.specs[label], seed, i), keep_frames) for i in indices]
+
+    def demo(self, label: str, index: int) -> Motions:
+        """Demonstration ``index`` of the class for the run's stream seed (independent of all others)."""
+        from pepper_sim.demonstrator import takes_to_motions
+
+        return takes_to_motions(label, self._takes(label, self._stream_seed, range(index, index + 1)))
+
+    def judge_motions(self) -> Motions:
+        """Read RUN/judge_demos.npz, or perform the seeded reference and held-out batches and write it."""
+        from pepper_sim.demonstrator import takes_to_motions
+
+        if not self._judge_path.is_file():
+            split = ["train"] * self._reference + ["test"] * self._heldout
+            parts = [takes_to_motions(label, self._takes(label, self._judge_seed, range(len(split))), split)
+                     for label in self._classes]
+            write_motions(self._judge_path, Motions.concatenate(parts))
+        return check_judge_motions(read_motions(self._judge_path), self._classes)
+
+    def describe(self) -> str:
+        """The seeded judge batch."""
+        return (f"synthetic demonstrator: intervals fit on {self._reference} seeded demonstrations per class, "
+                f"{self._heldout} more held out for class success and test loss ({JUDGE_FILE})")
+
+    def clip(self, label: str) -> list[np.ndarray]:
+        """The frames of the class's first demonstration, as Pepper's camera saw them."""
+        return list(self._takes(label, self._stream_seed, range(1), keep_frames=True)[0].frames)
+
+
+def make_source(data: str | None, seed: int, classes: tuple[str, ...], reference_demos: int, heldout_demos: int,
+                run_dir: Path) -> DemoSource:
+    """Recorded demonstrations when `data` is given, else the synthetic demonstrator."""
+    if data is not None:
+        return RecordedDemos(data, classes)
+    return SyntheticDemos(seed, classes, reference_demos, heldout_demos, run_dir)

@@ -1,0 +1,124 @@
+"""Where a teaching run stands, checkpointed after every demonstration so that `--resume RUN` continues it.
+
+Layout under ``RUN/checkpoint/``: ``step_NNNN/learner/`` (the learner's own checkpoint),
+``step_NNNN/teach_state.json`` (this state) and ``latest.json`` naming the newest complete step. The
+pointer is written last, atomically, so a kill at any moment leaves the previous step usable.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pepper_sim.atomic_io import write_json
+
+CHECKPOINT_DIR = "checkpoint"
+POINTER = "latest.json"
+STATE_FILE = "teach_state.json"
+LEARNER_DIR = "learner"
+
+
+class ResumeError(ValueError):
+    """A run folder cannot be resumed; the message names the file, the field and the value."""
+
+
+@dataclass
+class MotorRange:
+    """Extremes of every joint command that reached the simulated motors during the run (radians)."""
+
+    # Lowest command per arm joint (ARM_JOINTS order); empty until the first replay.
+    low: list[float] = field(default_factory=list)
+    # Highest command per arm joint.
+    high: list[float] = field(default_factory=list)
+    # Command frames seen.
+    frames: int = 0
+
+    def add(self, commanded_rad: np.ndarray) -> None:
+        """Fold in the (T, 10) commands of one replay."""
+        cmd = np.asarray(commanded_rad, dtype=np.float64)
+        low, high = cmd.min(axis=0).tolist(), cmd.max(axis=0).tolist()
+        self.low = low if not self.low else [min(a, b) for a, b in zip(self.low, low, strict=True)]
+        self.high = high if not self.high else [max(a, b) for a, b in zip(self.high, high, strict=True)]
+        self.frames += int(cmd.shape[0])
+
+
+@dataclass
+class TeachState:
+    """Progress of the curriculum; every field is plain JSON so a resumed run continues bit for bit."""
+
+    # Demonstrations presented so far, over all classes.
+    step: int = 0
+    # Index into the curriculum of the class being taught.
+    class_index: int = 0
+    # Demonstrations of that class presented so far.
+    demos_seen: int = 0
+    # Consecutive demonstrations of that class whose medium robustness reached the target.
+    streak: int = 0
+    # One learning-curve row per presented demonstration (evaluation.forgetting's format plus extras).
+    curve: list[dict[str, Any]] = field(default_factory=list)
+    # Per finished class: {"class", "demos", "reached_target"}.
+    finished: list[dict[str, Any]] = field(default_factory=list)
+    # Extremes of every command that reached the simulated motors.
+    motors: MotorRange = field(default_factory=MotorRange)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], source: str) -> TeachState:
+        """Rebuild from `to_dict()`; missing or unknown fields raise ResumeError naming the source."""
+        expected = set(cls.__dataclass_fields__)
+        if set(d) != expected:
+            diff = sorted(set(d) ^ expected)
+            raise ResumeError(f"{source}: field {diff[0]!r}: missing or unknown in the teaching state")
+        d = dict(d)
+        d["motors"] = MotorRange(**d["motors"])
+        return cls(**d)
+
+
+def save_checkpoint(run_dir: Path, learner: Any, state: TeachState) -> Path:
+    """Write learner + state for `state.step`, point latest.json at it, drop older steps; returns the step dir."""
+    root = run_dir / CHECKPOINT_DIR
+    step_dir = root / f"step_{state.step:04d}"
+    if step_dir.exists():
+        shutil.rmtree(step_dir)
+    learner.save(step_dir / LEARNER_DIR)
+    write_json(step_dir / STATE_FILE, state.to_dict())
+    write_json(root / POINTER, {"step": state.step, "dir": step_dir.name})
+    for old in root.glob("step_*"):
+        if old != step_dir:
+            shutil.rmtree(old, ignore_errors=True)
+    return step_dir
+
+
+def latest_step_dir(run_dir: Path) -> Path:
+    """The newest complete checkpoint folder of a run; ResumeError when there is none."""
+    pointer = run_dir / CHECKPOINT_DIR / POINTER
+    if not pointer.is_file():
+        raise ResumeError(f"{pointer}: no checkpoint in this run folder (was it started with `teach`?)")
+    try:
+        data = json.loads(pointer.read_text())
+        step_dir = pointer.parent / str(data["dir"])
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise ResumeError(f"{pointer}: field 'dir': unreadable checkpoint pointer ({exc})") from exc
+    if not (step_dir / STATE_FILE).is_file():
+        raise ResumeError(f"{pointer}: field 'dir': {step_dir.name!r} has no {STATE_FILE}")
+    return step_dir
+
+
+def load_state(step_dir: Path) -> TeachState:
+    """Read the teaching state of one checkpoint folder."""
+    path = step_dir / STATE_FILE
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ResumeError(f"{path}: not valid JSON ({exc})") from exc
+    if not isinstance(data, dict):
+        raise ResumeError(f"{path}: the teaching state must be a JSON object")
+    return TeachState.from_dict(data, str(path))

@@ -1,0 +1,187 @@
+"""Import demonstrations into `Motions`: the ICDL 2022 pickle layout and OpenPose ``--write_json`` folders.
+
+Every file is validated before anything is returned; an error names the file, the field and the
+value. Pickles go through `pepper_sim.safe_pickle` (never plain ``pickle.load``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from pepper_sim.motion_file import MAX_FRAMES, SPLITS, Motions
+from pepper_sim.pose_angles import COLUMNS, LAYOUTS, KeypointError, keypoints_to_columns
+from pepper_sim.safe_pickle import load_array_pickle
+
+SPLIT_FOLDERS = {"train": "traindata", "test": "testdata"}
+POSES_FILE = "poses.pkl"
+FOLDER_PATTERN = re.compile(r"^(?P<label>[A-Za-z][A-Za-z0-9-]*)_(?P<index>\d+)$")
+FLAG_VALUES = (0.0, 100.0)
+MAX_ABS_ANGLE = 180.0
+
+
+class ImportFormatError(ValueError):
+    """A demonstration file or folder is malformed; the message names file, field and value."""
+
+
+def parse_folder_name(path: Path) -> tuple[str, int]:
+    """``wave_12`` -> ("wave", 12); anything else raises ImportFormatError."""
+    match = FOLDER_PATTERN.match(path.name)
+    if match is None:
+        raise ImportFormatError(f"{path}: field 'folder name': {path.name!r} is not '<label>_<index>' (no label)")
+    return match["label"], int(match["index"])
+
+
+def validate_columns(array: np.ndarray, source: str) -> np.ndarray:
+    """Check a (T, 8) dataset array (numeric, finite, 1 <= T <= MAX_FRAMES, angles within ±180, flags 0/100)."""
+    if not isinstance(array, np.ndarray) or array.dtype.kind not in "fiu":
+        raise ImportFormatError(f"{source}: field 'poses': non-numeric content (dtype {getattr(array, 'dtype', '?')})")
+    if array.ndim != 2 or array.shape[1] != len(COLUMNS):
+        raise ImportFormatError(f"{source}: field 'poses': shape must be (T, {len(COLUMNS)}), got {array.shape}")
+    t = array.shape[0]
+    if t == 0:
+        raise ImportFormatError(f"{source}: field 'poses': empty sequence (T=0)")
+    if t > MAX_FRAMES:
+        raise ImportFormatError(f"{source}: field 'poses': T={t} exceeds the maximum of {MAX_FRAMES} frames")
+    a = array.astype(np.float64)
+    bad = np.argwhere(~np.isfinite(a))
+    if bad.size:
+        j, c = bad[0]
+        raise ImportFormatError(f"{source}: field '{COLUMNS[c]}': non-finite value {a[j, c]} at frame {j}")
+    bad = np.argwhere(np.abs(a[:, :4]) > MAX_ABS_ANGLE)
+    if bad.size:
+        j, c = bad[0]
+        raise ImportFormatError(
+            f"{source}: field '{COLUMNS[c]}': value {a[j, c]} at frame {j} outside ±{MAX_ABS_ANGLE}")
+    bad = np.argwhere(~np.isin(a[:, 4:], FLAG_VALUES))
+    if bad.size:
+        j, c = bad[0]
+        raise ImportFormatError(f"{source}: field '{COLUMNS[c + 4]}': value {a[j, c + 4]} at frame {j} is not 0 or 100")
+    return a
+
+
+def motions_from_columns(columns: list[np.ndarray], labels: list[str], *, fps: float = 10.0,
+                         split: list[str] | None = None, source: str = "<memory>",
+                         with_hands: bool = True) -> Motions:
+    """Turn validated (T_i, 8) arrays into Motions (angles, arm_up, hand_open)."""
+    return Motions.from_sequences(
+        [c[:, :4].astype(np.float32) for c in columns],
+        labels,
+        fps=fps,
+        arm_up=[c[:, 4:6] >= 50 for c in columns],
+        hand_open=[c[:, 6:8] >= 50 for c in columns] if with_hands else None,
+        split=split,
+        source=source,
+    )
+
+
+def load_icdl2022(root: str | os.PathLike[str]) -> Motions:
+    """Read ``traindata|testdata/<label>_<i>/poses.pkl`` under ``root``; ``split`` is filled from the folder.
+
+    Order: train before test, then label (alphabetical), then the folder's index.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        raise FileNotFoundError(f"{root}: ICDL 2022 folder not found")
+    found = [(s, root / f) for s, f in SPLIT_FOLDERS.items() if (root / f).is_dir()]
+    if not found:
+        raise ImportFormatError(f"{root}: field 'layout': neither {' nor '.join(SPLIT_FOLDERS.values())} exists")
+    entries: list[tuple[int, str, int, Path]] = []
+    for split, folder in found:
+        for demo in sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith(".")):
+            label, index = parse_folder_name(demo)
+            entries.append((SPLITS.index(split), label, index, demo))
+    if not entries:
+        raise ImportFormatError(f"{root}: field 'demonstrations': no '<label>_<index>' folders found")
+    entries.sort(key=lambda e: e[:3])
+    columns = [validate_columns(load_array_pickle(demo / POSES_FILE), str(demo / POSES_FILE))
+               for _, _, _, demo in entries]
+    return motions_from_columns(columns, [e[1] for e in entries], fps=10.0,
+                                split=[SPLITS[e[0]] for e in entries], source=str(root))
+
+
+def _frame_keypoints(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """One OpenPose JSON -> ((K, 3) body keypoints of people[0], (2, 21, 3) hands or None)."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ImportFormatError(f"{path}: not valid JSON ({exc})") from None
+    people = doc.get("people") if isinstance(doc, dict) else None
+    if not isinstance(people, list):
+        raise ImportFormatError(f"{path}: field 'people': missing or not a list")
+    if not people:
+        raise ImportFormatError(f"{path}: field 'people': no person detected (empty list)")
+    person = people[0]
+    if not isinstance(person, dict) or "pose_keypoints_2d" not in person:
+        raise ImportFormatError(f"{path}: field 'people[0].pose_keypoints_2d': missing")
+    body = _numbers(person["pose_keypoints_2d"], path, "people[0].pose_keypoints_2d")
+    if body.size not in {3 * k for k in LAYOUTS.values()}:
+        raise ImportFormatError(f"{path}: field 'people[0].pose_keypoints_2d': {body.size} numbers, expected "
+                                f"{' or '.join(str(3 * k) for k in LAYOUTS.values())} (COCO-18 or BODY_25)")
+    keys = ("hand_right_keypoints_2d", "hand_left_keypoints_2d")
+    if not all(isinstance(person.get(k), list) and len(person[k]) == 63 for k in keys):
+        return body.reshape(-1, 3), None
+    hands = np.stack([_numbers(person[k], path, f"people[0].{k}").reshape(21, 3) for k in keys])
+    return body.reshape(-1, 3), hands
+
+
+def _numbers(values: object, path: Path, field: str) -> np.ndarray:
+    if not isinstance(values, list) or not all(isinstance(v, int | float) and not isinstance(v, bool)
+                                               for v in values):
+        raise ImportFormatError(f"{path}: field '{field}': not a list of numbers")
+    array = np.asarray(values, dtype=np.float64)
+    if not np.isfinite(array).all():
+        raise ImportFormatError(f"{path}: field '{field}': non-finite value")
+    return array
+
+
+def _frame_order(path: Path) -> list[str | int]:
+    """Natural sort key: ``frame_10.json`` after ``frame_2.json`` (OpenPose's own names are zero-padded)."""
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path.name)]
+
+
+def _openpose_sequence(folder: Path) -> tuple[np.ndarray, bool]:
+    """One folder of per-frame JSONs -> ((T, 8) validated columns, whether every frame had hand keypoints)."""
+    files = sorted(folder.glob("*.json"), key=_frame_order)
+    if not files:
+        raise ImportFormatError(f"{folder}: field 'frames': no OpenPose *.json files")
+    if len(files) > MAX_FRAMES:
+        raise ImportFormatError(f"{folder}: field 'frames': T={len(files)} exceeds the maximum of {MAX_FRAMES} frames")
+    frames = [_frame_keypoints(f) for f in files]
+    sizes = {kp.shape[0] for kp, _ in frames}
+    if len(sizes) != 1:
+        raise ImportFormatError(f"{folder}: field 'pose_keypoints_2d': frames mix layouts ({sorted(sizes)} keypoints)")
+    layout = {k: name for name, k in LAYOUTS.items()}[sizes.pop()]
+    hands = None if any(h is None for _, h in frames) else np.stack([h for _, h in frames])
+    try:
+        columns = keypoints_to_columns(np.stack([kp for kp, _ in frames]), layout, hands=hands)
+    except KeypointError as exc:
+        raise ImportFormatError(f"{folder}: {exc}") from None
+    return validate_columns(columns, str(folder)), hands is not None
+
+
+def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, fps: float = 10.0) -> Motions:
+    """Read an OpenPose ``--write_json`` folder (one JSON per frame) as one sequence, or a folder of such folders.
+
+    Without ``label`` each sequence folder's name must be ``<label>_<index>``. Missing keypoints
+    are interpolated (see `pepper_sim.pose_angles`). Hand columns are filled only when every frame
+    carries hand keypoints; otherwise ``hand_open`` is absent.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: OpenPose folder not found")
+    if label is not None and not FOLDER_PATTERN.match(f"{label}_0"):
+        raise ImportFormatError(f"{folder}: field 'label': {label!r} is not a valid label")
+    has_json = any(folder.glob("*.json"))
+    seq_dirs = [folder] if has_json else sorted(
+        p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))
+    if not seq_dirs:
+        raise ImportFormatError(f"{folder}: field 'frames': no OpenPose *.json files or sequence folders")
+    labels = [label if label is not None else parse_folder_name(d)[0] for d in seq_dirs]
+    sequences = [_openpose_sequence(d) for d in seq_dirs]
+    return motions_from_columns([c for c, _ in sequences], labels, fps=fps, source=str(folder),
+                                with_hands=all(h for _, h in sequences))

@@ -1,0 +1,121 @@
+"""2D body keypoints -> the ICDL 2022 dataset's 8 columns (formulas of the dataset README).
+
+Keypoint indices 1..7 are the same in OpenPose's COCO-18 and BODY_25 orders: 1 neck,
+2 right shoulder, 3 right elbow, 4 right wrist, 5 left shoulder, 6 left elbow, 7 left wrist
+(the person's sides; the person faces the camera, so the robot-left columns use the person's right
+arm, as in the dataset). Image y grows downwards.
+
+Missing keypoints (confidence 0) are **interpolated**: each keypoint's x and y are linearly
+interpolated over time from the frames where it was detected (held constant before the first and
+after the last detection). A keypoint that is never detected in the sequence raises
+``MissingKeypointError``. The dataset itself set the raw angle to 0 instead, which turns one
+dropped detection into a 90-180 degree spike; interpolation keeps the features honest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+LAYOUTS = {"coco18": 18, "body25": 25}
+NECK, R_SHOULDER, R_ELBOW, R_WRIST, L_SHOULDER, L_ELBOW, L_WRIST = 1, 2, 3, 4, 5, 6, 7
+USED_KEYPOINTS = (NECK, R_SHOULDER, R_ELBOW, R_WRIST, L_SHOULDER, L_ELBOW, L_WRIST)
+KEYPOINT_NAMES = {1: "neck", 2: "right shoulder", 3: "right elbow", 4: "right wrist",
+                  5: "left shoulder", 6: "left elbow", 7: "left wrist"}
+COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll",
+           "LArmDirection", "RArmDirection", "LHandOpen", "RHandOpen")
+HAND_TIPS = (4, 8, 12, 16, 20)  # OpenPose hand model: fingertips
+HAND_KNUCKLES = (5, 9, 13, 17)  # and the finger bases (MCP joints); 0 is the wrist
+HAND_OPEN_RATIO = 1.5  # open when fingertips are this much farther from the wrist than the knuckles
+
+
+class KeypointError(ValueError):
+    """Keypoint arrays have the wrong shape, layout or content."""
+
+
+class MissingKeypointError(KeypointError):
+    """A keypoint needed for the angles is never detected in the sequence."""
+
+
+def interior_angle(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Angle a-b-c at b in degrees, in [0, 180], between the image vectors b->a and b->c ((T, 2) each)."""
+    u, v = a - b, c - b
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    dot = (u * v).sum(axis=1)
+    return np.degrees(np.abs(np.arctan2(cross, dot)))
+
+
+def fill_missing(points: np.ndarray, confidence: np.ndarray, *, names: dict[int, str] | None = None,
+                 indices: tuple[int, ...] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Interpolate (T, K, 2) points over time where confidence <= 0; returns (filled, missing (T, K) bool).
+
+    Only the keypoints in ``indices`` (default all) must be detected at least once.
+    """
+    t, k, _ = points.shape
+    missing = ~(confidence > 0)
+    filled = points.astype(np.float64, copy=True)
+    frames = np.arange(t)
+    for j in range(k) if indices is None else indices:
+        seen = ~missing[:, j]
+        if not seen.any():
+            name = (names or {}).get(j, f"keypoint {j}")
+            raise MissingKeypointError(f"field 'keypoints': {name} (index {j}) is missing in all {t} frames")
+        if seen.all():
+            continue
+        for d in range(2):
+            filled[:, j, d] = np.interp(frames, frames[seen], points[seen, j, d])
+    return filled, missing
+
+
+def _check(keypoints: np.ndarray, layout: str) -> np.ndarray:
+    if layout not in LAYOUTS:
+        raise KeypointError(f"field 'layout': {layout!r} is not one of {sorted(LAYOUTS)}")
+    kp = np.asarray(keypoints)
+    if kp.dtype.kind not in "fiu":
+        raise KeypointError(f"field 'keypoints': non-numeric dtype {kp.dtype}")
+    if kp.ndim != 3 or kp.shape[1] != LAYOUTS[layout] or kp.shape[2] != 3:
+        raise KeypointError(f"field 'keypoints': shape must be (T, {LAYOUTS[layout]}, 3) for {layout}, got {kp.shape}")
+    if kp.shape[0] == 0:
+        raise KeypointError("field 'keypoints': empty sequence (T=0)")
+    if not np.isfinite(kp).all():
+        frame = int(np.argwhere(~np.isfinite(kp))[0, 0])
+        raise KeypointError(f"field 'keypoints': non-finite value at frame {frame}")
+    return kp.astype(np.float64)
+
+
+def hand_open(hand: np.ndarray) -> np.ndarray:
+    """(T, 21, 3) OpenPose hand keypoints -> (T,) bool open; frames without the needed points count as closed."""
+    hand = np.asarray(hand, dtype=np.float64)
+    if hand.ndim != 3 or hand.shape[1:] != (21, 3):
+        raise KeypointError(f"field 'hand_keypoints': shape must be (T, 21, 3), got {hand.shape}")
+    xy, conf = hand[..., :2], hand[..., 2]
+    wrist = xy[:, :1]
+    tips = np.linalg.norm(xy[:, HAND_TIPS] - wrist, axis=2).mean(axis=1)
+    knuckles = np.linalg.norm(xy[:, HAND_KNUCKLES] - wrist, axis=2).mean(axis=1)
+    needed = (conf[:, (0, *HAND_TIPS, *HAND_KNUCKLES)] > 0).all(axis=1)
+    return needed & (tips > HAND_OPEN_RATIO * knuckles)
+
+
+def keypoints_to_columns(keypoints: np.ndarray, layout: str = "coco18",
+                         hands: np.ndarray | None = None) -> np.ndarray:
+    """(T, K, 3) keypoints (x, y, confidence) -> (T, 8) dataset columns (see the module docstring).
+
+    ``hands`` (T, 2, 21, 3) are the person's (right, left) hand keypoints; without them the hand
+    columns 6-7 are 0 (closed / unknown).
+    """
+    kp = _check(keypoints, layout)
+    xy, _ = fill_missing(kp[..., :2], kp[..., 2], names=KEYPOINT_NAMES, indices=USED_KEYPOINTS)
+    p = {i: xy[:, i] for i in USED_KEYPOINTS}
+    out = np.zeros((kp.shape[0], 8), dtype=np.float64)
+    out[:, 0] = interior_angle(p[NECK], p[R_SHOULDER], p[R_ELBOW]) - 90.0
+    out[:, 2] = -(interior_angle(p[NECK], p[L_SHOULDER], p[L_ELBOW]) - 90.0)
+    out[:, 1] = -(180.0 - interior_angle(p[R_SHOULDER], p[R_ELBOW], p[R_WRIST]))
+    out[:, 3] = 180.0 - interior_angle(p[L_SHOULDER], p[L_ELBOW], p[L_WRIST])
+    out[:, 4] = np.where(p[R_WRIST][:, 1] <= p[R_ELBOW][:, 1], 100.0, 0.0)
+    out[:, 5] = np.where(p[L_WRIST][:, 1] <= p[L_ELBOW][:, 1], 100.0, 0.0)
+    if hands is not None:
+        hands = np.asarray(hands)
+        if hands.ndim != 4 or hands.shape[:2] != (kp.shape[0], 2):
+            raise KeypointError(f"field 'hands': shape must be ({kp.shape[0]}, 2, 21, 3), got {hands.shape}")
+        out[:, 6] = np.where(hand_open(hands[:, 0]), 100.0, 0.0)
+        out[:, 7] = np.where(hand_open(hands[:, 1]), 100.0, 0.0)
+    return out

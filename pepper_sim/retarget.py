@@ -1,0 +1,198 @@
+"""Retargeting: the dataset's 4 planar angles <-> Pepper's 10 arm joints.
+
+**Frames.** The robot faces +x, +y is its left, +z up; the frontal plane is the y-z plane and
+"seen from the front" means projected onto it (drop x). The dataset mirrors the person: the
+robot-left columns use the person's right arm, so the robot shows what a mirror would.
+
+**Forward map (planar -> joints), derived from the kinematics table of issue 2.** Put the shoulder
+pitch at +pi/2 (arm down) or -pi/2 (arm up). ShoulderPitch turns about y, so either way the bicep
+frame's z axis (the ShoulderRoll axis) becomes world +-x: ShoulderRoll then turns the upper arm
+*inside* the frontal plane, and with ElbowYaw = 0 the ElbowRoll axis is that same axis tilted by
+the elbow frame's fixed pitch of -0.157 rad. Everything is planar except that tilt, which gives
+two exact, closed-form corrections:
+
+- the elbow sits 0.015 m beside the upper-arm axis (origin 0.1812, +-0.015, 0.00013), so the
+  projected upper arm is ``DELTA = atan2(0.015, 0.1812)`` = 4.73 deg further outward than the
+  ShoulderRoll angle: ``ShoulderRoll = s * (shoulder - DELTA)``;
+- the forearm (0.15 m along x of the tilted frame) projects to the in-plane angle
+  ``gamma = atan2(sin(e), cos(TILT) * cos(e))`` from the bicep axis, and the measured bend is
+  ``gamma - DELTA``; so ``ElbowRoll = -s * atan2(cos(TILT) * sin(bend - DELTA), cos(bend - DELTA))``.
+
+Here s = +1 for the left arm, -1 for the right (mirror symmetry), shoulder = s * column (deg,
+positive outward) and bend = -s * elbow column (positive bent). ElbowYaw and WristYaw stay 0.
+
+**Up or down.** ElbowRoll bends one way only: with the arm down the forearm folds towards the body
+and the wrist stays below the elbow; with the arm up (pitch -pi/2) it folds towards the head and
+the wrist stays above. So the data's arm-direction flag (wrist above elbow) picks the pitch sign
+frame by frame. Without flags, ``arm_up_from_majority`` gives each class's per-arm majority over its
+training frames. The planar angles are unsigned image angles, so both choices show the same 2D
+angles; a person's "upper arm below horizontal, forearm up" comes out as the mirror pose above it.
+
+**Inverse (joints -> planar).** Forward kinematics in MuJoCo, the shoulder, elbow and wrist sites
+projected onto the frontal plane, the neck taken as the midpoint of the shoulders (OpenPose's
+neck keypoint lies between the shoulders), then the dataset README's formulas
+(``pepper_sim.pose_angles.keypoints_to_columns``).
+
+**What the robot can show.** Because of the 15 mm elbow offset an arm never looks perfectly
+straight or perfectly vertical: ``planar_range_deg()`` gives the box of planar angles whose
+joints lie inside the limits (about 5.2..90 deg at the shoulder, 5.2..93.6 deg of bend). Inside
+it the round trip planar -> joints -> FK -> planar is exact (tested to 1 deg); outside it the
+safety layer clamps the joints and reports it.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+
+from pepper_sim.joints import ARM_JOINTS, SITES, robot_path
+from pepper_sim.motion_file import MotionFileError, Motions
+from pepper_sim.pose_angles import keypoints_to_columns
+
+DELTA = float(np.arctan2(0.015, 0.1812))  # rad: projected offset of the elbow beside the upper-arm axis
+TILT = 0.157079  # rad: fixed pitch of the elbow frame (origin rpy 0 -0.157079 0)
+PITCH_DOWN, PITCH_UP = np.pi / 2, -np.pi / 2
+_ARMS = (("L", 1.0), ("R", -1.0))  # side, mirror sign s
+_INDEX = {name: i for i, name in enumerate(ARM_JOINTS)}
+
+
+class RetargetError(ValueError):
+    """Planar angles or flags have the wrong shape or non-finite values."""
+
+
+def _check_planar(planar_deg: np.ndarray) -> np.ndarray:
+    planar = np.asarray(planar_deg, dtype=np.float64)
+    if planar.ndim != 2 or planar.shape[1] != 4 or planar.shape[0] == 0:
+        raise RetargetError(f"field 'planar_deg': shape must be (T, 4) with T >= 1, got {planar.shape}")
+    if not np.isfinite(planar).all():
+        frame = int(np.argwhere(~np.isfinite(planar))[0, 0])
+        raise RetargetError(f"field 'planar_deg': non-finite value at frame {frame}: {planar[frame].tolist()}")
+    return planar
+
+
+def _check_arm_up(arm_up: np.ndarray | None, frames: int) -> np.ndarray:
+    if arm_up is None:
+        return np.zeros((frames, 2), dtype=bool)
+    flags = np.asarray(arm_up)
+    if flags.dtype != bool:
+        raise RetargetError(f"field 'arm_up': dtype must be bool, got {flags.dtype}")
+    if flags.shape == (2,):
+        return np.broadcast_to(flags, (frames, 2))
+    if flags.shape != (frames, 2):
+        raise RetargetError(f"field 'arm_up': shape must be (2,) or ({frames}, 2), got {flags.shape}")
+    return flags
+
+
+def _elbow_roll_magnitude(bend: np.ndarray) -> np.ndarray:
+    """|ElbowRoll| (rad) that makes the projected bend equal ``bend`` (rad)."""
+    return np.arctan2(np.cos(TILT) * np.sin(bend - DELTA), np.cos(bend - DELTA))
+
+
+def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None) -> np.ndarray:
+    """(T, 4) planar degrees and (T, 2) or (2,) bool arm-up flags (None: both down) -> (T, 10) rad.
+
+    The joints are not clamped: out-of-reach angles give out-of-range joints, which the safety
+    layer clamps and counts.
+    """
+    planar = np.radians(_check_planar(planar_deg))
+    flags = _check_arm_up(arm_up, planar.shape[0])
+    out = np.zeros((planar.shape[0], len(ARM_JOINTS)))
+    for k, (side, s) in enumerate(_ARMS):
+        shoulder = s * planar[:, 2 * k]
+        bend = -s * planar[:, 2 * k + 1]
+        out[:, _INDEX[f"{side}ShoulderPitch"]] = np.where(flags[:, k], PITCH_UP, PITCH_DOWN)
+        out[:, _INDEX[f"{side}ShoulderRoll"]] = s * (shoulder - DELTA)
+        out[:, _INDEX[f"{side}ElbowRoll"]] = -s * _elbow_roll_magnitude(bend)
+    return out
+
+
+def planar_range_deg(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """(4, 2) [low, high] planar degrees per column whose retargeted joints lie in [lower, upper] (rad, (10,)).
+
+    Shoulders stop at 90 deg: beyond horizontal the unsigned image angle folds back.
+    """
+    box = np.zeros((4, 2))
+    c = np.cos(TILT)
+    for k, (side, s) in enumerate(_ARMS):
+        i, j = _INDEX[f"{side}ShoulderRoll"], _INDEX[f"{side}ElbowRoll"]
+        roll = np.sort([s * lower[i], s * upper[i]])  # outward magnitudes
+        elbow = np.sort([-s * lower[j], -s * upper[j]])
+        shoulder = np.array([roll[0] + DELTA, min(roll[1] + DELTA, np.pi / 2)])
+        bend = DELTA + np.arctan2(np.sin(elbow), c * np.cos(elbow))  # inverse of _elbow_roll_magnitude
+        box[2 * k] = np.sort(s * np.degrees(shoulder))
+        box[2 * k + 1] = np.sort(-s * np.degrees(bend))
+    return box
+
+
+def sites_to_planar(sites: np.ndarray) -> np.ndarray:
+    """(T, 6, 3) world positions of L shoulder, elbow, wrist, R shoulder, elbow, wrist -> (T, 8) columns.
+
+    Columns as in the dataset (4 planar degrees, arm direction 0/100, hand columns 0).
+    """
+    sites = np.asarray(sites, dtype=np.float64)
+    if sites.ndim != 3 or sites.shape[1:] != (6, 3):
+        raise RetargetError(f"field 'sites': shape must be (T, 6, 3), got {sites.shape}")
+    # Frontal-plane image: x = world y, y = -world z (image y grows downwards).
+    image = np.stack([sites[..., 1], -sites[..., 2]], axis=-1)
+    keypoints = np.ones((sites.shape[0], 18, 3))
+    keypoints[:, 1, :2] = 0.5 * (image[:, 0] + image[:, 3])  # neck between the shoulders
+    keypoints[:, 2:5, :2] = image[:, 0:3]  # robot-left arm plays the person's right (mirror)
+    keypoints[:, 5:8, :2] = image[:, 3:6]
+    return keypoints_to_columns(keypoints, layout="coco18")
+
+
+@lru_cache(maxsize=1)
+def _default_model() -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_path(str(robot_path()))
+
+
+def site_ids(model: mujoco.MjModel) -> np.ndarray:
+    """Site ids of the 6 arm sites, in ``sites_to_planar`` order."""
+    names = [*SITES["L"], *SITES["R"]]
+    return np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n) for n in names])
+
+
+def joint_qpos_addresses(model: mujoco.MjModel, joints: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
+    """qpos addresses of the named hinge joints; raises ValueError naming a joint the model lacks."""
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joints]
+    missing = [n for n, i in zip(joints, ids, strict=True) if i < 0]
+    if missing:
+        raise ValueError(f"model: joint {missing[0]!r} not found")
+    return model.jnt_qposadr[ids]
+
+
+def joints_to_planar(joints_rad: np.ndarray, model: mujoco.MjModel | None = None) -> np.ndarray:
+    """(T, 10) arm joints (rad) -> (T, 8) measured columns, via forward kinematics of the sites.
+
+    The first 4 columns are the planar degrees, 4-5 the arm directions (100 = wrist above elbow).
+    """
+    q = np.asarray(joints_rad, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != len(ARM_JOINTS):
+        raise RetargetError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
+    model = _default_model() if model is None else model
+    data = mujoco.MjData(model)
+    adr, sid = joint_qpos_addresses(model), site_ids(model)
+    sites = np.empty((q.shape[0], 6, 3))
+    for t, row in enumerate(q):
+        data.qpos[adr] = row
+        mujoco.mj_kinematics(model, data)
+        sites[t] = data.site_xpos[sid]
+    return sites_to_planar(sites)
+
+
+def arm_up_from_majority(motions: Motions) -> dict[str, np.ndarray]:
+    """Each class's (2,) bool (left, right): True where most of its valid frames have the wrist above the elbow.
+
+    Pass the training motions; classes come in order of first appearance.
+    """
+    if motions.arm_up is None:
+        raise MotionFileError(f"{motions.source}: field 'arm_up' is absent, cannot take the class majority")
+    valid = np.arange(motions.angles_deg.shape[1])[None, :] < motions.lengths[:, None]
+    out = {}
+    for label in motions.classes:
+        rows = motions.labels == label
+        flags = motions.arm_up[rows][valid[rows]]  # (frames, 2)
+        out[label] = flags.mean(axis=0) > 0.5
+    return out

@@ -1,0 +1,294 @@
+"""Pepper in MuJoCo: load the scene, command the arm joints through the safety layer, step, replay.
+
+A trajectory is a sequence of frame targets (T, 10) over ``ARM_JOINTS`` at ``fps`` frames per
+second. Frame k is reached at time (k + 1) / fps; between frames the position targets are
+interpolated linearly at every physics step (fixed timestep of the model), starting from the
+current command (``home`` after ``reset``). The whole segment runs in C through
+``mujoco.rollout``; the measured joints are sampled at the frame times.
+
+The model is monitored with sensors added at load time: one ``actuatorfrc`` per arm actuator
+(peak force / effort) and one ``contact`` sensor per pair "arm subtree vs a robot body outside
+both arms" and "left arm vs right arm" (self-collisions).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from pepper_sim.joints import ARM_JOINTS, scene_path
+from pepper_sim.retarget import joint_qpos_addresses, site_ids, sites_to_planar
+from pepper_sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport
+
+HOME_KEY = "home"
+LEAD_IN_SPEED = 0.5  # fraction of each joint's velocity limit the lead-in moves at on average
+LEAD_IN_MIN_S = 0.3  # s, shortest lead-in move (small moves too must start gently)
+LEAD_IN_HOLD_S = 0.3  # s the lead-in holds the first pose before frame 0, for the servos to settle
+LEAD_IN_RATE = 100.0  # frames per second of the lead-in (fine, so its ease stays smooth at the servos)
+_FORCE_PREFIX, _CONTACT_PREFIX = "safety/force/", "safety/contact/"
+
+
+class SimulationError(RuntimeError):
+    """The physics went unstable (MuJoCo warning or non-finite state)."""
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    """What one replayed trajectory did (frame arrays are (T, ...), joints in ``ARM_JOINTS`` order)."""
+
+    fps: float  # frame rate of the targets
+    commanded_rad: np.ndarray  # (T, 10) what reached the motors after the safety layer
+    measured_rad: np.ndarray  # (T, 10) joint positions at each frame's time
+    planar_deg: np.ndarray  # (T, 4) measured planar angles (inverse retargeting of the sites)
+    arm_up: np.ndarray  # (T, 2) bool, measured wrist above elbow (left, right)
+    tracking_rms_deg: np.ndarray  # (10,) RMS of commanded - measured over the frames
+    tracking_max_deg: np.ndarray  # (10,) max |commanded - measured| over the frames
+    safety: SafetyReport  # what the safety layer had to change, and what touched
+    qpos: np.ndarray  # (S + 1, nq) full state positions at the start and after every physics step
+    step_dt: float  # physics timestep (s)
+    lead_in_s: float = 0.0  # seconds of the move from the start pose to frame 0 that precede the frames
+
+    @property
+    def frames(self) -> int:
+        """Number of frames T."""
+        return int(self.commanded_rad.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Simulated seconds covered by ``qpos`` (lead-in included)."""
+        return (len(self.qpos) - 1) * self.step_dt
+
+
+def _subtree(parent: np.ndarray, root: int) -> set[int]:
+    out = {root}
+    for b in range(root + 1, len(parent)):  # MuJoCo numbers children after their parents
+        if parent[b] in out:
+            out.add(b)
+    return out
+
+
+def _monitor_pairs(model: mujoco.MjModel) -> list[tuple[str, str, str, bool]]:
+    """(sensor suffix, arm subtree root, other body, other is a whole subtree) for every pair to watch."""
+    parent = model.body_parentid
+    arm_root = {}
+    for side in ("L", "R"):
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{side}ShoulderPitch")
+        arm_root[side] = int(model.jnt_bodyid[jid])
+    robot_root = arm_root["L"]
+    while parent[robot_root] != 0:
+        robot_root = int(parent[robot_root])
+    arms = _subtree(parent, arm_root["L"]) | _subtree(parent, arm_root["R"])
+    body_names = {b: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(model.nbody)}
+    bodies = sorted(b for b in _subtree(parent, robot_root) - arms if np.any(model.geom_bodyid == b))
+    lname, rname = body_names[arm_root["L"]], body_names[arm_root["R"]]
+    pairs = [(f"{lname}/{rname}", lname, rname, True)]
+    for side_root in (lname, rname):
+        pairs += [(f"{side_root}/{body_names[b]}", side_root, body_names[b], False) for b in bodies]
+    return pairs
+
+
+def _load(scene: str | Path | None) -> tuple[mujoco.MjModel, list[str]]:
+    path = Path(scene) if scene is not None else scene_path()
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: scene file not found")
+    spec = mujoco.MjSpec.from_file(str(path))
+    plain = spec.compile()
+    for joint in ARM_JOINTS:
+        spec.add_sensor(name=_FORCE_PREFIX + joint, type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
+                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=joint)
+    pairs = _monitor_pairs(plain)
+    for suffix, arm, other, subtree in pairs:
+        spec.add_sensor(name=_CONTACT_PREFIX + suffix, type=mujoco.mjtSensor.mjSENS_CONTACT,
+                        objtype=mujoco.mjtObj.mjOBJ_XBODY, objname=arm,
+                        reftype=mujoco.mjtObj.mjOBJ_XBODY if subtree else mujoco.mjtObj.mjOBJ_BODY,
+                        refname=other, intprm=[1, 0, 1])  # data="found", reduce="none", num=1
+    return spec.compile(), [pair[0] for pair in pairs]
+
+
+def _check_fps(fps: float) -> None:
+    if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
+        raise ValueError(f"field 'fps': must be a positive number, got {fps!r}")
+
+
+class PepperSimulator:
+    """The scene with Pepper, its arm actuators behind a ``SafetyFilter``."""
+
+    def __init__(self, scene: str | Path | None = None, limits: SafetyLimits | None = None) -> None:
+        self.model, self.contact_pairs = _load(scene)
+        self.data = mujoco.MjData(self.model)
+        self.filter = SafetyFilter(limits)
+        m = self.model
+        self.arm_qpos = joint_qpos_addresses(m, ARM_JOINTS)
+        self.arm_actuators = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in ARM_JOINTS])
+        if np.any(self.arm_actuators < 0):
+            raise ValueError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
+        ctrl = m.actuator_ctrlrange[self.arm_actuators]
+        lim = self.filter.limits
+        if np.any(ctrl[:, 0] > lim.low + 1e-9) or np.any(ctrl[:, 1] < lim.high - 1e-9):
+            raise ValueError("model: an arm actuator's ctrlrange is narrower than the safety limits")
+        self.home_key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, HOME_KEY)
+        if self.home_key < 0:
+            raise ValueError(f"model: keyframe {HOME_KEY!r} not found")
+        self._sites = site_ids(m)
+        force = [m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, _FORCE_PREFIX + j)] for j in ARM_JOINTS]
+        contact = [m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, _CONTACT_PREFIX + p)]
+                   for p in self.contact_pairs]
+        self._force_adr, self._contact_adr = np.array(force), np.array(contact, dtype=int)
+        self._qpos_slice = slice(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME),
+                                 mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS))
+        self._state_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._scratch = mujoco.MjData(m)
+        self._target = None
+        self.reset()
+
+    @property
+    def timestep(self) -> float:
+        """Physics timestep (s)."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def home_rad(self) -> np.ndarray:
+        """(10,) arm joints of the ``home`` keyframe."""
+        return self.model.key_qpos[self.home_key][self.arm_qpos].copy()
+
+    @property
+    def joint_rad(self) -> np.ndarray:
+        """(10,) current arm joint positions."""
+        return self.data.qpos[self.arm_qpos].copy()
+
+    @property
+    def command_rad(self) -> np.ndarray:
+        """(10,) current arm position commands (ctrl)."""
+        return self.data.ctrl[self.arm_actuators].copy()
+
+    def reset(self) -> None:
+        """Put the robot at ``home`` at rest, every position actuator commanding its home position."""
+        m, d = self.model, self.data
+        mujoco.mj_resetDataKeyframe(m, d, self.home_key)
+        for a in range(m.nu):
+            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
+                q = d.qpos[m.jnt_qposadr[m.actuator_trnid[a, 0]]]
+                d.ctrl[a] = np.clip(q, *m.actuator_ctrlrange[a]) if m.actuator_ctrllimited[a] else q
+        mujoco.mj_forward(m, d)
+        self._target = self.command_rad
+
+    def set_targets(self, targets: dict[str, float]) -> None:
+        """Set the arm targets of the named joints (rad); others keep theirs. ``step`` moves towards them."""
+        unknown = sorted(set(targets) - set(ARM_JOINTS))
+        if unknown:
+            raise ValueError(f"field 'targets': unknown arm joint {unknown[0]!r}")
+        target = self._target.copy()
+        for name, value in targets.items():
+            target[ARM_JOINTS.index(name)] = value
+        self.filter.check_finite(target[None])
+        self._target = target
+
+    def step(self, n: int = 1) -> ReplayResult:
+        """Advance ``n`` physics steps towards the targets (through the safety layer)."""
+        if not (isinstance(n, int) and n >= 1):
+            raise ValueError(f"field 'n': must be a positive integer of steps, got {n!r}")
+        return self.run(self._target[None], fps=1.0 / (n * self.timestep))
+
+    def lead_in(self, first_rad: np.ndarray) -> np.ndarray:
+        """(L, 10) frames at ``LEAD_IN_RATE`` easing from the current command to ``first_rad`` (clamped).
+
+        A cosine ease (starts and stops at rest) of at least ``LEAD_IN_MIN_S``, at no more than
+        ``LEAD_IN_SPEED`` of each velocity limit on average, then ``LEAD_IN_HOLD_S`` of holding for
+        the servos to settle.
+        """
+        lim = self.filter.limits
+        start, goal = self.command_rad, self.filter.clamp(np.asarray(first_rad)[None])[0][0]
+        move_s = max(LEAD_IN_MIN_S, float(np.max(np.abs(goal - start) / (LEAD_IN_SPEED * lim.velocity))))
+        n_move, n_hold = int(np.ceil(move_s * LEAD_IN_RATE)), int(np.ceil(LEAD_IN_HOLD_S * LEAD_IN_RATE))
+        ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
+        return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
+
+    def replay(self, targets_rad: np.ndarray, fps: float = 10.0, lead_in: bool = True) -> ReplayResult:
+        """Reset to ``home``, ease to frame 0 (``lead_in``), then execute the (T, 10) frame targets at ``fps``.
+
+        Tracking errors and the frame arrays cover the T frames; forces and contacts of the lead-in
+        count in the safety report too (it is part of executing the action).
+        """
+        _check_fps(fps)
+        self.reset()
+        targets = self.filter.check_finite(targets_rad)
+        if not lead_in:
+            return self.run(targets, fps)
+        lead = self.lead_in(targets[0])
+        dts = np.r_[np.full(len(lead), 1.0 / LEAD_IN_RATE), np.full(len(targets), 1.0 / fps)]
+        return self._execute(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps)
+
+    def run(self, targets_rad: np.ndarray, fps: float = 10.0) -> ReplayResult:
+        """Execute (T, 10) frame targets at ``fps`` from the current state; ``self.data`` ends at the last step."""
+        _check_fps(fps)
+        targets = self.filter.check_finite(targets_rad)
+        return self._execute(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps)
+
+    def _execute(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float) -> ReplayResult:
+        """Frames ``targets`` each ``dts`` after the previous; the first ``skip`` are a lead-in.
+
+        The lead-in is executed and in the safety report, left out of the frame arrays and errors.
+        """
+        m, d, h = self.model, self.data, self.timestep
+        cmd = self.filter.filter(targets, start=self.command_rad, dt=dts)
+        knots = np.r_[0.0, np.cumsum(dts)]
+        n_steps = max(1, round(knots[-1] / h))
+        values = np.vstack([self.command_rad, cmd.commanded])
+        t = np.minimum(h * np.arange(1, n_steps + 1), knots[-1])
+        ctrl = np.repeat(d.ctrl[None], n_steps, axis=0)
+        for j, a in enumerate(self.arm_actuators):
+            ctrl[:, a] = np.interp(t, knots, values[:, j])
+        start = np.empty(mujoco.mj_stateSize(m, self._state_spec))
+        mujoco.mj_getState(m, d, start, self._state_spec)
+        state, sensors = rollout.rollout(m, self._scratch, start[None], ctrl[None])
+        state, sensors = state[0], sensors[0]
+        if self._scratch.warning.number.any() or not np.isfinite(state).all():
+            raise SimulationError(f"physics unstable during replay (MuJoCo warnings {self._scratch.warning.number})")
+        mujoco.mj_setState(m, d, state[-1], self._state_spec)
+        d.ctrl[:] = ctrl[-1]
+        mujoco.mj_forward(m, d)
+        self._target = cmd.commanded[-1].copy()
+
+        qpos = np.vstack([start[self._qpos_slice], state[:, self._qpos_slice]])
+        at_frame = np.minimum(np.rint(knots[1 + skip:] / h).astype(int), n_steps)
+        commanded = cmd.commanded[skip:]
+        measured = qpos[at_frame][:, self.arm_qpos]
+        error = np.degrees(commanded - measured)
+        columns = self._columns(qpos[at_frame])
+        return ReplayResult(
+            fps=float(fps), commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
+            arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt((error**2).mean(axis=0)),
+            tracking_max_deg=np.abs(error).max(axis=0), safety=self._report(cmd, sensors, knots), qpos=qpos,
+            step_dt=h, lead_in_s=float(knots[skip]),
+        )
+
+    def _columns(self, qpos: np.ndarray) -> np.ndarray:
+        """(T, nq) positions -> (T, 8) measured dataset columns from the arm sites."""
+        m, d = self.model, self._scratch
+        sites = np.empty((len(qpos), 6, 3))
+        for t, q in enumerate(qpos):
+            d.qpos[:] = q
+            mujoco.mj_kinematics(m, d)
+            sites[t] = d.site_xpos[self._sites]
+        return sites_to_planar(sites)
+
+    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, knots: np.ndarray) -> SafetyReport:
+        names = self.filter.limits.joints
+        force = np.abs(sensors[:, self._force_adr]) / self.filter.limits.effort
+        n_frames = len(knots) - 1
+        step_end = self.timestep * np.arange(1, len(sensors) + 1)
+        frame_of_step = np.minimum(np.searchsorted(knots, step_end - 1e-9) - 1, n_frames - 1)
+        touching = np.zeros((n_frames, len(self._contact_adr)), dtype=bool)
+        np.logical_or.at(touching, frame_of_step, sensors[:, self._contact_adr] > 0)
+        return SafetyReport(
+            clamped_frames={n: int(c) for n, c in zip(names, cmd.clamped_frames, strict=True)},
+            velocity_limited_frames={n: int(c) for n, c in zip(names, cmd.velocity_limited_frames, strict=True)},
+            peak_velocity_ratio=cmd.peak_velocity_ratio,
+            peak_force_ratio=float(force.max()),
+            self_collisions=int(touching.any(axis=1).sum()),
+            collision_pairs={p: int(c) for p, c in zip(self.contact_pairs, touching.sum(axis=0), strict=True) if c},
+        )

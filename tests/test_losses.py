@@ -1,0 +1,71 @@
+"""The ELBO terms: padded frames ignored, known values of l1 / mse / gaussian, KL and free bits."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from vae.losses import elbo_loss, kl_divergence, reconstruction
+
+
+def _case() -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    x = torch.zeros(2, 5, 4)
+    mask = torch.tensor([[1, 1, 1, 1, 1], [1, 1, 0, 0, 0]], dtype=torch.bool)
+    recon = torch.full((2, 5, 4), 0.5)
+    return recon, x, mask
+
+
+def test_padded_frames_do_not_count() -> None:
+    recon, x, mask = _case()
+    base = reconstruction(recon, x, mask, "mse")
+    recon2 = recon.clone()
+    recon2[~mask] = 100.0
+    x2 = x.clone()
+    x2[~mask] = -7.0
+    assert torch.equal(reconstruction(recon2, x2, mask, "mse"), base)
+
+
+@pytest.mark.parametrize("kind,expected", [("mse", 0.25), ("l1", 0.5)])
+def test_known_values(kind: str, expected: float) -> None:
+    recon, x, mask = _case()
+    assert reconstruction(recon, x, mask, kind).item() == pytest.approx(expected)
+
+
+def test_gaussian_is_the_negative_log_likelihood() -> None:
+    recon, x, mask = _case()
+    log_sigma = torch.full((4,), math.log(0.5))
+    expected = 0.5 * (0.5 / 0.5) ** 2 + math.log(0.5) + 0.5 * math.log(2 * math.pi)
+    assert reconstruction(recon, x, mask, "gaussian", log_sigma).item() == pytest.approx(expected)
+    with pytest.raises(ValueError, match="log_sigma"):
+        reconstruction(recon, x, mask, "gaussian")
+    with pytest.raises(ValueError, match="unknown"):
+        reconstruction(recon, x, mask, "huber")
+
+
+def test_k_samples_are_averaged_and_scale_standardises() -> None:
+    _, x, mask = _case()
+    recon = torch.stack([torch.full((2, 5, 4), 0.2), torch.full((2, 5, 4), 0.4)])
+    assert reconstruction(recon, x, mask, "mse").item() == pytest.approx((0.04 + 0.16) / 2)
+    scale = torch.full((2, 4), 0.2)
+    assert reconstruction(recon[:1], x, mask, "mse", scale=scale).item() == pytest.approx(1.0)
+
+
+def test_kl_is_zero_at_the_prior_and_matches_closed_form() -> None:
+    assert kl_divergence(torch.zeros(3, 4), torch.zeros(3, 4)).item() == 0.0
+    mu, logvar = torch.tensor([[1.0, 0.0]]), torch.tensor([[0.0, math.log(4.0)]])
+    expected = 0.5 * 1.0 + 0.5 * (4.0 - 1.0 - math.log(4.0))
+    assert kl_divergence(mu, logvar).item() == pytest.approx(expected)
+
+
+def test_elbo_names_terms_and_free_bits_only_change_the_penalty() -> None:
+    recon, x, mask = _case()
+    out = {"recon": recon, "mu": torch.zeros(2, 3), "logvar": torch.zeros(2, 3)}
+    batch = {"x": x, "mask": mask}
+    terms = elbo_loss(out, batch, beta=0.5, kind="mse")
+    assert set(terms) == {"rc", "kl", "total"}
+    assert terms["total"].item() == pytest.approx(0.25)
+    free = elbo_loss(out, batch, beta=0.5, kind="mse", free_bits=0.1)
+    assert free["kl"].item() == 0.0
+    assert free["total"].item() == pytest.approx(0.25 + 0.5 * 0.3)

@@ -1,0 +1,180 @@
+"""The simulator: servo quality, settling, the safety layer in the loop, self-collisions, the real dataset."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from pepper_sim.execute import execute_motions, execute_planar
+from pepper_sim.importers import load_icdl2022
+from pepper_sim.joints import ARM_JOINTS
+from pepper_sim.motion_file import Motions
+from pepper_sim.retarget import arm_up_from_majority, planar_range_deg, planar_to_joints
+from pepper_sim.safety import UnsafeCommandError, summarize_reports
+from pepper_sim.simulator import PepperSimulator
+
+IDX = {n: i for i, n in enumerate(ARM_JOINTS)}
+
+
+@pytest.fixture(scope="module")
+def sim() -> PepperSimulator:
+    return PepperSimulator()
+
+
+@pytest.fixture(scope="module")
+def train(icdl_dir) -> Motions:
+    return load_icdl2022(icdl_dir).where(split="train")
+
+
+def smooth(planar: np.ndarray) -> np.ndarray:
+    """[1, 2, 1] / 4 over time: removes OpenPose's frame-to-frame jitter (faster than the motors can follow)."""
+    padded = np.pad(planar, ((1, 1), (0, 0)), mode="edge")
+    return 0.25 * padded[:-2] + 0.5 * padded[1:-1] + 0.25 * padded[2:]
+
+
+def in_limit_demo(train: Motions, label: str, sim: PepperSimulator) -> tuple[np.ndarray, np.ndarray]:
+    """The first training demo of ``label``, clipped to the reachable box and smoothed; its class flags."""
+    i = int(np.flatnonzero(train.labels == label)[0])
+    box = planar_range_deg(sim.filter.limits.low, sim.filter.limits.high)
+    return smooth(np.clip(train.sequence(i), box[:, 0], box[:, 1])), arm_up_from_majority(train)[label]
+
+
+@pytest.mark.parametrize("label", ["wave", "dance", "fly"])
+def test_servo_tracks_a_real_in_limit_motion_within_3_degrees(sim: PepperSimulator, train: Motions,
+                                                              label: str) -> None:
+    planar, flags = in_limit_demo(train, label, sim)
+    assert len(planar) / train.fps >= 2.7  # about 3 s
+    result = execute_planar(planar, flags, fps=train.fps, sim=sim)
+    assert result.tracking_rms_deg.shape == (10,)
+    assert result.tracking_rms_deg.max() <= 3.0, dict(zip(ARM_JOINTS, result.tracking_rms_deg.round(2), strict=True))
+    assert not any(result.safety.clamped_frames.values())  # in limits: nothing clamped
+    # what the robot shows, measured from the simulated sites, follows the demonstration
+    assert np.sqrt(((result.planar_deg - planar) ** 2).mean(axis=0)).max() <= 3.0
+
+
+def _oscillations(deviation_deg: np.ndarray, floor: float = 0.05) -> int:
+    """Most sign changes of any joint's deviation, ignoring values within ``floor`` degrees."""
+    worst = 0
+    for x in deviation_deg.T:
+        signs = np.sign(x[np.abs(x) > floor])
+        worst = max(worst, int((np.diff(signs) != 0).sum()))
+    return worst
+
+
+def test_a_small_step_settles_at_home_without_oscillation(sim: PepperSimulator) -> None:
+    sim.reset()
+    home = sim.home_rad
+    step = np.radians(3.0) * np.array([1, 1, 1, -1, 1, 1, -1, 1, 1, 1])
+    sim.data.qpos[sim.arm_qpos] = home + step
+    mujoco.mj_forward(sim.model, sim.data)
+    result = sim.run(np.repeat(home[None], 100, axis=0), fps=100.0)  # 1 s holding home
+    deviation = np.degrees(result.qpos[:, sim.arm_qpos] - home)
+    assert _oscillations(deviation) == 0
+    overshoot = -(deviation * np.sign(step)).max(axis=0)
+    assert overshoot.max() < 0.3  # below 10 % of the 3 deg step
+    assert np.abs(deviation[int(0.3 / result.step_dt):]).max() < 0.3  # settled within 0.3 s
+    assert np.abs(deviation[-1]).max() < 0.1
+
+
+def test_after_a_wave_the_arm_returns_home_and_holds_still(sim: PepperSimulator, train: Motions) -> None:
+    planar, flags = in_limit_demo(train, "wave", sim)
+    sim.replay(planar_to_joints(planar, flags))
+    home = sim.home_rad
+    back = sim.lead_in(home)
+    result = sim.run(np.vstack([back, np.repeat(home[None], 100, axis=0)]), fps=100.0)
+    holding = np.degrees(result.qpos[round(len(back) / 100.0 / result.step_dt):, sim.arm_qpos] - home)
+    assert _oscillations(holding) == 0
+    assert np.abs(holding).max() < 0.5 and np.abs(holding[-1]).max() < 0.1
+
+
+def test_nan_never_reaches_the_motors(sim: PepperSimulator) -> None:
+    sim.reset()
+    before = (sim.data.time, sim.command_rad)
+    targets = np.tile(sim.home_rad, (20, 1))
+    targets[7, IDX["LElbowRoll"]] = np.nan
+    with pytest.raises(UnsafeCommandError, match="frame 7, joint LElbowRoll"):
+        sim.run(targets)
+    assert sim.data.time == before[0]
+    np.testing.assert_array_equal(sim.command_rad, before[1])
+    with pytest.raises(UnsafeCommandError):
+        sim.replay(targets)
+    with pytest.raises(UnsafeCommandError):
+        sim.set_targets({"RShoulderRoll": float("inf")})
+
+
+def test_real_dataset_commands_reaching_the_motors_stay_in_limits(sim: PepperSimulator, train: Motions) -> None:
+    """The raw demonstrations reach 180 deg at the elbows: clamped and counted, never sent."""
+    results = execute_motions(train, sim=sim)
+    lim = sim.filter.limits
+    for r in results:
+        assert np.all(r.commanded_rad >= lim.low) and np.all(r.commanded_rad <= lim.high)
+        steps = np.abs(np.diff(r.commanded_rad, axis=0))
+        assert np.all(steps <= lim.velocity / r.fps + 1e-9)
+        # the joints never leave their ranges by more than 1 deg (inertia against MuJoCo's soft limits)
+        tol = np.radians(1.0)
+        assert np.all(r.measured_rad >= lim.lower - tol) and np.all(r.measured_rad <= lim.upper + tol)
+    summary = summarize_reports([r.safety for r in results])
+    assert summary["actions"] == 60
+    assert summary["clamped_frames"]["LElbowRoll"] > 0 and summary["clamped_frames"]["RElbowRoll"] > 0
+    assert summary["safe_fraction"] < 1.0
+    for r in results:
+        reported = r.safety.clamped_frames
+        assert reported["LElbowYaw"] == reported["RElbowYaw"] == 0  # the retargeting never asks for yaw
+
+
+def test_self_collision_is_detected_and_named(sim: PepperSimulator) -> None:
+    home = sim.home_rad
+    into_torso = home.copy()
+    into_torso[:5] = [0.48, 0.05, 0.91, -1.54, 0.94]  # left forearm folded across the front of the torso
+    result = sim.replay(np.repeat(into_torso[None], 10, axis=0))
+    assert result.safety.self_collisions > 0
+    assert any(pair.startswith("LShoulder/") for pair in result.safety.collision_pairs)
+    assert not result.safety.safe
+    calm = sim.replay(np.repeat(home[None], 10, axis=0))
+    assert calm.safety.self_collisions == 0 and calm.safety.collision_pairs == {}
+
+
+def test_holding_home_is_safe(sim: PepperSimulator) -> None:
+    result = sim.replay(np.repeat(sim.home_rad[None], 20, axis=0))
+    assert result.safety.safe, result.safety.to_dict()
+    assert result.tracking_max_deg.max() < 0.5
+
+
+def test_same_input_same_numbers(sim: PepperSimulator) -> None:
+    planar = np.array([[30.0, -40.0, -30.0, 40.0], [50.0, -60.0, -50.0, 60.0], [40.0, -20.0, -20.0, 10.0]] * 5)
+    a = execute_planar(planar, np.array([True, False]), sim=sim)
+    b = execute_planar(planar, np.array([True, False]), sim=PepperSimulator())
+    np.testing.assert_array_equal(a.qpos, b.qpos)
+    assert a.safety.to_dict() == b.safety.to_dict()
+
+
+def test_frames_are_reached_at_their_times(sim: PepperSimulator) -> None:
+    targets = np.repeat(sim.home_rad[None], 7, axis=0)
+    result = sim.replay(targets, fps=10.0)
+    assert result.commanded_rad.shape == result.measured_rad.shape == (7, 10)
+    assert result.planar_deg.shape == (7, 4) and result.arm_up.shape == (7, 2)
+    assert result.duration == pytest.approx(result.lead_in_s + 0.7)
+    assert len(result.qpos) == round(result.duration / result.step_dt) + 1
+    no_lead = sim.replay(targets, fps=10.0, lead_in=False)
+    assert no_lead.lead_in_s == 0.0 and no_lead.duration == pytest.approx(0.7)
+
+
+def test_set_targets_by_name_then_step(sim: PepperSimulator) -> None:
+    sim.reset()
+    goal = sim.home_rad[IDX["RShoulderPitch"]] - 0.5  # arm half raised forwards
+    sim.set_targets({"RShoulderPitch": goal})
+    sim.step(250)  # the command ramps to the goal over 0.5 s ...
+    sim.step(100)  # ... and the servo settles in 0.2 s
+    assert sim.joint_rad[IDX["RShoulderPitch"]] == pytest.approx(goal, abs=np.radians(1.0))
+    others = [i for i in range(10) if i != IDX["RShoulderPitch"]]
+    np.testing.assert_allclose(sim.joint_rad[others], sim.home_rad[others], atol=np.radians(1.0))
+    with pytest.raises(ValueError, match="unknown arm joint"):
+        sim.set_targets({"Knee": 0.0})
+    with pytest.raises(ValueError, match="'n'"):
+        sim.step(0)
+
+
+def test_missing_scene_is_named(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError, match="scene file not found"):
+        PepperSimulator(tmp_path / "nope.xml")

@@ -1,0 +1,136 @@
+"""The four incremental strategies: which model trains, what replay holds, sampling and errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
+from vae.config import ConfigError, StrategyConfig
+from vae.strategies import UnknownClassError, make_strategy
+
+
+class Recorder:
+    """An accept filter that passes every other sample and records what it judged."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, int]] = []
+
+    def __call__(self, label: str, x: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        assert x.ndim == 3 and x.shape[0] == lengths.shape[0] and x.shape[2] == 4
+        self.calls.append((label, len(lengths)))
+        return np.arange(len(lengths)) % 2 == 0
+
+
+def _strategy(name: str, accept=None, **strategy):
+    return make_strategy(name, SMALL_MODEL, SMALL_TRAIN, StrategyConfig(**strategy), accept=accept, seed=3)
+
+
+def test_paper_defaults_are_resolved_per_strategy() -> None:
+    cs, naive = make_strategy("class-specific"), make_strategy("naive")
+    assert (cs.model_cfg.latent_dim, cs.train_cfg.repetitions) == (12, 5)
+    assert (naive.model_cfg.latent_dim, naive.train_cfg.repetitions) == (16, 10)
+    with pytest.raises(ConfigError, match="strategy"):
+        make_strategy("ewc")
+
+
+def test_class_specific_keeps_one_vae_per_class() -> None:
+    s = _strategy("class-specific")
+    s.observe(demos(0, 1), "wave")
+    before = s.sample("wave", 5, seed=1)
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    after = s.sample("wave", 5, seed=1)
+    assert s.classes == ["wave", "fly"] and len(s.learners) == 2
+    np.testing.assert_array_equal(before[0], after[0])
+
+
+def test_naive_shares_one_vae_and_forgets() -> None:
+    s = _strategy("naive")
+    s.observe(demos(0, 1), "wave")
+    before = s.sample("wave", 5, seed=1)
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    after = s.sample("wave", 5, seed=1)
+    assert len(s.learners) == 1 and s.learners[0].labels == ["wave", "fly"]
+    assert not np.array_equal(before[0], after[0])
+
+
+def test_replay_continuous_replays_earlier_classes_through_the_filter() -> None:
+    accept = Recorder()
+    s = _strategy("replay-continuous", accept, replay_ratio=2.0, candidates_per_sample=3)
+    s.observe(demos(0, 1), "wave")
+    assert accept.calls == [] and s.snapshot is None
+    batches = []
+    original = s.batch
+    s.batch = lambda seqs, rows: batches.append(rows) or original(seqs, rows)
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    # one filter call per update, 2 wanted x 3 candidates; 1 new demo + 2 accepted replays per batch
+    assert accept.calls == [("wave", 6)] * SMALL_TRAIN.repetitions
+    assert batches == [[1, 0, 0]] * SMALL_TRAIN.repetitions
+    assert s.snapshot_labels == ["wave"]
+    assert all(not p.requires_grad for p in s.snapshot.parameters())
+
+
+def test_replay_snapshot_is_frozen_while_the_model_trains() -> None:
+    s = _strategy("replay-continuous")
+    s.observe(demos(0, 1), "wave")
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    frozen = {k: v.clone() for k, v in s.snapshot.state_dict().items()}
+    s.observe(demos(2, 1, offset=-0.3), "fly")
+    for k, v in s.snapshot.state_dict().items():
+        assert torch.equal(v, frozen[k])
+
+
+def test_replay_after_trains_alone_then_retrains_at_end_class() -> None:
+    accept = Recorder()
+    s = _strategy("replay-after", accept)
+    s.observe(demos(0, 1), "wave")
+    assert s.end_class("wave") == {}  # first class: nothing to replay
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    s.observe(demos(2, 1, offset=-0.3), "fly")
+    assert accept.calls == []  # no replay while the class trains
+    before = s.sample("wave", 5, seed=1)[0]
+    terms = s.end_class("fly")
+    assert set(terms) == {"rc", "kl", "total"}
+    assert len(accept.calls) == 2 * SMALL_TRAIN.repetitions  # every stored demo, N updates each
+    assert not np.array_equal(before, s.sample("wave", 5, seed=1)[0])
+    assert s.stored == []
+
+
+def test_sample_lengths_come_from_the_seen_ones_or_are_given() -> None:
+    s = _strategy("naive")
+    seqs = demos(0, 3)
+    s.observe(seqs, "wave")
+    x, lengths = s.sample("wave", 50, seed=0)
+    assert set(lengths.tolist()) <= {len(q) for q in seqs}
+    assert x.shape == (50, lengths.max(), 4)
+    for i, n in enumerate(lengths):
+        assert np.all(x[i, n:] == 0) and np.all(np.isfinite(x[i, :n]))
+    x2, l2 = s.sample("wave", 2, seed=0, lengths=np.array([5, 9]))
+    assert x2.shape == (2, 9, 4) and l2.tolist() == [5, 9]
+    np.testing.assert_array_equal(s.sample("wave", 50, seed=0)[0], x)
+
+
+def test_reconstruct_and_test_loss() -> None:
+    s = _strategy("class-specific")
+    seqs = demos(0, 4)
+    s.observe(seqs, "wave")
+    x, lengths = s.reconstruct(seqs, "wave")
+    assert lengths.tolist() == [len(q) for q in seqs] and x.shape[0] == 4
+    loss = s.test_loss(seqs, "wave")
+    assert set(loss) == {"rc", "kl", "total"} and loss["rc"] > 0
+
+
+def test_bad_input_is_refused_with_a_clear_error() -> None:
+    s = _strategy("naive")
+    with pytest.raises(ValueError, match=r"sequences\[0\].*shape"):
+        s.observe([np.zeros((10, 3))], "wave")
+    with pytest.raises(ValueError, match="non-finite"):
+        s.observe([np.full((10, 4), np.nan)], "wave")
+    with pytest.raises(ValueError, match="label"):
+        s.observe(demos(0, 1), "")
+    with pytest.raises(UnknownClassError, match="dance"):
+        s.sample("dance", 3, seed=0)
+    s.observe(demos(0, 1), "wave")
+    with pytest.raises(ValueError, match="lengths"):
+        s.sample("wave", 2, seed=0, lengths=np.array([0, 5]))

@@ -1,0 +1,171 @@
+"""End to end: `pepper-imitate teach` on a small curriculum, a real SIGKILL in the middle and --resume, export.
+
+Everything is real: the synthetic demonstrator renders and extracts every demonstration, the learner
+trains, the samples are replayed in MuJoCo through the safety layer and the videos are encoded.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+from experiments.cli import main
+from pepper_sim.joints import ARM_JOINTS, limit_arrays
+
+REPO = Path(__file__).resolve().parents[1]
+# Small but complete: two classes, up to 3 demonstrations each, every output on.
+ARGS = ["--classes", "wave,fly", "--max-demos", "3", "--samples", "16", "-k", "2", "--seed", "7",
+        "--judge-demos", "6,3", "--video-size", "96x72", "--quiet"]
+CLASSES = ("wave", "fly")
+WALL_CLOCK = "timing"  # the only report section allowed to differ between a resumed and an uninterrupted run
+
+
+def _report(run: Path) -> dict:
+    return json.loads((run / "report.json").read_text())
+
+
+def _killed_then_resumed(run: Path) -> int:
+    """Start `teach` in a subprocess, SIGKILL it right after its first checkpoint, resume in-process.
+
+    Returns the step the killed process had checkpointed.
+    """
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "experiments.cli", "teach", *ARGS, "--out", str(run)],
+                            cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    pointer = run / "checkpoint" / "latest.json"
+    deadline = time.monotonic() + 300
+    while not pointer.exists():
+        if proc.poll() is not None:
+            pytest.fail(f"teach exited ({proc.returncode}) before its first checkpoint: {proc.stderr.read()[-2000:]}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail("no checkpoint within 300 s")
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL
+    assert not (run / "report.json").exists()
+    step = json.loads(pointer.read_text())["step"]
+    assert main(["teach", "--resume", str(run), "--quiet"]) == 0
+    return step
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> dict[str, Path]:
+    root = tmp_path_factory.mktemp("teach")
+    full = root / "full"
+    assert main(["teach", *ARGS, "--out", str(full)]) == 0
+    resumed = root / "resumed"
+    killed_at = _killed_then_resumed(resumed)
+    return {"full": full, "resumed": resumed, "killed_at": killed_at}
+
+
+def test_report_follows_the_stop_rule(runs) -> None:
+    report = _report(runs["full"])
+    cfg, curve, summary = report["config"], report["curve"], report["summary"]
+    assert cfg["classes"] == list(CLASSES) and cfg["max_demos"] == 3
+    assert [row["step"] for row in curve] == list(range(1, len(curve) + 1))
+    assert summary["demos_total"] == len(curve) == sum(s["demos"] for s in summary["classes"].values())
+    assert list(summary["classes"]) == list(CLASSES)
+    for label in CLASSES:
+        rows = [row for row in curve if row["class"] == label]
+        assert [row["demos_seen"] for row in rows] == list(range(1, len(rows) + 1))
+        streak, stopped = 0, None
+        for i, row in enumerate(rows):
+            streak = streak + 1 if row["robustness"][label]["medium"] >= cfg["target"] else 0
+            if streak >= cfg["consecutive"] or i + 1 == cfg["max_demos"]:
+                stopped = i + 1
+                break
+        assert stopped == len(rows), f"{label}: the loop went on after its stop rule fired (or stopped early)"
+        assert [row["class_done"] for row in rows] == [False] * (len(rows) - 1) + [True]
+        s = summary["classes"][label]
+        assert s["reached_target"] == (streak >= cfg["consecutive"])
+        assert s["robustness"] == curve[-1]["robustness"][label]
+    # Every learned class is judged after every demonstration, with every metric.
+    for row in curve:
+        learned = list(dict.fromkeys(r["class"] for r in curve[: row["step"]]))
+        for key in ("robustness", "executed_robustness", "diversity", "class_success", "test_loss", "safety_rate",
+                    "failures", "hint"):
+            assert list(row[key]) == learned, key
+        for label in learned:
+            assert 0.0 <= row["safety_rate"][label] <= 1.0
+            assert row["safety"][label]["actions"] == cfg["n_executed"]
+            assert row["hint"][label].startswith(f"{label}: ")
+    table = summary["table"]
+    assert all(f"| {label} |" in table for label in CLASSES)
+    assert table in (runs["full"] / "summary.md").read_text()
+    for plot in report["plots"].values():
+        assert (runs["full"] / plot).stat().st_size > 1000
+
+
+def test_every_command_that_reached_the_motors_was_inside_the_limits(runs) -> None:
+    motors = _report(runs["full"])["motor_commands"]
+    limits = limit_arrays()
+    assert motors["joints"] == list(ARM_JOINTS)
+    assert motors["frames"] > 0
+    assert np.all(np.asarray(motors["low"]) >= limits["lower"])
+    assert np.all(np.asarray(motors["high"]) <= limits["upper"])
+
+
+def test_videos_decode_with_the_expected_frames(runs) -> None:
+    report = _report(runs["full"])
+    assert list(report["videos"]) == list(CLASSES)
+    for label, video in report["videos"].items():
+        frames = list(iio.imiter(runs["full"] / video["path"], plugin="FFMPEG"))
+        assert video["frames"] == max(video["demo_frames"], video["robot_frames"]) == len(frames)
+        assert video["demo_frames"] >= 27 and video["robot_frames"] >= 2
+        assert frames[0].shape == (72, 192, 3)
+        # The robot side moves: its first and last frames differ.
+        assert np.abs(frames[0][:, 96:].astype(int) - frames[-1][:, 96:].astype(int)).mean() > 0.1, label
+
+
+def test_resumed_run_equals_the_uninterrupted_one(runs) -> None:
+    full, resumed = _report(runs["full"]), _report(runs["resumed"])
+    assert 1 <= runs["killed_at"] < full["summary"]["demos_total"]
+    assert resumed[WALL_CLOCK]["resumed_at_step"] >= runs["killed_at"]
+    assert full[WALL_CLOCK]["resumed_at_step"] is None
+    del full[WALL_CLOCK], resumed[WALL_CLOCK]
+    assert resumed == full
+
+
+def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) -> None:
+    out = tmp_path / "wave.json"
+    assert main(["export", str(runs["full"]), "--label", "wave", "-n", "2", "--seed", "1", "--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["names"] == list(ARM_JOINTS) and doc["isAbsolute"] is True
+    q = np.asarray(doc["angleLists"])
+    times = np.asarray(doc["timeLists"])
+    assert q.shape == times.shape and q.shape[0] == 10 and q.shape[1] >= 2 * 27
+    limits = limit_arrays()
+    assert np.all(q >= limits["lower"][:, None]) and np.all(q <= limits["upper"][:, None])
+    assert np.all(np.diff(times, axis=1) > 0) and times[0, 0] == pytest.approx(doc["lead_in_s"]) > 0
+    # At most one velocity limit per frame interval: the safety layer's limiter reached the file.
+    assert np.all(np.abs(np.diff(q, axis=1)) <= limits["velocity"][:, None] * 0.1 + 1e-9)
+    assert main(["export", str(runs["full"]), "--label", "dance", "--out", str(tmp_path / "d.json")]) == 2
+
+
+def test_real_demonstrations_with_their_own_judge(icdl_dir, tmp_path) -> None:
+    run = tmp_path / "real"
+    args = ["teach", "--data", str(icdl_dir), "--classes", "dance", "--max-demos", "2", "--samples", "10", "-k", "1",
+            "--video-size", "64x48", "--quiet", "--out", str(run)]
+    assert main(args) == 0
+    report = _report(run)
+    judge = report["judge"]
+    assert judge["source"].startswith(str(icdl_dir))
+    assert judge["train"] == {"dance": 20} and judge["test"] == {"dance": 10}
+    assert len(report["curve"]) == 2 and report["summary"]["classes"]["dance"]["demos"] == 2
+    assert not (run / "judge_demos.npz").exists()  # the data is read where it lies, never copied
+    video = report["videos"]["dance"]
+    frames = list(iio.imiter(run / video["path"], plugin="FFMPEG"))
+    assert len(frames) == video["frames"] and frames[0].shape == (48, 128, 3)
+    assert 27 <= video["demo_frames"] <= 33  # the first real dance demonstration, drawn as a stick figure

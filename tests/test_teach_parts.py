@@ -1,0 +1,113 @@
+"""The teaching loop's parts on their own: settings, state and checkpoint pointer, video composition."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from experiments.cli import main
+from experiments.teach_config import TeachConfig, TeachConfigError
+from experiments.teach_sources import derive_seed
+from experiments.teach_state import MotorRange, ResumeError, TeachState, latest_step_dir, load_state
+from experiments.teach_video import side_by_side, stick_figure_clip
+
+
+@pytest.mark.parametrize(("field", "value", "needle"), [
+    ("classes", (), "classes"),
+    ("classes", ("wave", "wave"), "repeat"),
+    ("strategy", "greedy", "strategy"),
+    ("target", 1.5, "target"),
+    ("target", 0.0, "target"),
+    ("max_demos", 0, "max_demos"),
+    ("n_samples", 1, "n_samples"),
+    ("n_executed", 0, "n_executed"),
+    ("consecutive", True, "consecutive"),
+])
+def test_config_rejects_bad_values_naming_the_field(field: str, value: object, needle: str) -> None:
+    with pytest.raises(TeachConfigError, match=needle):
+        TeachConfig(**{field: value})
+
+
+def test_config_cross_field_rules_and_round_trip() -> None:
+    with pytest.raises(TeachConfigError, match="n_executed"):
+        TeachConfig(n_samples=5, n_executed=6)
+    with pytest.raises(TeachConfigError, match="consecutive"):
+        TeachConfig(max_demos=1, consecutive=2)
+    cfg = TeachConfig(classes=["fly", "wave"], seed=3, data="x.npz")
+    assert cfg.classes == ("fly", "wave")
+    again = TeachConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert again == cfg
+    with pytest.raises(TeachConfigError, match=r"run\.json: field 'speed'"):
+        TeachConfig.from_dict({**cfg.to_dict(), "speed": 2}, "run.json")
+
+
+def test_cli_bad_settings_exit_2(tmp_path, capsys) -> None:
+    assert main(["teach", "--target", "2", "--out", str(tmp_path / "r"), "--quiet"]) == 2
+    assert "target" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+    assert main(["teach", "--resume", str(tmp_path / "none")]) == 2
+    assert "teach_config.json" in capsys.readouterr().err
+    assert main(["teach", "--resume", str(tmp_path), "--seed", "3"]) == 2
+    assert "drop option 'seed'" in capsys.readouterr().err
+
+
+def test_seeds_differ_per_stream_and_are_stable() -> None:
+    seeds = {derive_seed(0, 1, c, i) for c in range(3) for i in range(20)}
+    assert len(seeds) == 60
+    assert derive_seed(0, 1, 2, 3) == derive_seed(0, 1, 2, 3)
+    assert derive_seed(0, 1, 2, 3) != derive_seed(1, 1, 2, 3)
+
+
+def test_motor_range_folds_extremes() -> None:
+    m = MotorRange()
+    m.add(np.array([[0.0, 1.0], [2.0, -1.0]]))
+    m.add(np.array([[-3.0, 0.5]]))
+    assert (m.low, m.high, m.frames) == ([-3.0, -1.0], [2.0, 1.0], 3)
+
+
+def test_state_checkpoint_pointer_errors(tmp_path) -> None:
+    with pytest.raises(ResumeError, match="no checkpoint"):
+        latest_step_dir(tmp_path)
+    (tmp_path / "checkpoint").mkdir()
+    (tmp_path / "checkpoint" / "latest.json").write_text("{not json")
+    with pytest.raises(ResumeError, match="field 'dir'"):
+        latest_step_dir(tmp_path)
+    (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "step_0001"}')
+    with pytest.raises(ResumeError, match="step_0001"):
+        latest_step_dir(tmp_path)
+    step = tmp_path / "checkpoint" / "step_0001"
+    step.mkdir()
+    state = TeachState(step=1, demos_seen=1, curve=[{"step": 1}])
+    (step / "teach_state.json").write_text(json.dumps(state.to_dict()))
+    assert load_state(latest_step_dir(tmp_path)) == state
+    (step / "teach_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
+    with pytest.raises(ResumeError, match="'extra'"):
+        load_state(step)
+
+
+def test_side_by_side_holds_the_shorter_clip() -> None:
+    left = [np.full((240, 320, 3), 10 * i, np.uint8) for i in range(5)]
+    right = [np.full((480, 640, 3), 200, np.uint8) for _ in range(8)]
+    frames = side_by_side(left, right, 160, 120)
+    assert len(frames) == 8
+    assert all(f.shape == (120, 320, 3) and f.dtype == np.uint8 for f in frames)
+    # Past its end the left clip shows its last frame (value 40), away from the caption.
+    assert frames[7][100, 80].tolist() == [40, 40, 40]
+    assert frames[7][100, 240].tolist() == [200, 200, 200]
+    with pytest.raises(ValueError, match="both clips"):
+        side_by_side([], right, 160, 120)
+
+
+def test_stick_figure_follows_the_angles() -> None:
+    # Left column pair: upper arm straight out (90 deg), forearm straight (0): the wrist is level with the shoulder.
+    planar = np.array([[90.0, 0.0, -10.0, 5.0], [5.0, -5.0, -80.0, 120.0]])
+    frames = stick_figure_clip(planar, np.array([[False, False], [False, True]]))
+    assert len(frames) == 2 and frames[0].shape == (240, 320, 3)
+    red = np.all(frames[0] == (200, 60, 40), axis=2)
+    ys, xs = np.nonzero(red[:, :160])
+    assert xs.min() < 30 and abs(ys[xs.argmin()] - 80) <= 3  # far left, at shoulder height
+    red = np.all(frames[1] == (200, 60, 40), axis=2)
+    ys, _ = np.nonzero(red[:, 160:])
+    assert ys.min() < 70  # the right-hand arm, flagged up, reaches above the shoulders

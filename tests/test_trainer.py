@@ -1,0 +1,96 @@
+"""The online trainer: N updates per presented batch, optimisers, determinism and RNG isolation."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import torch
+
+from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
+from vae.config import ConfigError, TrainConfig
+from vae.data import make_batch
+from vae.model import SequenceVAE
+from vae.trainer import OnlineTrainer, RngState
+
+
+def _trainer(seed: int = 0, **train) -> OnlineTrainer:
+    torch.manual_seed(seed)
+    model = SequenceVAE(SMALL_MODEL, n_classes=1)
+    return OnlineTrainer(model, dataclasses.replace(SMALL_TRAIN, **train), seed=seed)
+
+
+def _run(trainer: OnlineTrainer, n: int = 4, reps: int = 3) -> list[dict[str, float]]:
+    return [trainer.present(lambda r, b=make_batch([d], [0]): b, reps) for d in demos(1, n)]
+
+
+@pytest.mark.parametrize("optimizer,lr", [("adam", 2e-3), ("sgd", 0.05), ("adabelief", 2e-3)])
+def test_each_optimiser_learns_a_repeated_demo(optimizer: str, lr: float) -> None:
+    trainer = _trainer(optimizer=optimizer, lr=lr)
+    batch = make_batch(demos(2, 1), [0])
+    first = trainer.present(lambda r: batch, 1)["rc"]
+    trainer.present(lambda r: batch, 150)
+    last = trainer.present(lambda r: batch, 1)["rc"]
+    assert last < 0.5 * first
+
+
+def test_present_makes_exactly_n_updates_and_reports_means() -> None:
+    trainer = _trainer()
+    batch = make_batch(demos(3, 1), [0])
+    seen = []
+    terms = trainer.present(lambda r: seen.append(r) or batch, 4)
+    assert seen == [0, 1, 2, 3]
+    assert set(terms) == {"rc", "kl", "total"}
+    assert trainer.optimizer.state[trainer.model.embed.weight]["step"].item() == 4
+
+
+def test_same_seed_same_numbers_and_other_seed_differs() -> None:
+    a, b, c = _run(_trainer(0)), _run(_trainer(0)), _run(_trainer(1))
+    assert a == b
+    assert a != c
+
+
+def test_global_rng_use_between_updates_changes_nothing() -> None:
+    ref = _run(_trainer(0))
+    trainer = _trainer(0)
+    out = []
+    for d in demos(1, 4):
+        torch.rand(1000)  # someone else's random draws between presentations
+        out.append(trainer.present(lambda r, b=make_batch([d], [0]): b, 3))
+    assert out == ref
+
+
+def test_rng_state_restores_the_callers_stream() -> None:
+    torch.manual_seed(5)
+    expected = torch.rand(3)
+    torch.manual_seed(5)
+    rng = RngState(0)
+    with rng.active():
+        inside = torch.rand(2)
+    assert torch.equal(torch.rand(3), expected)
+    with RngState(0).active():
+        assert torch.equal(torch.rand(2), inside)
+
+
+def test_add_class_grows_the_optimiser_and_trains_the_new_row() -> None:
+    trainer = _trainer()
+    row = trainer.add_class()
+    assert row == 1 and len(trainer.optimizer.param_groups) == 4  # shared, output layer, 2 class rows
+    before = trainer.model.class_bias[0].detach().clone()
+    batch = make_batch(demos(4, 1), [1])
+    trainer.present(lambda r: batch, 3)
+    assert torch.equal(trainer.model.class_bias[0].detach(), before)  # row 0 got no gradient
+    assert trainer.model.class_bias[1].abs().sum() > 0
+
+
+def test_threads_setting_is_applied() -> None:
+    _trainer(threads=1)
+    assert torch.get_num_threads() == 1
+
+
+@pytest.mark.parametrize("field,value", [("optimizer", "rmsprop"), ("lr", 0.0), ("lr", float("nan")),
+                                         ("batch_size", 0), ("repetitions", 0), ("k_samples", 1.5),
+                                         ("recon", "huber"), ("beta", -1.0), ("threads", 0)])
+def test_train_config_rejects_bad_values(field: str, value: object) -> None:
+    with pytest.raises(ConfigError, match=field):
+        TrainConfig(**{field: value})

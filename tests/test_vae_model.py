@@ -1,0 +1,124 @@
+"""The transformer VAE: shapes, masking, class table growth, pooling and conditioning options."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+from tests.learner_data import SMALL_MODEL, demos
+from vae.config import ConfigError, ModelConfig
+from vae.data import make_batch
+from vae.model import SequenceVAE, sinusoidal_encoding
+
+
+def _model(**changes) -> SequenceVAE:
+    torch.manual_seed(0)
+    return SequenceVAE(dataclasses.replace(SMALL_MODEL, **changes), n_classes=2).eval()
+
+
+def _batch(rows=(0, 1, 0)) -> dict[str, torch.Tensor]:
+    seqs = demos(0, len(rows))
+    seqs[1] = seqs[1][:20]
+    return make_batch(seqs, list(rows))
+
+
+@pytest.mark.parametrize("pooling", ["tokens", "mean"])
+@pytest.mark.parametrize("time_encoding", ["absolute", "relative"])
+def test_forward_shapes_and_padding_zeroed(pooling: str, time_encoding: str) -> None:
+    model = _model(pooling=pooling, time_encoding=time_encoding, class_statistics=True)
+    batch = _batch()
+    out = model(batch, k_samples=3)
+    assert out["mu"].shape == (3, 4) and out["logvar"].shape == (3, 4)
+    assert out["recon"].shape == (3, 3, batch["x"].shape[1], 4)
+    assert torch.all(out["recon"][:, ~batch["mask"]] == 0)
+
+
+@pytest.mark.parametrize("pooling", ["tokens", "mean"])
+def test_padding_values_do_not_change_the_posterior(pooling: str) -> None:
+    model = _model(pooling=pooling)
+    batch = _batch()
+    mu, logvar = model.encode(batch["x"], batch["y"], batch["mask"])
+    dirty = batch["x"].clone()
+    dirty[~batch["mask"]] = 5.0
+    mu2, logvar2 = model.encode(dirty, batch["y"], batch["mask"])
+    torch.testing.assert_close(mu, mu2)
+    torch.testing.assert_close(logvar, logvar2)
+
+
+def test_a_sequence_decodes_the_same_alone_or_padded_in_a_batch() -> None:
+    model = _model()
+    batch = _batch()
+    z = torch.randn(3, 4)
+    full = model.decode(z, batch["y"], batch["mask"])
+    alone = model.decode(z[1:2], batch["y"][1:2], batch["mask"][1:2, :20])
+    torch.testing.assert_close(full[1:2, :20], alone, atol=1e-5, rtol=1e-5)
+
+
+def test_decoder_depends_on_the_class_bias_and_on_z() -> None:
+    model = _model()
+    with torch.no_grad():
+        model.class_bias[1].add_(1.0)
+    mask = torch.ones(2, 30, dtype=torch.bool)
+    z = torch.zeros(2, 4)
+    out = model.decode(z, torch.tensor([0, 1]), mask)
+    assert not torch.allclose(out[0], out[1])
+    other = model.decode(torch.ones(2, 4), torch.tensor([0, 1]), mask)
+    assert not torch.allclose(out, other)
+
+
+def test_class_table_grows_and_keeps_old_rows() -> None:
+    model = _model(encoder_conditioned=True)
+    with torch.no_grad():
+        model.class_bias[0].fill_(0.5)
+    before = [p.detach().clone() for p in model.class_bias]
+    new = model.add_class()
+    assert model.n_classes == 3 and len(new) == 2  # decoder bias + encoder bias
+    for old, p in zip(before, model.class_bias, strict=False):
+        torch.testing.assert_close(old, p.detach())
+    assert model.stat_mean.shape == (3, 4)
+    with pytest.raises(IndexError, match="class table"):
+        model.decode(torch.zeros(1, 4), torch.tensor([3]), torch.ones(1, 5, dtype=torch.bool))
+
+
+def test_encoder_conditioning_changes_the_posterior_only_when_enabled() -> None:
+    batch = _batch((0, 0, 0))
+    for conditioned in (False, True):
+        model = _model(encoder_conditioned=conditioned)
+        if conditioned:
+            with torch.no_grad():
+                model.encoder_bias[1].add_(1.0)
+        mu0, _ = model.encode(batch["x"], torch.zeros(3, dtype=torch.long), batch["mask"])
+        mu1, _ = model.encode(batch["x"], torch.ones(3, dtype=torch.long), batch["mask"])
+        assert torch.allclose(mu0, mu1) != conditioned
+
+
+def test_class_statistics_set_the_decoded_mean_pose() -> None:
+    model = _model(class_statistics=True)  # zero-initialised output layer: output = class mean pose
+    mean = torch.tensor([0.1, -0.2, 0.3, -0.4])
+    model.set_statistics(1, mean, torch.full((4,), 0.1), mean, torch.ones(4))
+    out = model.decode(torch.randn(2, 4), torch.tensor([1, 1]), torch.ones(2, 7, dtype=torch.bool))
+    torch.testing.assert_close(out, mean.expand(2, 7, 4))
+
+
+def test_sinusoidal_encoding_matches_the_formula() -> None:
+    pe = sinusoidal_encoding(torch.arange(50), 16).numpy()
+    pos, i = 7, 3
+    assert np.isclose(pe[pos, 2 * i], np.sin(pos / 10000 ** (2 * i / 16)), atol=1e-6)
+    assert np.isclose(pe[pos, 2 * i + 1], np.cos(pos / 10000 ** (2 * i / 16)), atol=1e-6)
+    frac = sinusoidal_encoding(torch.tensor([7.0]), 16).numpy()
+    np.testing.assert_allclose(frac[0], pe[7], atol=1e-6)
+
+
+@pytest.mark.parametrize("field,value", [("heads", 3), ("pooling", "max"), ("dropout", 1.5), ("d_model", 0),
+                                         ("latent_dim", -1), ("time_encoding", "x"), ("norm_first", 1)])
+def test_model_config_rejects_bad_values(field: str, value: object) -> None:
+    with pytest.raises(ConfigError, match=field):
+        ModelConfig(**{field: value})
+
+
+def test_unresolved_latent_size_is_refused() -> None:
+    with pytest.raises(ValueError, match="latent_dim"):
+        SequenceVAE(ModelConfig())

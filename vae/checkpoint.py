@@ -1,0 +1,182 @@
+"""Checkpoint folders of a strategy, written atomically and verified on load.
+
+Files: ``config.json`` (strategy name, seed, the three configs), ``state.json`` (class tables, lengths
+seen, optimiser hyper-parameters and step counters, strategy extras), ``model.safetensors`` (weights of
+every VAE, the replay snapshot, stored demonstrations), ``optimizer.safetensors`` (optimiser moments and
+the RNG states), ``manifest.json`` (SHA-256 of the other binary/state files). The folder is filled under a
+temporary name and renamed into place. Nothing is unpickled.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+
+from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
+
+FORMAT = "pepper-imitation-vae/1"
+HASHED = ("state.json", "model.safetensors", "optimizer.safetensors")
+
+
+class CheckpointError(ValueError):
+    """A checkpoint folder is missing, corrupted or does not match its configuration."""
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    path.write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+
+
+def _split_optimizer(sd: dict, prefix: str, tensors: dict[str, torch.Tensor]) -> dict:
+    """Optimiser state dict -> JSON part; its tensors go to ``tensors`` under ``prefix``."""
+    state = {}
+    for pid, entries in sd["state"].items():
+        state[str(pid)] = {}
+        for key, value in entries.items():
+            if isinstance(value, torch.Tensor):
+                tensors[f"{prefix}.{pid}.{key}"] = value.detach().clone().contiguous()
+                state[str(pid)][key] = {"tensor": f"{prefix}.{pid}.{key}"}
+            else:
+                state[str(pid)][key] = {"value": value}
+    return {"state": state, "param_groups": sd["param_groups"]}
+
+
+def _join_optimizer(meta: dict, tensors: dict[str, torch.Tensor]) -> dict:
+    state = {}
+    for pid, entries in meta["state"].items():
+        state[int(pid)] = {k: tensors[v["tensor"]] if "tensor" in v else v["value"] for k, v in entries.items()}
+    return {"state": state, "param_groups": meta["param_groups"]}
+
+
+def _fill(folder: Path, strategy: Any) -> None:
+    weights: dict[str, torch.Tensor] = {}
+    optim: dict[str, torch.Tensor] = {"rng.init": strategy.init_rng.state}
+    learners = []
+    for i, learner in enumerate(strategy.learners):
+        weights.update({f"learner{i}.{k}": v.contiguous() for k, v in learner.model.state_dict().items()})
+        optim[f"rng.learner{i}"] = learner.trainer.rng.state
+        learners.append({
+            "labels": learner.labels,
+            "lengths": learner.lengths,
+            "moments": learner.moments,
+            "optimizer": _split_optimizer(learner.trainer.optimizer.state_dict(), f"optim{i}", optim),
+        })
+    extra_meta, extra_tensors = strategy.extra_state()
+    weights.update({k: v.contiguous() for k, v in extra_tensors.items()})
+    _write_json(folder / "config.json", {
+        "format": FORMAT,
+        "strategy": strategy.name,
+        "seed": strategy.seed,
+        "model": strategy.model_cfg.to_dict(),
+        "train": strategy.train_cfg.to_dict(),
+        "strategy_config": strategy.strategy_cfg.to_dict(),
+    })
+    _write_json(folder / "state.json", {"classes": strategy.classes, "learners": learners, "extra": extra_meta})
+    save_file(weights, str(folder / "model.safetensors"))
+    save_file(optim, str(folder / "optimizer.safetensors"))
+    _write_json(folder / "manifest.json", {name: _sha256(folder / name) for name in HASHED})
+
+
+def write_checkpoint(directory: Path, strategy: Any) -> Path:
+    """Write ``strategy`` to ``directory`` atomically (temporary folder, then rename over the old one)."""
+    if directory.exists() and not directory.is_dir():
+        raise CheckpointError(f"{directory}: exists and is not a folder")
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".tmp", dir=directory.parent))
+    try:
+        _fill(tmp, strategy)
+        for f in tmp.iterdir():
+            with open(f, "rb") as fh:
+                os.fsync(fh.fileno())
+        if directory.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".old", dir=directory.parent))
+            os.replace(directory, old / "ckpt")
+            os.replace(tmp, directory)
+            shutil.rmtree(old)
+        else:
+            os.replace(tmp, directory)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return directory
+
+
+def _read_json(path: Path) -> Any:
+    if not path.is_file():
+        raise CheckpointError(f"{path}: missing (not a complete checkpoint folder)")
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise CheckpointError(f"{path}: not valid JSON ({exc})") from None
+
+
+def _load_tensors(path: Path) -> dict[str, torch.Tensor]:
+    try:
+        return load_file(str(path))
+    except (SafetensorError, OSError) as exc:
+        raise CheckpointError(f"{path}: unreadable safetensors file ({exc})") from None
+
+
+def _field(obj: dict, key: str, path: Path) -> Any:
+    if not isinstance(obj, dict) or key not in obj:
+        raise CheckpointError(f"{path}: field {key!r} missing")
+    return obj[key]
+
+
+def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = None) -> Any:
+    """Rebuild the strategy saved in ``directory`` with ``factory`` (``make_strategy``); verify everything."""
+    if not directory.is_dir():
+        raise CheckpointError(f"{directory}: checkpoint folder not found")
+    manifest = _read_json(directory / "manifest.json")
+    for name in HASHED:
+        path = directory / name
+        if not path.is_file():
+            raise CheckpointError(f"{path}: missing (not a complete checkpoint folder)")
+        if _sha256(path) != manifest.get(name):
+            raise CheckpointError(f"{path}: checksum mismatch with manifest.json (corrupted or truncated)")
+    cfg_path = directory / "config.json"
+    cfg = _read_json(cfg_path)
+    if _field(cfg, "format", cfg_path) != FORMAT:
+        raise CheckpointError(f"{cfg_path}: field 'format' is {cfg['format']!r}, expected {FORMAT!r}")
+    try:
+        model_cfg = ModelConfig.from_dict(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
+        train_cfg = TrainConfig.from_dict(_field(cfg, "train", cfg_path), f"{cfg_path}: train")
+        strategy_cfg = StrategyConfig.from_dict(_field(cfg, "strategy_config", cfg_path),
+                                                f"{cfg_path}: strategy_config")
+        strategy = factory(_field(cfg, "strategy", cfg_path), model_cfg, train_cfg, strategy_cfg,
+                           accept=accept, seed=int(_field(cfg, "seed", cfg_path)))
+    except ConfigError as exc:
+        raise CheckpointError(str(exc)) from None
+    state_path = directory / "state.json"
+    state = _read_json(state_path)
+    weights = _load_tensors(directory / "model.safetensors")
+    optim = _load_tensors(directory / "optimizer.safetensors")
+    try:
+        for i, saved in enumerate(_field(state, "learners", state_path)):
+            learner = strategy.new_learner()
+            for label in saved["labels"]:
+                learner.add(label)
+            learner.lengths = [list(map(int, x)) for x in saved["lengths"]]
+            learner.moments = [list(map(float, x)) for x in saved["moments"]]
+            prefix = f"learner{i}."
+            learner.model.load_state_dict({k[len(prefix):]: v for k, v in weights.items() if k.startswith(prefix)})
+            learner.trainer.optimizer.load_state_dict(_join_optimizer(saved["optimizer"], optim))
+            learner.trainer.rng.state = optim[f"rng.learner{i}"]
+        strategy.init_rng.state = optim["rng.init"]
+        strategy.load_extra_state(_field(state, "extra", state_path), weights)
+    except (RuntimeError, KeyError, ValueError, TypeError) as exc:
+        raise CheckpointError(f"{directory}: does not match config.json ({type(exc).__name__}: {exc})") from None
+    return strategy

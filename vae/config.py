@@ -1,0 +1,205 @@
+"""Configuration dataclasses of the learner, validated on construction.
+
+Defaults are the paper's final choice (1 layer, 4 heads, Adam, batch size 1, latent 12 class-specific /
+16 multi-class, 5 / 10 repetitions). The values the paper does not give (lr, beta, K, ff size, d_model,
+dropout, pooling, reconstruction loss) were chosen by seeded measurement on the ICDL 2022 data; each
+choice is noted at its default.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+POOLINGS = ("tokens", "mean")
+TIME_ENCODINGS = ("absolute", "relative")
+OPTIMIZERS = ("adam", "sgd", "adabelief")
+RECON_LOSSES = ("l1", "mse", "gaussian")
+STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+
+
+class ConfigError(ValueError):
+    """A configuration field has an invalid value; the message names the field and the value."""
+
+
+def _check(ok: bool, cls: str, name: str, value: Any, rule: str) -> None:
+    if not ok:
+        raise ConfigError(f"{cls}.{name}: {value!r} is invalid ({rule})")
+
+
+def _positive_int(obj: Any, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        ok = isinstance(v, int) and not isinstance(v, bool) and v >= 1
+        _check(ok, type(obj).__name__, name, v, "must be an integer >= 1")
+
+
+def _finite(obj: Any, name: str, low: float, high: float, *, low_open: bool = False) -> None:
+    v = getattr(obj, name)
+    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    ok = ok and (v > low if low_open else v >= low) and v <= high
+    bracket = "(" if low_open else "["
+    _check(ok, type(obj).__name__, name, v, f"must be a finite number in {bracket}{low}, {high}]")
+
+
+class _Serializable:
+    """`to_dict` / `from_dict` shared by the config dataclasses (unknown keys are an error)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
+        return asdict(self)  # type: ignore[call-overload]
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Any:
+        """Build from a dict; an unknown key raises ConfigError naming the source and key."""
+        if not isinstance(data, dict):
+            raise ConfigError(f"{source}: {cls.__name__} must be a mapping, got {type(data).__name__}")
+        known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ConfigError(f"{source}: unknown field {cls.__name__}.{unknown[0]} (known: {sorted(known)})")
+        try:
+            return cls(**data)
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None
+
+
+@dataclass(frozen=True)
+class ModelConfig(_Serializable):
+    """Architecture of the ACTOR-style conditional transformer VAE."""
+
+    # Angles per frame (the dataset's 4 planar columns).
+    n_features: int = 4
+    # Latent size; None resolves to the paper's 12 (class-specific) or 16 (multi-class) in make_strategy.
+    latent_dim: int | None = None
+    # Transformer width. Measured: 64 learns as well as 128/256 here and is 3x faster (not given in the paper).
+    d_model: int = 64
+    # Feed-forward width of each transformer layer. Measured: 128 (ACTOR's 1024 is slower, no better).
+    ff_size: int = 128
+    # Tokens the decoder's memory holds, each its own projection of z plus the class bias (ACTOR: 1).
+    memory_tokens: int = 1
+    # Transformer layers in the encoder and in the decoder (paper: 1).
+    layers: int = 1
+    # Attention heads (paper: 4); must divide d_model.
+    heads: int = 4
+    # Dropout in the transformer layers. Deviation: 0.0 (ACTOR 0.1); with 5 updates per demo it only slows learning.
+    dropout: float = 0.0
+    # Activation of the feed-forward layers (ACTOR: gelu).
+    activation: str = "gelu"
+    # Posterior pooling: "tokens" (ACTOR's mu/sigma query tokens) or "mean" (the paper's code: masked mean).
+    pooling: str = "tokens"
+    # Also feed the class to the encoder (a learned class bias added to its input); the paper does not.
+    encoder_conditioned: bool = False
+    # Longest sequence the positional encoding covers (frames).
+    max_len: int = 1000
+    # Pre-layer-norm transformer layers (False: the post-norm of ACTOR / torch's default).
+    norm_first: bool = False
+    # Positional encoding of frame t: "absolute" (t, ACTOR) or "relative" (t * reference_frames / length).
+    time_encoding: str = "absolute"
+    # Length the relative encoding stretches every sequence to (about the dataset's 27-33 frames).
+    reference_frames: float = 30.0
+    # Decoder output = class mean pose + class per-angle scale * linear output (running statistics of the
+    # demos seen, zero-initialised output layer). Deviation from the paper/ACTOR, see the README.
+    class_statistics: bool = False
+    # Floor of the per-angle scale (normalised units; 0.02 = 3.6 degrees) so still joints keep a usable scale.
+    min_scale: float = 0.02
+
+    def __post_init__(self) -> None:
+        _positive_int(self, "memory_tokens", "n_features", "d_model", "ff_size", "layers", "heads", "max_len")
+        if self.latent_dim is not None:
+            _positive_int(self, "latent_dim")
+        _check(self.d_model % self.heads == 0, "ModelConfig", "heads", self.heads,
+               f"must divide d_model={self.d_model}")
+        _finite(self, "dropout", 0.0, 0.9)
+        _check(self.activation in ("gelu", "relu"), "ModelConfig", "activation", self.activation,
+               "must be 'gelu' or 'relu'")
+        _check(self.pooling in POOLINGS, "ModelConfig", "pooling", self.pooling, f"must be one of {POOLINGS}")
+        _finite(self, "min_scale", 0.0, 10.0, low_open=True)
+        for name in ("encoder_conditioned", "norm_first", "class_statistics"):
+            _check(isinstance(getattr(self, name), bool), "ModelConfig", name, getattr(self, name),
+                   "must be true or false")
+        _check(self.time_encoding in TIME_ENCODINGS, "ModelConfig", "time_encoding", self.time_encoding,
+               f"must be one of {TIME_ENCODINGS}")
+        _finite(self, "reference_frames", 1.0, 1000.0)
+
+
+@dataclass(frozen=True)
+class TrainConfig(_Serializable):
+    """The online optimisation: what one presented batch of demonstrations does to the weights."""
+
+    # Optimiser: adam (paper), sgd or adabelief (pytorch_optimizer.AdaBelief).
+    optimizer: str = "adam"
+    # Learning rate. Measured: 2e-3 (1e-4 of ACTOR learns nothing in 100 online updates).
+    lr: float = 2e-3
+    # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
+    # grow to O(1) weights within a few updates). 1 = plain.
+    output_lr_scale: float = 1.0
+    # L2 weight decay of the optimiser.
+    weight_decay: float = 0.0
+    # Adam / AdaBelief moment decays (beta1, beta2).
+    betas: tuple[float, float] = (0.9, 0.999)
+    # SGD momentum (ignored by adam / adabelief).
+    momentum: float = 0.9
+    # Demonstrations presented together (paper: 1).
+    batch_size: int = 1
+    # Updates on each presented batch; None resolves to the paper's 5 (class-specific) or 10 (multi-class).
+    repetitions: int | None = None
+    # KL weight beta of the ELBO (rc is a per-frame mean). Measured: 1e-3 (ACTOR's 1e-5 leaves the prior unusable).
+    beta: float = 1e-3
+    # Posterior samples K per input in the reconstruction term. Measured: 1 (K=4 no better, slower).
+    k_samples: int = 1
+    # Reconstruction term over valid frames: l1, mse (ACTOR) or gaussian (learned per-angle scale).
+    recon: str = "mse"
+    # Free bits: nats per latent dimension below which the KL is not penalised (0 = the plain ELBO).
+    free_bits: float = 0.0
+    # Reconstruction error divided by the class's per-angle scale (needs class_statistics): every joint counts.
+    standardized_loss: bool = False
+    # Gradient-norm clip (0 = off).
+    grad_clip: float = 1.0
+    # torch intra-op threads set by the trainer: 1 makes CPU runs reproducible and is fastest for batch 1.
+    threads: int = 1
+
+    def __post_init__(self) -> None:
+        _check(self.optimizer in OPTIMIZERS, "TrainConfig", "optimizer", self.optimizer,
+               f"must be one of {OPTIMIZERS}")
+        _finite(self, "lr", 0.0, 10.0, low_open=True)
+        _finite(self, "weight_decay", 0.0, 1.0)
+        _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
+        _finite(self, "momentum", 0.0, 0.999)
+        betas = self.betas
+        ok = isinstance(betas, tuple | list) and len(betas) == 2 and all(
+            isinstance(b, int | float) and not isinstance(b, bool) and 0.0 <= b < 1.0 for b in betas)
+        _check(ok, "TrainConfig", "betas", betas, "must be two numbers in [0, 1)")
+        object.__setattr__(self, "betas", tuple(float(b) for b in betas))
+        _positive_int(self, "batch_size", "k_samples", "threads")
+        if self.repetitions is not None:
+            _positive_int(self, "repetitions")
+        _finite(self, "beta", 0.0, 1e3)
+        _finite(self, "free_bits", 0.0, 100.0)
+        _check(self.recon in RECON_LOSSES, "TrainConfig", "recon", self.recon, f"must be one of {RECON_LOSSES}")
+        _finite(self, "grad_clip", 0.0, 1e6)
+        _check(isinstance(self.standardized_loss, bool), "TrainConfig", "standardized_loss", self.standardized_loss,
+               "must be true or false")
+
+
+@dataclass(frozen=True)
+class StrategyConfig(_Serializable):
+    """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
+
+    # Replayed samples per old class for each new demonstration in an update's batch.
+    replay_ratio: float = 1.0
+    # Candidates drawn from the snapshot per replayed sample wanted; the accept filter keeps the valid ones.
+    candidates_per_sample: int = 4
+    # Level of the intervals the injected accept filter applies (the paper: medium).
+    accept_level: str = "medium"
+    # Updates per stored demonstration in the replay-after retraining (None: the training repetitions).
+    retrain_repetitions: int | None = None
+
+    def __post_init__(self) -> None:
+        _finite(self, "replay_ratio", 0.0, 100.0)
+        _positive_int(self, "candidates_per_sample")
+        _check(self.accept_level in ("difficult", "medium", "easy"), "StrategyConfig", "accept_level",
+               self.accept_level, "must be difficult, medium or easy")
+        if self.retrain_repetitions is not None:
+            _positive_int(self, "retrain_repetitions")

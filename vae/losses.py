@@ -1,0 +1,59 @@
+"""The ELBO of the paper's eq. 1: reconstruction over valid frames only, plus beta times KL."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+
+def reconstruction(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, kind: str,
+                   log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None) -> torch.Tensor:
+    """Mean per valid frame and angle of the reconstruction error, averaged over the K samples.
+
+    ``recon`` is (K, B, T, F) (or (B, T, F)), ``x`` (B, T, F), ``mask`` (B, T) True = valid. Padded frames
+    contribute nothing. ``kind``: ``l1``, ``mse`` or ``gaussian`` (negative log-likelihood with the per-angle
+    ``log_sigma``, constant included). ``scale`` (B, F), if given, divides the residuals (standardised error).
+    """
+    if recon.dim() == 3:
+        recon = recon[None]
+    diff = recon - x[None]
+    if scale is not None:
+        diff = diff / scale[None, :, None, :]
+    if kind == "mse":
+        err = diff.square()
+    elif kind == "l1":
+        err = diff.abs()
+    elif kind == "gaussian":
+        if log_sigma is None:
+            raise ValueError("gaussian reconstruction needs log_sigma")
+        err = 0.5 * (diff / log_sigma.exp()).square() + log_sigma + 0.5 * math.log(2 * math.pi)
+    else:
+        raise ValueError(f"unknown reconstruction loss {kind!r} (l1, mse, gaussian)")
+    w = mask.to(err.dtype)[None, :, :, None]
+    count = (w.sum() * recon.shape[0] * x.shape[-1]).clamp_min(1.0)
+    return (err * w).sum() / count
+
+
+def kl_divergence(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
+    """KL(q(z|x) || N(0, I)), summed over latent dimensions, mean over the batch."""
+    return kl_per_dim(mu, logvar).sum()
+
+
+def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
+    """(latent,) KL of each latent dimension, mean over the batch."""
+    return (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0)
+
+
+def elbo_loss(out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor], *, beta: float, kind: str,
+              log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None,
+              free_bits: float = 0.0) -> dict[str, torch.Tensor]:
+    """Named terms ``rc``, ``kl`` and ``total = rc + beta * kl`` of a forward pass on ``batch``.
+
+    With ``free_bits`` > 0 the penalised KL of each latent dimension is max(KL_d, free_bits) (``kl`` reports
+    the true KL).
+    """
+    rc = reconstruction(out["recon"], batch["x"], batch["mask"], kind, log_sigma, scale)
+    per_dim = kl_per_dim(out["mu"], out["logvar"])
+    penalised = per_dim.clamp_min(free_bits).sum() if free_bits > 0 else per_dim.sum()
+    return {"rc": rc, "kl": per_dim.sum(), "total": rc + beta * penalised}

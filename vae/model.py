@@ -1,0 +1,158 @@
+"""ACTOR-style conditional transformer VAE over variable-length planar arm-angle sequences.
+
+Encoder: linear embedding + sinusoidal positional encoding, a TransformerEncoder with a key-padding
+mask, then either ACTOR's learnable mu/sigma query tokens or a masked mean (the paper's code). The
+encoder is not told the class unless ``encoder_conditioned``. Decoder: memory = projected z + a learned
+class bias; queries = positional encodings of the T output steps; a TransformerDecoder and a linear layer
+to the 4 angles; padded frames are zeroed. The class table grows (new rows appended, old rows kept).
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+from vae.config import ModelConfig
+
+
+def sinusoidal_encoding(positions: torch.Tensor, d_model: int) -> torch.Tensor:
+    """Sinusoidal encoding of Vaswani et al. of (possibly fractional) positions (...,) -> (..., d_model)."""
+    div = torch.exp(torch.arange(0, d_model, 2, dtype=torch.float32) * (-math.log(10000.0) / d_model))
+    angle = positions[..., None].to(torch.float32) * div
+    pe = torch.stack([torch.sin(angle), torch.cos(angle)], dim=-1).flatten(-2)
+    return pe[..., :d_model]
+
+
+class SequenceVAE(nn.Module):
+    """Conditional VAE; ``forward`` takes a batch dict ``{x, y, mask, lengths}`` (y = class-table rows)."""
+
+    def __init__(self, cfg: ModelConfig, n_classes: int = 0) -> None:
+        super().__init__()
+        if cfg.latent_dim is None:
+            raise ValueError("ModelConfig.latent_dim must be resolved (an int) before building the model")
+        self.cfg = cfg
+        d = cfg.d_model
+        self.register_buffer("pe", sinusoidal_encoding(torch.arange(cfg.max_len), d), persistent=False)
+        self.embed = nn.Linear(cfg.n_features, d)
+        self.encoder = nn.TransformerEncoder(
+            nn.TransformerEncoderLayer(d, cfg.heads, cfg.ff_size, cfg.dropout, cfg.activation, batch_first=True,
+                                       norm_first=cfg.norm_first),
+            cfg.layers, enable_nested_tensor=False,
+        )
+        if cfg.pooling == "tokens":
+            self.dist_tokens = nn.Parameter(torch.randn(2, d) * 0.02)
+        self.to_mu = nn.Linear(d, cfg.latent_dim)
+        self.to_logvar = nn.Linear(d, cfg.latent_dim)
+        self.from_z = nn.Linear(cfg.latent_dim, d * cfg.memory_tokens)
+        if cfg.memory_tokens > 1:
+            self.memory_pos = nn.Parameter(torch.randn(cfg.memory_tokens, d) * 0.02)
+        self.decoder = nn.TransformerDecoder(
+            nn.TransformerDecoderLayer(d, cfg.heads, cfg.ff_size, cfg.dropout, cfg.activation, batch_first=True,
+                                       norm_first=cfg.norm_first),
+            cfg.layers,
+        )
+        self.out = nn.Linear(d, cfg.n_features)
+        if cfg.class_statistics:
+            nn.init.zeros_(self.out.weight)
+            nn.init.zeros_(self.out.bias)
+        # Per-class running mean pose and per-angle scale of the demonstrations seen (set by the strategy).
+        self.register_buffer("stat_mean", torch.zeros(0, cfg.n_features))
+        self.register_buffer("stat_scale", torch.ones(0, cfg.n_features))
+        # Mean and scale over all demonstrations seen (any class): standardise the encoder's input.
+        self.register_buffer("input_mean", torch.zeros(cfg.n_features))
+        self.register_buffer("input_scale", torch.ones(cfg.n_features))
+        # Per-angle log-scale of the gaussian reconstruction likelihood (used only by recon="gaussian").
+        self.log_sigma = nn.Parameter(torch.zeros(cfg.n_features))
+        self.class_bias = nn.ParameterList()
+        self.encoder_bias = nn.ParameterList()
+        for _ in range(n_classes):
+            self.add_class()
+
+    @property
+    def n_classes(self) -> int:
+        """Rows of the class table."""
+        return len(self.class_bias)
+
+    def add_class(self) -> list[nn.Parameter]:
+        """Append a class row (old rows are kept); returns the new parameters for the optimiser."""
+        f = self.cfg.n_features
+        self.stat_mean = torch.cat([self.stat_mean, torch.zeros(1, f)])
+        self.stat_scale = torch.cat([self.stat_scale, torch.ones(1, f)])
+        new = [nn.Parameter(torch.zeros(self.cfg.d_model))]
+        self.class_bias.append(new[0])
+        if self.cfg.encoder_conditioned:
+            new.append(nn.Parameter(torch.zeros(self.cfg.d_model)))
+            self.encoder_bias.append(new[1])
+        return new
+
+    def set_statistics(self, row: int, mean: torch.Tensor, scale: torch.Tensor, pooled_mean: torch.Tensor,
+                       pooled_scale: torch.Tensor) -> None:
+        """Set class ``row``'s mean pose and per-angle scale and the pooled ones of all classes seen."""
+        self.stat_mean[row] = mean
+        self.stat_scale[row] = scale
+        self.input_mean.copy_(pooled_mean)
+        self.input_scale.copy_(pooled_scale)
+
+    def scale_of(self, y: torch.Tensor) -> torch.Tensor:
+        """(B, F) per-angle scales of the classes y (ones unless ``class_statistics``)."""
+        return self.stat_scale[y] if self.cfg.class_statistics else torch.ones(len(y), self.cfg.n_features)
+
+    def _rows(self, table: nn.ParameterList, y: torch.Tensor) -> torch.Tensor:
+        if int(y.max()) >= len(table) or int(y.min()) < 0:
+            raise IndexError(f"class index {y.tolist()} outside the class table of {len(table)} rows")
+        return torch.stack(list(table))[y]
+
+    def positional(self, mask: torch.Tensor) -> torch.Tensor:
+        """(B, T, d_model) encodings of the frames: absolute frame index, or index rescaled to the length."""
+        t = mask.shape[1]
+        if self.cfg.time_encoding == "absolute":
+            return self.pe[:t].expand(mask.shape[0], -1, -1)
+        lengths = mask.sum(1, keepdim=True).clamp_min(1).to(torch.float32)
+        return sinusoidal_encoding(torch.arange(t)[None, :] * (self.cfg.reference_frames / lengths), self.cfg.d_model)
+
+    def encode(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Posterior mean and log-variance (B, latent) of the sequences x (B, T, F) with valid-frame mask."""
+        if self.cfg.class_statistics:
+            x = (x - self.input_mean) / self.input_scale * mask[..., None].to(x.dtype)
+        h = self.embed(x) + self.positional(mask)
+        if self.cfg.encoder_conditioned:
+            h = h + self._rows(self.encoder_bias, y)[:, None]
+        if self.cfg.pooling == "tokens":
+            tokens = self.dist_tokens.expand(x.shape[0], -1, -1)
+            h = torch.cat([tokens, h], dim=1)
+            pad = torch.cat([mask.new_ones(x.shape[0], 2), mask], dim=1)
+            h = self.encoder(h, src_key_padding_mask=~pad)
+            return self.to_mu(h[:, 0]), self.to_logvar(h[:, 1])
+        h = self.encoder(h, src_key_padding_mask=~mask)
+        w = mask.to(h.dtype)[..., None]
+        pooled = (h * w).sum(1) / w.sum(1).clamp_min(1.0)
+        return self.to_mu(pooled), self.to_logvar(pooled)
+
+    def decode(self, z: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """Sequences (B, T, F) for latents z (B, latent) and classes y; frames where ~mask are zero."""
+        memory = self.from_z(z).reshape(len(z), self.cfg.memory_tokens, -1) + self._rows(self.class_bias, y)[:, None]
+        if self.cfg.memory_tokens > 1:
+            memory = memory + self.memory_pos
+        queries = self.positional(mask)
+        h = self.decoder(queries, memory, tgt_key_padding_mask=~mask)
+        out = self.out(h)
+        if self.cfg.class_statistics:
+            out = out * self.stat_scale[y][:, None] + self.stat_mean[y][:, None]
+        return out * mask[..., None].to(h.dtype)
+
+    def forward(self, batch: dict[str, torch.Tensor], k_samples: int = 1,
+                generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
+        """Encode, draw K posterior samples per input (reparameterised), decode; returns mu, logvar, recon.
+
+        ``recon`` has shape (K, B, T, F).
+        """
+        mu, logvar = self.encode(batch["x"], batch["y"], batch["mask"])
+        b = mu.shape[0]
+        eps = torch.randn((k_samples, *mu.shape), generator=generator, dtype=mu.dtype)
+        z = (mu + eps * torch.exp(0.5 * logvar)).reshape(k_samples * b, -1)
+        y = batch["y"].repeat(k_samples)
+        mask = batch["mask"].repeat(k_samples, 1)
+        recon = self.decode(z, y, mask).reshape(k_samples, b, *batch["x"].shape[1:])
+        return {"mu": mu, "logvar": logvar, "recon": recon}

@@ -1,0 +1,113 @@
+"""Online trainer: N updates (the "repetitions") on each presented batch; never iterates a dataset.
+
+Determinism: every random draw of the learner (reparameterisation noise, dropout, generated lengths)
+comes from torch's CPU generator, whose state each trainer keeps to itself (`RngState`) and swaps in
+only while it works, so evaluation or other code between updates cannot change a run, and a resumed run
+continues the exact stream. The trainer sets ``torch.set_num_threads(cfg.threads)`` (default 1): with one
+intra-op thread CPU results are bit-for-bit reproducible and batch-1 updates are fastest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+import torch
+from pytorch_optimizer import AdaBelief
+from torch import nn
+
+from vae.config import TrainConfig
+from vae.losses import elbo_loss
+from vae.model import SequenceVAE
+
+
+def loss_terms(model: SequenceVAE, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor],
+               cfg: TrainConfig) -> dict[str, torch.Tensor]:
+    """The configured ELBO terms of a forward pass (standardised by the class scales if configured)."""
+    scale = model.scale_of(batch["y"]) if cfg.standardized_loss else None
+    return elbo_loss(out, batch, beta=cfg.beta, kind=cfg.recon, log_sigma=model.log_sigma, scale=scale,
+                     free_bits=cfg.free_bits)
+
+
+class RngState:
+    """A private torch CPU random stream: ``with rng.active():`` runs code on it and keeps its new state."""
+
+    def __init__(self, seed: int) -> None:
+        gen = torch.Generator().manual_seed(int(seed))
+        self.state = gen.get_state()
+
+    @contextmanager
+    def active(self) -> Iterator[None]:
+        """Swap the stream into torch's global generator for the block, then restore the caller's."""
+        outer = torch.get_rng_state()
+        torch.set_rng_state(self.state)
+        try:
+            yield
+        finally:
+            self.state = torch.get_rng_state()
+            torch.set_rng_state(outer)
+
+
+def make_optimizer(groups: list[dict], cfg: TrainConfig) -> torch.optim.Optimizer:
+    """The configured optimiser over parameter groups (dicts with "params" and optionally "lr")."""
+    if cfg.optimizer == "adam":
+        return torch.optim.Adam(groups, lr=cfg.lr, betas=cfg.betas, weight_decay=cfg.weight_decay)
+    if cfg.optimizer == "sgd":
+        return torch.optim.SGD(groups, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
+    return AdaBelief(groups, lr=cfg.lr, betas=cfg.betas, weight_decay=cfg.weight_decay)
+
+
+class OnlineTrainer:
+    """One model, its optimiser and its random stream; ``present`` makes N updates on one batch.
+
+    Optimiser groups: 0 the shared weights, 1 the output layer (lr * output_lr_scale), then one per class row.
+    """
+
+    def __init__(self, model: SequenceVAE, cfg: TrainConfig, seed: int) -> None:
+        torch.set_num_threads(cfg.threads)
+        self.model = model
+        self.cfg = cfg
+        head = list(model.out.parameters())
+        special = {id(p) for p in [*model.class_bias, *model.encoder_bias, *head]}
+        shared = [p for p in model.parameters() if id(p) not in special]
+        groups = [{"params": shared}, {"params": head, "lr": cfg.lr * cfg.output_lr_scale}]
+        groups += [{"params": self._class_group(i)} for i in range(model.n_classes)]
+        self.optimizer = make_optimizer(groups, cfg)
+        self.rng = RngState(seed)
+
+    def _class_group(self, i: int) -> list[nn.Parameter]:
+        m = self.model
+        return [m.class_bias[i], *([m.encoder_bias[i]] if m.cfg.encoder_conditioned else [])]
+
+    def add_class(self) -> int:
+        """Grow the class table by one row (trained from now on); returns the new row's index."""
+        self.optimizer.add_param_group({"params": self.model.add_class()})
+        return self.model.n_classes - 1
+
+    def _update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
+        out = self.model(batch, self.cfg.k_samples)
+        terms = loss_terms(self.model, out, batch, self.cfg)
+        self.optimizer.zero_grad(set_to_none=True)
+        terms["total"].backward()
+        if self.cfg.grad_clip > 0:
+            nn.utils.clip_grad_norm_(self.model.parameters(), self.cfg.grad_clip)
+        self.optimizer.step()
+        return {k: float(v.detach()) for k, v in terms.items()}
+
+    def present(self, build: Callable[[int], dict[str, torch.Tensor]], repetitions: int) -> dict[str, float]:
+        """``repetitions`` updates, update r on the batch ``build(r)`` (built on this trainer's random stream).
+
+        Returns the mean over the updates of rc, kl and total.
+        """
+        self.model.train()
+        totals = {"rc": 0.0, "kl": 0.0, "total": 0.0}
+        with self.rng.active():
+            for r in range(repetitions):
+                for k, v in self._update(build(r)).items():
+                    totals[k] += v
+        return {k: v / repetitions for k, v in totals.items()}
+
+    def draw(self, n: int, high: int) -> torch.Tensor:
+        """n integers in [0, high) from this trainer's random stream (e.g. generated lengths)."""
+        with self.rng.active():
+            return torch.randint(high, (n,))
