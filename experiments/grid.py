@@ -1,6 +1,7 @@
 """Hyperparameter grid search: expand a spec, skip finished trials, run the rest, write the tables.
 
-`run_grid(spec, out)` is what `pepper-imitate grid` and `pepper-imitate reproduce` call. Every trial
+`run_grid(spec, out)` is what `pepper-imitate grid` calls (`reproduce` calls `run_trials` on the union
+of its experiments' trials). Every trial
 is one train run (`experiments.grid_trial.run_trial`); its result is stored under
 ``out/trials/<trial_id>/`` the moment it finishes, so a grid that was interrupted resumes where it
 stopped: trials with a stored result are not run again (their ids hash their parameters).
@@ -71,7 +72,7 @@ def run_trials(
         raise ValueError(f"workers: {workers} must be >= 1")
     say = log or (lambda line: print(line, file=sys.stderr, flush=True))
     out = Path(out).resolve()
-    results = load_finished(out, trials)
+    results = load_finished(out, trials, data)
     pending = [t for t in trials if t.trial_id not in results]
     say(f"grid {source}: {len(trials)} trials, {len(results)} already finished, {len(pending)} to run on {backend}")
     payloads = [trial_payload(t, data, level, out) for t in pending]
@@ -85,7 +86,8 @@ def run_trials(
 
     t0 = time.perf_counter()
     if backend == "local":
-        failures = run_local(payloads, workers or os.cpu_count() or 1, on_done)
+        workers = workers or os.cpu_count() or 1
+        failures = run_local(payloads, workers, on_done)
     else:
         failures = run_ray(payloads, workers, on_done, storage=out / "ray", address=address)
     wall = time.perf_counter() - t0

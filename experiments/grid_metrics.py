@@ -44,9 +44,9 @@ def summarize_curve(curve: list[dict[str, Any]], classes: list[str], level: str)
         raise ValueError(f"level {level!r} is not one of {sorted(LEVELS)}")
     per_class = {c: class_figures(curve, c) for c in classes}
     table: dict[str, float | None] = {}
-    for k in CHECKPOINTS:
-        table[f"robustness_S{k}"] = _mean([_get(per_class[c][f"S{k}"], "robustness", level) for c in classes])
-        table[f"class_success_S{k}"] = _mean([_get(per_class[c][f"S{k}"], "class_success") for c in classes])
+    for name, lv in (("robustness", level), ("class_success", None), ("diversity", None)):
+        for k in CHECKPOINTS:
+            table[f"{name}_S{k}"] = _mean([_get(per_class[c][f"S{k}"], name, lv) for c in classes])
     for lv in LEVELS:
         table[f"final_robustness_{lv}"] = _mean([_get(per_class[c]["final"], "robustness", lv) for c in classes])
     table["final_class_success"] = _mean([_get(per_class[c]["final"], "class_success") for c in classes])
@@ -59,7 +59,6 @@ def summarize_curve(curve: list[dict[str, Any]], classes: list[str], level: str)
 def _figures(row: dict[str, Any], label: str) -> dict[str, Any]:
     rob = row["robustness"].get(label)
     return {
-        "demos_seen": int(row["demos_seen"]),
         "robustness": None if rob is None else {lv: float(rob[lv]) for lv in LEVELS},
         "class_success": _opt(row.get("class_success", {}).get(label)),
         "diversity": _opt(row.get("diversity", {}).get(label)),

@@ -31,8 +31,8 @@ def result_path(out: Path, trial_id: str) -> Path:
     return out / "trials" / trial_id / "result.json"
 
 
-def load_finished(out: Path, trials: list[Trial]) -> dict[str, dict[str, Any]]:
-    """The stored results of those `trials` that already finished (resume skips them)."""
+def load_finished(out: Path, trials: list[Trial], data: Path) -> dict[str, dict[str, Any]]:
+    """The stored results of those `trials` that already finished on `data` (resume skips them)."""
     done = {}
     for trial in trials:
         path = result_path(out, trial.trial_id)
@@ -45,6 +45,9 @@ def load_finished(out: Path, trials: list[Trial]) -> dict[str, dict[str, Any]]:
         if not isinstance(result, dict) or result.get("params") != trial.params:
             raise GridResultError(f"{path}: field 'params' does not match trial {trial.trial_id}; "
                                   "delete it to rerun the trial")
+        if result.get("data") != str(data):
+            raise GridResultError(f"{path}: field 'data': {result.get('data')!r} is another dataset than "
+                                  f"{str(data)!r}; use another output folder")
         done[trial.trial_id] = result
     return done
 
@@ -139,7 +142,7 @@ def format_best(best: dict[str, Any], level: str) -> str:
 
 
 def _figure_keys() -> list[str]:
-    keys = [f"robustness_S{k}" for k in CHECKPOINTS] + [f"class_success_S{k}" for k in CHECKPOINTS]
+    keys = [f"{name}_S{k}" for name in ("robustness", "class_success", "diversity") for k in CHECKPOINTS]
     keys += [f"final_robustness_{lv}" for lv in ("difficult", "medium", "easy")]
     return [*keys, "final_class_success", "final_diversity", "final_test_loss", "forgetting", "time_s"]
 

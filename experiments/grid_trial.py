@@ -42,6 +42,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     return {
         "trial_id": payload["trial_id"],
         "params": params,
+        "data": payload["data"],
         "summary": summarize_curve(curve, params["classes"], payload["level"]),
         "curve": curve,
         "time_s": round(time.perf_counter() - t0, 3),

@@ -70,11 +70,14 @@ def _band(ax: Any, x: list[int], series: dict[str, list[float | None]], label: s
 
 
 def _style(ax: Any, title: str, xlabel: str, ylabel: str, ylim: tuple[float, float] | None = None) -> None:
+    from matplotlib.ticker import MaxNLocator
+
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if ylim is not None:
         ax.set_ylim(*ylim)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
 

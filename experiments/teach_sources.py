@@ -75,7 +75,11 @@ class RecordedDemos:
 
         path = Path(data)
         motions = load_icdl2022(path) if path.is_dir() else read_motions(path)
-        self._motions = check_judge_motions(motions, classes)
+        if not np.isin(classes, motions.labels).all():
+            missing = [c for c in classes if c not in motions.classes]
+            raise MotionFileError(f"{motions.source}: field 'labels': no class {missing[0]!r} "
+                                  f"(the data holds {motions.classes})")
+        self._motions = check_judge_motions(motions.select(np.isin(motions.labels, classes)), classes)
         self._train = {label: motions.where(label=label, split="train") for label in classes}
 
     def count(self, label: str) -> int | None:

@@ -44,10 +44,14 @@
           <geom class="visual" size="0.095 0.134" pos="0 0 0.134" type="cylinder" material="white" />
           <geom class="collision" size="0.095 0.134" pos="0 0 0.134" type="cylinder" />
           <body name="Tibia">
-            <geom class="visual" size="0.135 0.145" pos="0 0 -0.145" type="cylinder" material="white" />
-            <geom class="visual" size="0.23 0.025" pos="0 0 -0.309" type="cylinder" material="grey" />
-            <geom class="collision" size="0.135 0.145" pos="0 0 -0.145" type="cylinder" />
-            <geom class="collision" size="0.23 0.025" pos="0 0 -0.309" type="cylinder" />
+            <geom class="visual" size="0.115 0.05" pos="0 0 -0.05" type="cylinder" material="white" />
+            <geom class="visual" size="0.145 0.05" pos="0 0 -0.15" type="cylinder" material="white" />
+            <geom class="visual" size="0.18 0.042" pos="0 0 -0.242" type="cylinder" material="white" />
+            <geom class="visual" size="0.22 0.025" pos="0 0 -0.309" type="cylinder" material="grey" />
+            <geom class="collision" size="0.115 0.05" pos="0 0 -0.05" type="cylinder" />
+            <geom class="collision" size="0.145 0.05" pos="0 0 -0.15" type="cylinder" />
+            <geom class="collision" size="0.18 0.042" pos="0 0 -0.242" type="cylinder" />
+            <geom class="collision" size="0.22 0.025" pos="0 0 -0.309" type="cylinder" />
             <body name="base_footprint" pos="0 0 -0.334" />
           </body>
         </body>

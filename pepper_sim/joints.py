@@ -11,10 +11,14 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pepper_sim.shared_data import MODELS_DIR
+
+if TYPE_CHECKING:
+    import mujoco
 
 ARM_JOINTS: tuple[str, ...] = (
     "LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw",
@@ -27,8 +31,7 @@ HEAD_JOINTS: tuple[str, ...] = ("HeadYaw", "HeadPitch")
 # retargeting of a resting arm). Values have at most 6 significant digits, as written in the MJCF keyframe.
 HOME: dict[str, float] = {
     "LShoulderPitch": 1.5708, "LShoulderRoll": 0.1, "LElbowYaw": 0.0, "LElbowRoll": -0.1, "LWristYaw": 0.0,
-    "RShoulderPitch": 1.5708, "RShoulderRoll": -0.1, "RElbowYaw": 0.0, "RElbowRoll": 0.1,
-    "RWristYaw": 0.0,
+    "RShoulderPitch": 1.5708, "RShoulderRoll": -0.1, "RElbowYaw": 0.0, "RElbowRoll": 0.1, "RWristYaw": 0.0,
     "HeadYaw": 0.0, "HeadPitch": 0.0,
 }
 
@@ -103,6 +106,6 @@ def home_vector(names: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
     return np.array([HOME[n] for n in names], dtype=np.float64)
 
 
-def model_velocity_limits(model, names: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
+def model_velocity_limits(model: mujoco.MjModel, names: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
     """Velocity limits (rad/s) stored in a compiled MuJoCo model's ``velocity_limit_<joint>`` numerics."""
     return np.array([float(model.numeric(VELOCITY_NUMERIC + n).data[0]) for n in names], dtype=np.float64)

@@ -89,13 +89,18 @@ class GeomBuilder:
             geom.rgba = np.asarray(material.color.rgba, dtype=float).tolist()
 
 
+def inertia_tensor(inertial) -> np.ndarray:
+    """The 3x3 inertia of a URDF <inertial> (zeros when it gives none)."""
+    return np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, dtype=float)
+
+
 def fallback_box(geom: mujoco.MjsGeom, inertial) -> None:
     """Replace a missing mesh by the link's equivalent-inertia box at its centre of mass (or a small sphere)."""
-    if inertial is None or inertial.mass <= 0:
+    if inertial is None or not inertial.mass or inertial.mass <= 0:
         geom.type = mujoco.mjtGeom.mjGEOM_SPHERE
         geom.size = [FALLBACK_RADIUS, 0.0, 0.0]
         return
-    moments, axes = np.linalg.eigh(np.asarray(inertial.inertia, dtype=float))
+    moments, axes = np.linalg.eigh(inertia_tensor(inertial))
     if np.linalg.det(axes) < 0:
         axes[:, 0] = -axes[:, 0]
     total = moments.sum()

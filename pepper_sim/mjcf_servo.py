@@ -4,8 +4,7 @@ Every kept joint gets one MuJoCo ``<position>`` actuator (force = kp (target - q
 to +-effort) and passive joint armature and damping. Joints are grouped into size classes by their
 URDF effort, as in MuJoCo Menagerie; each class is a ``<default>`` carrying these numbers.
 
-Tuning (physics at 500 Hz, implicitfast integrator; measured with a linear-interpolation replay of
-10 fps targets, `tests/test_model.py` checks the settling):
+Tuning (physics at 500 Hz, implicitfast integrator; `tests/test_model.py` checks the settling):
 
 - damping = effort / velocity limit: the torque-speed line of a DC motor (stall torque at 0 rad/s,
   none at the no-load speed). Being passive, it also brakes where the servo force is saturated.
@@ -18,11 +17,14 @@ Tuning (physics at 500 Hz, implicitfast integrator; measured with a linear-inter
   workspace (arm stretched: 0.07 kg m^2 with armature), so a hold at `home` does not ring; it makes
   the lag on a ramp (kv + damping) / kp = 20-25 ms, about 2.5 deg at 2 rad/s.
 
-Measured (20 training demonstrations per class of the ICDL 2022 data, clipped to the robot's reach
-and velocity limits, the arm-up flag per sequence): median per-sequence RMS error of the worst joint
-3.1 deg (wave), 2.7 (dance), 4.2 (fly); the errors come from the shoulder rolls, saturated at 2.666
-N m while holding a near-horizontal arm (gravity alone takes 2.2 N m there). After a 10 deg ramp at
-the velocity limit the joints overshoot home by at most 2.4 deg, then hold within 0.05 deg.
+Measured with `PepperSimulator` (linear interpolation of the 10 fps targets, safety layer in the loop)
+on the 60 training demonstrations of the ICDL 2022 data, clipped to the robot's reach and smoothed
+[1, 2, 1]/4 as in tests/test_simulator.py: the worst joint's RMS error is <= 3 deg in 20/20 wave, 19/20
+dance and 16/20 fly demonstrations (medians 2.4, 2.1, 1.7 deg). The misses are the shoulder rolls
+saturating at 2.666 N m with the arm near horizontal, where gravity alone takes 2.2 N m: no gain
+fixes that. Released 5 deg from `home`, the joints overshoot by at most 11 % of the step and hold
+within 0.05 deg after 0.3 s. Trade-off: 2.5 times the kp (kv for the same damping ratio) halves the
+medians (1.3, 1.1, 1.0 deg) but overshoots that release by 49 %.
 """
 
 from __future__ import annotations

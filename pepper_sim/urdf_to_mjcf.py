@@ -34,7 +34,7 @@ import mujoco
 import numpy as np
 
 from pepper_sim.joints import CAMERA_LINKS, HOME, SITE_LINKS, VELOCITY_NUMERIC
-from pepper_sim.mjcf_geometry import GeomBuilder, pose
+from pepper_sim.mjcf_geometry import GeomBuilder, inertia_tensor, pose
 from pepper_sim.mjcf_servo import ServoTuning
 
 TIMESTEP = 0.002  # s, physics step (500 Hz; 50 steps per 10 fps frame)
@@ -118,11 +118,11 @@ def _ground_pose(tree: _Tree) -> np.ndarray:
 
 
 def _inertia(body: mujoco.MjsBody, inertial) -> None:
-    if inertial is None or inertial.mass <= 0:
+    if inertial is None or not inertial.mass or inertial.mass <= 0:
         return
     frame = np.eye(4) if inertial.origin is None else np.asarray(inertial.origin, dtype=float)
     rot = frame[:3, :3]
-    tensor = rot @ np.asarray(inertial.inertia, dtype=float) @ rot.T
+    tensor = rot @ inertia_tensor(inertial) @ rot.T
     body.explicitinertial = True
     body.mass = float(inertial.mass)
     body.ipos = frame[:3, 3].tolist()
@@ -169,9 +169,8 @@ def _add_joint(body: mujoco.MjsBody, joint, defaults: dict, tuning: ServoTuning,
     if not np.isfinite(norm) or norm == 0.0:
         raise UrdfConversionError(f"{src}: joint '{joint.name}': axis {axis.tolist()} has no direction")
     kind = mujoco.mjtJoint.mjJNT_SLIDE if joint.type == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
-    effort = float(joint.limit.effort) if joint.limit is not None else 0.0
     mj = body.add_joint(name=joint.name, type=kind, axis=(axis / norm).tolist(),
-                        default=defaults[tuning.size_class(effort)])
+                        default=defaults[tuning.size_class(_effort(joint))])
     if joint.type == "continuous":
         return None
     if joint.limit is None or joint.limit.lower is None or joint.limit.upper is None:
@@ -181,6 +180,60 @@ def _add_joint(body: mujoco.MjsBody, joint, defaults: dict, tuning: ServoTuning,
         raise UrdfConversionError(f"{src}: joint '{joint.name}': limit lower={lower} is not below upper={upper}")
     mj.range = [lower, upper]
     return lower, upper
+
+
+def _effort(joint) -> float:
+    return float(joint.limit.effort) if joint.limit is not None and joint.limit.effort else 0.0
+
+
+def _build_bodies(spec: mujoco.MjSpec, robot, tree: _Tree, kept: set[str], defaults: dict, tuning: ServoTuning,
+                  geoms: GeomBuilder, src: str) -> tuple[dict[str, tuple | None], list[str]]:
+    """One body per link (depth first), kept joints, inertials, geoms, sites, camera; returns ranges and qpos order."""
+    links = {link.name: link for link in robot.links}
+    ranges: dict[str, tuple | None] = {}
+    order: list[str] = []
+
+    def build(parent: mujoco.MjsBody, link_name: str, world_pose: np.ndarray | None) -> None:
+        joint = tree.parent_joint.get(link_name)
+        # A joint not kept is frozen at 0: its child sits at the joint origin.
+        pos, quat = pose(world_pose if joint is None else _origin(joint))
+        body = parent.add_body(name=link_name, pos=pos, quat=quat)
+        if joint is not None and joint.name in kept:
+            ranges[joint.name] = _add_joint(body, joint, defaults, tuning, src)
+            order.append(joint.name)
+        link = links[link_name]
+        _inertia(body, link.inertial)
+        for v in link.visuals:
+            geoms.add(body, v, link.inertial, defaults["visual"], visual=True)
+        for c in link.collisions:
+            geoms.add(body, c, link.inertial, defaults["collision"], visual=False)
+        for site, site_link in SITE_LINKS.items():
+            if site_link == link_name:
+                body.add_site(name=site, size=[SITE_RADIUS, 0, 0], group=4, rgba=[0.9, 0.2, 0.2, 1])
+        if link_name in CAMERA_LINKS:
+            cam = body.add_camera(name=CAMERA_LINKS[link_name], fovy=CAMERA_FOVY)
+            cam.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+            cam.alt.xyaxes = [0, -1, 0, 0, 0, 1]  # looks along the link's +x, image up = link +z
+        for child in tree.children[link_name]:
+            build(body, child.child, None)
+
+    build(spec.worldbody, tree.root, _ground_pose(tree))
+    return ranges, order
+
+
+def _actuators(spec: mujoco.MjSpec, kept: list[str], by_name: dict, ranges: dict, defaults: dict,
+               tuning: ServoTuning) -> None:
+    """One <position> servo per kept joint (ctrlrange = range, forcerange = +-effort) and its velocity numeric."""
+    for name in kept:
+        joint, effort = by_name[name], _effort(by_name[name])
+        act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                                default=defaults[tuning.size_class(effort)])
+        if ranges[name] is not None:
+            act.ctrlrange = list(ranges[name])
+        if effort > 0:
+            act.forcerange = [-effort, effort]
+        if joint.limit is not None and joint.limit.velocity:
+            spec.add_numeric(name=VELOCITY_NUMERIC + name, data=[float(joint.limit.velocity)])
 
 
 def _excludes(spec: mujoco.MjSpec, tree: _Tree, moving: set[str]) -> None:
@@ -198,9 +251,17 @@ def _excludes(spec: mujoco.MjSpec, tree: _Tree, moving: set[str]) -> None:
             link = up.parent
 
 
-def _exclude_touching_fallbacks(spec: mujoco.MjSpec, bodies: set[str]) -> None:
+def _compile(spec: mujoco.MjSpec, src: str) -> mujoco.MjModel:
+    """Compile, turning MuJoCo's complaint (e.g. a massless moving link) into an error naming the URDF."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise UrdfConversionError(f"{src}: MuJoCo rejects the converted model: {' '.join(str(exc).split())}") from exc
+
+
+def _exclude_touching_fallbacks(spec: mujoco.MjSpec, bodies: set[str], src: str) -> None:
     """Exclude body pairs that touch at ``home`` through a fallback shape (a guess, not the robot's surface)."""
-    model = spec.compile()
+    model = _compile(spec, src)
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
@@ -274,8 +335,7 @@ def convert_urdf(
     tree = _tree(robot, src)
     kept, mimics = _kept_joints(robot, joints, src)
     by_name = {j.name: j for j in robot.joints}
-    effort = {name: float(by_name[name].limit.effort) if by_name[name].limit else 0.0 for name in kept}
-    classes = sorted({tuning.size_class(e) for e in effort.values()}, key=("large", "medium", "small").index)
+    classes = sorted({tuning.size_class(_effort(by_name[n])) for n in kept}, key=("large", "medium", "small").index)
 
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
@@ -287,52 +347,17 @@ def convert_urdf(
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     defaults = _defaults(spec, classes, tuning)
     geoms = GeomBuilder(spec, path.parent, _materials(spec, robot))
-    links = {link.name: link for link in robot.links}
-    kept_set, ranges, order = set(kept) | set(mimics), {}, []
-
-    def build(parent: mujoco.MjsBody, link_name: str, world_pose: np.ndarray | None) -> None:
-        joint = tree.parent_joint.get(link_name)
-        # A joint not kept is frozen at 0: its child sits at the joint origin.
-        pos, quat = pose(world_pose if joint is None else _origin(joint))
-        body = parent.add_body(name=link_name, pos=pos, quat=quat)
-        if joint is not None and joint.name in kept_set:
-            ranges[joint.name] = _add_joint(body, joint, defaults, tuning, src)
-            order.append(joint.name)
-        link = links[link_name]
-        _inertia(body, link.inertial)
-        for v in link.visuals:
-            geoms.add(body, v, link.inertial, defaults["visual"], visual=True)
-        for c in link.collisions:
-            geoms.add(body, c, link.inertial, defaults["collision"], visual=False)
-        for site, site_link in SITE_LINKS.items():
-            if site_link == link_name:
-                body.add_site(name=site, size=[SITE_RADIUS, 0, 0], group=4, rgba=[0.9, 0.2, 0.2, 1])
-        if link_name in CAMERA_LINKS:
-            cam = body.add_camera(name=CAMERA_LINKS[link_name], fovy=CAMERA_FOVY)
-            cam.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
-            cam.alt.xyaxes = [0, -1, 0, 0, 0, 1]  # looks along the link's +x, image up = link +z
-        for child in tree.children[link_name]:
-            build(body, child.child, None)
-
-    build(spec.worldbody, tree.root, _ground_pose(tree))
+    kept_set = set(kept) | set(mimics)
+    ranges, order = _build_bodies(spec, robot, tree, kept_set, defaults, tuning, geoms, src)
     _excludes(spec, tree, kept_set)
-    for name in kept:
-        j = by_name[name]
-        act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                                default=defaults[tuning.size_class(effort[name])])
-        if ranges[name] is not None:
-            act.ctrlrange = list(ranges[name])
-        if effort[name] > 0:
-            act.forcerange = [-effort[name], effort[name]]
-        if j.limit is not None and j.limit.velocity:
-            spec.add_numeric(name=VELOCITY_NUMERIC + name, data=[float(j.limit.velocity)])
+    _actuators(spec, kept, by_name, ranges, defaults, tuning)
     for name, j in mimics.items():
         multiplier = j.mimic.multiplier if j.mimic.multiplier is not None else 1.0
         spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name=f"mimic_{name}", name1=name, name2=j.mimic.joint,
                           objtype=mujoco.mjtObj.mjOBJ_JOINT, data=[j.mimic.offset or 0.0, multiplier] + [0.0] * 10)
     _keyframe(spec, kept, mimics, ranges, order)
     if geoms.fallback_bodies:
-        _exclude_touching_fallbacks(spec, geoms.fallback_bodies)
+        _exclude_touching_fallbacks(spec, geoms.fallback_bodies, src)
     if geoms.missing:
         shown = ", ".join(geoms.missing[:3])
         warnings.warn(
@@ -340,7 +365,7 @@ def convert_urdf(
             "replaced by primitive shapes (equivalent-inertia boxes)",
             stacklevel=2,
         )
-    spec.compile()  # validates the model before anything is written
+    _compile(spec, src)  # validates the model before anything is written
     header = (
         f" Generated by `pepper-imitate build-model` (pepper_sim.urdf_to_mjcf) from {path.name}; do not edit. "
         f"Kept joints: {len(kept)}; servo classes: "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -16,7 +17,7 @@ import pytest
 from experiments.cli import main
 from experiments.grid import GridError, run_grid
 from experiments.grid_spec import load_grid_spec
-from experiments.grid_table import result_path
+from experiments.grid_table import GridResultError, result_path
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = "seeds: [0]\nbase: {strategy: class-specific, classes: [dance], demos: 3}\ngrid: {model.latent_dim: [4, 8]}\n"
@@ -86,6 +87,19 @@ def test_resume_runs_only_unfinished_trials(local_grid: Path, icdl_dir: Path, tm
     outcome = run_grid(spec, local_grid, workers=1, log=lambda _: None)
     assert (outcome.ran, outcome.skipped) == (1, 2)
     assert _numbers(_rows(local_grid))[gone] == before[gone]
+
+
+def test_stored_results_that_do_not_fit_are_refused(local_grid: Path, icdl_dir: Path, tmp_path: Path) -> None:
+    out = shutil.copytree(local_grid, tmp_path / "copy")
+    spec_path = _write(tmp_path / "tiny.yaml", TINY)
+    other = tmp_path / "other_data"
+    other.mkdir()
+    with pytest.raises(GridResultError, match=r"field 'data': .* is another dataset"):
+        run_grid(load_grid_spec(spec_path, data=other), out, workers=1, log=lambda _: None)
+    victim = next(out.glob("trials/*/result.json"))
+    victim.write_text('{"params": ')
+    with pytest.raises(GridResultError, match=rf"{victim}: not valid JSON"):
+        run_grid(load_grid_spec(spec_path, data=icdl_dir), out, workers=1, log=lambda _: None)
 
 
 def test_ray_backend_gives_the_local_numbers(local_grid: Path, icdl_dir: Path, tmp_path: Path) -> None:

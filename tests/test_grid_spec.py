@@ -105,3 +105,18 @@ def test_bad_reproduce_config(tmp_path: Path) -> None:
     path.write_text("experiments:\n  fig6: {base: {}, grid: {strategy: [naive], seed: [1]}}\n")
     with pytest.raises(GridSpecError, match="exactly one axis"):
         load_reproduce_config(path)
+
+
+def test_cli_rejects_bad_counts_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    spec = str(_spec(tmp_path, ""))
+    out = str(tmp_path / "out")
+    assert main(["grid", spec, "--workers", "0", "--out", out]) == 2
+    assert "workers: 0 must be >= 1" in capsys.readouterr().err
+    assert main(["grid", spec, "--address", "auto", "--out", out]) == 2
+    assert "needs --backend ray" in capsys.readouterr().err
+    data = str(tmp_path / "motions.npz")
+    assert main(["reproduce", "--seeds", "0", "--data", data, "--out", out]) == 2
+    assert "seeds: 0 must be >= 1" in capsys.readouterr().err
+    assert main(["reproduce", "--demos", "0", "--data", data, "--out", out]) == 2
+    assert "field 'demos': 0" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -24,7 +24,7 @@ from pepper_sim.joints import ARM_JOINTS, limit_arrays
 REPO = Path(__file__).resolve().parents[1]
 # Small but complete: two classes, up to 3 demonstrations each, every output on.
 ARGS = ["--classes", "wave,fly", "--max-demos", "3", "--samples", "16", "-k", "2", "--seed", "7",
-        "--judge-demos", "6,3", "--video-size", "96x72", "--quiet"]
+        "--judge-demos", "4,2", "--video-size", "96x72", "--quiet"]
 CLASSES = ("wave", "fly")
 WALL_CLOCK = "timing"  # the only report section allowed to differ between a resumed and an uninterrupted run
 
@@ -148,7 +148,7 @@ def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) ->
     assert q.shape == times.shape and q.shape[0] == 10 and q.shape[1] >= 2 * 27
     limits = limit_arrays()
     assert np.all(q >= limits["lower"][:, None]) and np.all(q <= limits["upper"][:, None])
-    assert np.all(np.diff(times, axis=1) > 0) and times[0, 0] == pytest.approx(doc["lead_in_s"]) > 0
+    assert np.all(np.diff(times, axis=1) > 0) and doc["lead_in_s"] > 0 and times[0, 0] == pytest.approx(doc["lead_in_s"])
     # At most one velocity limit per frame interval: the safety layer's limiter reached the file.
     assert np.all(np.abs(np.diff(q, axis=1)) <= limits["velocity"][:, None] * 0.1 + 1e-9)
     assert main(["export", str(runs["full"]), "--label", "dance", "--out", str(tmp_path / "d.json")]) == 2

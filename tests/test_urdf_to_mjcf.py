@@ -225,6 +225,9 @@ def test_official_urdf_with_every_joint_kept_simulates(official_urdf_path: Path)
          r"joint 'finger': limit lower=1.2 is not below upper=-1"),
         (('<parent link="tip"/>', '<parent link="ghost"/>'), None, r"joint 'tool_mount': link 'ghost' is not defined"),
         (('type="continuous"', 'type="floating"'), None, r"joint 'spin': type 'floating' is not supported"),
+        (('<inertial><mass value="0.05"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/>'
+          '</inertial>', ''), None,
+         r"tiny\.urdf: MuJoCo rejects the converted model: Error: mass and inertia of moving bodies"),
     ],
 )
 def test_bad_input_names_file_field_and_value(tiny_urdf: Path, edit, joints, message):
@@ -293,6 +296,7 @@ def _random_tree(draw) -> tuple[str, dict[str, float]]:
         rpy = draw(st.lists(st.floats(-3.1, 3.1, **finite), min_size=3, max_size=3))
         axis = draw(st.lists(st.floats(-1, 1, **finite), min_size=3, max_size=3).filter(
             lambda a: np.linalg.norm(a) > 0.1))
+        axis = (np.asarray(axis) / np.linalg.norm(axis)).tolist()  # unit, as URDF asks (yourdfpy does not normalise)
         lo = draw(st.floats(-2.0, 0.0, **finite))
         hi = lo + draw(st.floats(0.1, 2.0, **finite))
         if kind != "fixed":

@@ -178,5 +178,6 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
         strategy.init_rng.state = optim["rng.init"]
         strategy.load_extra_state(_field(state, "extra", state_path), weights)
     except (RuntimeError, KeyError, ValueError, TypeError) as exc:
-        raise CheckpointError(f"{directory}: does not match config.json ({type(exc).__name__}: {exc})") from None
+        detail = " ".join(str(exc).split("\n")[:2]).replace("\t", "")
+        raise CheckpointError(f"{directory}: does not match config.json ({type(exc).__name__}: {detail})") from None
     return strategy

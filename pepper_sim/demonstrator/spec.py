@@ -129,9 +129,10 @@ def _joint(doc: Any, where: str) -> JointSpec:
         sine = Sine(_range(sine.get("amplitude"), f"{where}.sine.amplitude", 0, 180),
                     _number(sine.get("periods"), f"{where}.sine.periods", 0.01, 100),
                     _range(sine.get("phase", [0.0, 1.0]), f"{where}.sine.phase", -1, 2))
+    offset = _range(doc.get("offset", [0, 0]), f"{where}.offset", -180, 180)
+    scale = _range(doc.get("scale", [1, 1]), f"{where}.scale", 0, 5)
     try:
-        return JointSpec(keys, _range(doc.get("offset", [0, 0]), f"{where}.offset", -180, 180),
-                         _range(doc.get("scale", [1, 1]), f"{where}.scale", 0, 5), sine)
+        return JointSpec(keys, offset, scale, sine)
     except SpecError as exc:
         raise SpecError(f"{where}: {exc}") from None
 
@@ -183,12 +184,12 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
     hand = doc.get("hand_open", {})
     if not isinstance(hand, dict):
         raise SpecError(f"{source}: field 'hand_open': must be a mapping {{fraction, mean_run}}")
-    _unknown(hand, {"fraction", "mean_run"}, f"{source}: field 'hand_open'")
-    styles, shares = _styles(doc.get("styles"), f"{source}: field 'styles'")
+    _unknown(hand, {"fraction", "mean_run"}, f"{source}: field hand_open")
+    styles, shares = _styles(doc.get("styles"), f"{source}: field styles")
     try:
         return ClassSpec(
             label=label,
-            joints={name: _joint(j, f"{source}: field 'joints.{name}'") for name, j in joints.items()},
+            joints={name: _joint(j, f"{source}: field joints.{name}") for name, j in joints.items()},
             description=str(doc.get("description", "")),
             frames=(int(frames[0]), int(frames[1])),
             time_shift=_number(doc.get("time_shift", 0.0), f"{source}: field 'time_shift'", 0, 0.5),

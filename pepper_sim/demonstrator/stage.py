@@ -5,8 +5,8 @@ and its frontal plane parallel to the image plane. A plane parallel to the image
 similarity, so the planar angles survive the projection exactly (the paper's "planar motion" set-up)
 and the only extraction errors are the detector's.
 
-Rendering is flat: only an ambient headlight, no shadows, reflections, skybox or multisampling, so
-every pixel of a marker has exactly the marker's colour (cheap on a CPU rasteriser, too).
+Rendering is flat: only an ambient headlight, no shadows, reflections, skybox, multisampling or floor
+texture, so every pixel of a marker has exactly the marker's colour (and the CPU rasteriser is fast).
 """
 
 from __future__ import annotations
@@ -23,6 +23,8 @@ from pepper_sim.render import camera_id, make_renderer
 DISTANCE = 2.0  # m from the camera to the figure's neck (inside the scene's clear area x in [1.2, 2.5])
 CAMERA = "CameraTop"  # Pepper's forehead camera, as in the paper
 WIDTH, HEIGHT = 320, 240  # default image size (pixels)
+FLOOR_RGBA = (0.55, 0.52, 0.48, 1.0)  # flat floor colour of the demonstrator's render (no texture)
+FLOOR_GRID = 2.0  # m, rendering grid of planes (the scene's fine grid costs ~100k quads per frame)
 
 
 class StageError(ValueError):
@@ -73,11 +75,11 @@ class Stage:
         neck, quat = human_placement(cam_pos, cam_rot, distance)
         skeleton.add_human(spec.worldbody, neck, quat)
         self.model = spec.compile()
+        self.camera = camera
+        self.width, self.height = int(width), int(height)
         self._flat_lighting()
         self.data = mujoco.MjData(self.model)
         _home_pose(self.model, self.data)
-        self.camera = camera
-        self.width, self.height = int(width), int(height)
         self._qadr = np.array([self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)]
                                for j in skeleton.JOINTS])
         self.renderer = make_renderer(self.model, self.width, self.height)
@@ -95,6 +97,14 @@ class Stage:
         m.vis.headlight.diffuse[:] = 0.0
         m.vis.headlight.specular[:] = 0.0
         m.vis.quality.offsamples = 0
+        m.vis.quality.shadowsize = 0
+        m.vis.global_.offwidth, m.vis.global_.offheight = self.width, self.height  # small offscreen buffer
+        for plane in np.flatnonzero(m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE):  # cheap floor: untextured, coarse
+            m.geom_size[plane, 2] = FLOOR_GRID
+            mat = m.geom_matid[plane]
+            if mat >= 0:
+                m.mat_texid[mat] = -1
+                m.mat_rgba[mat] = FLOOR_RGBA
         m.mat_emission[:] = 0.0
         m.mat_specular[:] = 0.0
         m.mat_reflectance[:] = 0.0

@@ -1,0 +1,110 @@
+"""Checkpoints: round trip, resume equals an uninterrupted run, atomic replacement, clear errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
+from vae.checkpoint import CheckpointError
+from vae.config import StrategyConfig
+from vae.strategies import Strategy, make_strategy
+
+
+def _accept(label: str, x: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    return np.abs(x).max(axis=(1, 2)) < 5.0
+
+
+def _strategy(name: str) -> Strategy:
+    return make_strategy(name, SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), accept=_accept, seed=7)
+
+
+PLAN = [("wave", 0), ("wave", 1), ("fly", 2), ("fly", 3), ("dance", 4), ("dance", 5)]
+
+
+def _teach(s: Strategy, steps: list[tuple[str, int]]) -> list[dict[str, float]]:
+    out = []
+    for label, seed in steps:
+        out.append(s.observe(demos(seed, 1, offset=0.1 * len(label)), label))
+        nxt = PLAN.index((label, seed)) + 1
+        if nxt == len(PLAN) or PLAN[nxt][0] != label:
+            out.append(s.end_class(label))
+    return out
+
+
+@pytest.mark.parametrize("name", ["class-specific", "naive", "replay-continuous", "replay-after"])
+def test_resumed_run_equals_uninterrupted_run(tmp_path: Path, name: str) -> None:
+    whole = _strategy(name)
+    expected = _teach(whole, PLAN)
+    first = _strategy(name)
+    part = _teach(first, PLAN[:3])  # stop mid-class (replay-after holds stored demos, replay a snapshot)
+    first.save(tmp_path / "ckpt")
+    resumed = Strategy.load(tmp_path / "ckpt", accept=_accept)
+    assert resumed.classes == first.classes and type(resumed) is type(first)
+    assert part + _teach(resumed, PLAN[3:]) == expected
+    for label in whole.classes:
+        np.testing.assert_array_equal(resumed.sample(label, 8, seed=2)[0], whole.sample(label, 8, seed=2)[0])
+
+
+def test_checkpoint_files_and_replacement(tmp_path: Path) -> None:
+    s = _strategy("replay-continuous")
+    _teach(s, PLAN[:3])
+    target = tmp_path / "ckpt"
+    s.save(target)
+    assert sorted(p.name for p in target.iterdir()) == [
+        "config.json", "manifest.json", "model.safetensors", "optimizer.safetensors", "state.json"]
+    config = json.loads((target / "config.json").read_text())
+    assert config["strategy"] == "replay-continuous" and config["model"]["latent_dim"] == 4
+    state = json.loads((target / "state.json").read_text())
+    assert state["classes"] == ["wave", "fly"]
+    _teach(s, PLAN[3:4])
+    s.save(target)  # overwrite in place: no leftovers beside it
+    assert [p.name for p in tmp_path.iterdir()] == ["ckpt"]
+    assert Strategy.load(target).learners[0].lengths[1] == s.learners[0].lengths[1]
+
+
+def _saved(tmp_path: Path) -> Path:
+    s = _strategy("naive")
+    _teach(s, PLAN[:2])
+    return s.save(tmp_path / "ckpt")
+
+
+def test_corrupted_weights_are_detected(tmp_path: Path) -> None:
+    path = _saved(tmp_path)
+    weights = path / "model.safetensors"
+    weights.write_bytes(weights.read_bytes()[:-100])
+    with pytest.raises(CheckpointError, match=r"model\.safetensors.*checksum"):
+        Strategy.load(path)
+
+
+def test_missing_file_is_named(tmp_path: Path) -> None:
+    path = _saved(tmp_path)
+    (path / "optimizer.safetensors").unlink()
+    with pytest.raises(CheckpointError, match=r"optimizer\.safetensors.*missing"):
+        Strategy.load(path)
+    with pytest.raises(CheckpointError, match="not found"):
+        Strategy.load(tmp_path / "nowhere")
+
+
+def test_config_that_does_not_match_the_weights_is_refused(tmp_path: Path) -> None:
+    path = _saved(tmp_path)
+    config = json.loads((path / "config.json").read_text())
+    config["model"]["d_model"] = 32
+    (path / "config.json").write_text(json.dumps(config))
+    with pytest.raises(CheckpointError, match="does not match config.json.*size mismatch"):
+        Strategy.load(path)
+
+
+def test_invalid_config_value_names_file_and_field(tmp_path: Path) -> None:
+    path = _saved(tmp_path)
+    config = json.loads((path / "config.json").read_text())
+    config["train"]["lr"] = -1
+    (path / "config.json").write_text(json.dumps(config))
+    with pytest.raises(CheckpointError, match=r"config\.json.*TrainConfig\.lr"):
+        Strategy.load(path)
+    (path / "config.json").write_text("{not json")
+    with pytest.raises(CheckpointError, match="not valid JSON"):
+        Strategy.load(path)

@@ -1,0 +1,124 @@
+"""`pepper-imitate train | sample | evaluate` end to end on a small cut of the real dataset."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from evaluation.forgetting import validate_rows
+from experiments.cli import main
+from pepper_sim.importers import load_icdl2022
+from pepper_sim.motion_file import Motions, read_motions, write_motions
+
+SMALL_YAML = """\
+model: {d_model: 16, ff_size: 32, heads: 2, latent_dim: 4}
+train: {lr: 2e-3, repetitions: 2}
+strategy: {replay_ratio: 1.0}
+"""
+
+
+@pytest.fixture(scope="module")
+def small_data(icdl_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """3 train + 2 test demos of wave and fly, as a motion file with a split."""
+    motions = load_icdl2022(icdl_dir)
+    keep = []
+    for label in ("wave", "fly"):
+        for split, n in (("train", 3), ("test", 2)):
+            keep += list(np.flatnonzero((motions.labels == label) & (motions.split == split))[:n])
+    path = tmp_path_factory.mktemp("data") / "small.npz"
+    write_motions(path, motions.select(keep))
+    return path
+
+
+@pytest.fixture(scope="module")
+def config(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("cfg") / "small.yaml"
+    path.write_text(SMALL_YAML)
+    return path
+
+
+@pytest.fixture(scope="module")
+def trained(small_data: Path, config: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    run = tmp_path_factory.mktemp("run") / "run"
+    rc = main(["train", str(small_data), "--strategy", "replay-continuous", "--classes", "wave,fly",
+               "--config", str(config), "--seed", "3", "--samples", "12", "--out", str(run)])
+    assert rc == 0
+    return run
+
+
+def test_train_writes_report_checkpoint_and_plots(trained: Path) -> None:
+    report = json.loads((trained / "report.json").read_text())
+    curve = report["curve"]
+    validate_rows(curve)
+    assert [(r["class"], r["demos_seen"], r["step"]) for r in curve] == [
+        ("wave", 1, 1), ("wave", 2, 2), ("wave", 3, 3), ("fly", 1, 4), ("fly", 2, 5), ("fly", 3, 6)]
+    assert set(curve[0]["robustness"]) == {"wave"} and set(curve[-1]["robustness"]) == {"wave", "fly"}
+    for key in ("diversity", "class_success", "test_loss"):
+        assert set(curve[-1][key]) == {"wave", "fly"}
+    assert report["config"]["model"]["d_model"] == 16 and report["config"]["train"]["repetitions"] == 2
+    assert set(report["summary"]["forgetting"]) == {"wave", "fly"}
+    assert len(report["summary"]["accuracy_matrix"]) == 2
+    for name in ("learning_curves.png", "accuracy_matrix.png", "checkpoint/model.safetensors"):
+        assert (trained / name).stat().st_size > 0
+
+
+def test_same_seed_reproduces_the_report(trained: Path, small_data: Path, config: Path, tmp_path: Path) -> None:
+    again = tmp_path / "again"
+    assert main(["train", str(small_data), "--strategy", "replay-continuous", "--classes", "wave,fly",
+                 "--config", str(config), "--seed", "3", "--samples", "12", "--no-plots", "--out", str(again)]) == 0
+    a = json.loads((trained / "report.json").read_text())
+    b = json.loads((again / "report.json").read_text())
+    assert a["curve"] == b["curve"]
+
+
+def test_sample_writes_a_motion_file_in_degrees(trained: Path, tmp_path: Path) -> None:
+    out = tmp_path / "s.npz"
+    assert main(["sample", str(trained), "--label", "fly", "-n", "7", "--seed", "1", "--out", str(out)]) == 0
+    m = read_motions(out)
+    assert len(m) == 7 and set(m.labels.tolist()) == {"fly"}
+    assert np.abs(m.angles_deg).max() > 1.0  # degrees, not normalised units
+
+
+def test_evaluate_scores_the_run(trained: Path, small_data: Path, tmp_path: Path) -> None:
+    out = tmp_path / "eval.json"
+    assert main(["evaluate", str(trained), "--data", str(small_data), "--samples", "12", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["classes"] == ["wave", "fly"]
+    for label in ("wave", "fly"):
+        assert 0.0 <= result["robustness"][label]["medium"] <= 1.0
+
+
+def _no_split(small_data: Path, tmp_path: Path) -> Path:
+    m = read_motions(small_data)
+    path = tmp_path / "nosplit.npz"
+    write_motions(path, Motions(m.angles_deg, m.lengths, m.labels))
+    return path
+
+
+def test_bad_input_exits_2_with_one_clear_line(small_data: Path, config: Path, tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    bad_cfg = tmp_path / "bad.yaml"
+    bad_cfg.write_text("train: {lr: -0.1}\n")
+    typo_cfg = tmp_path / "typo.yaml"
+    typo_cfg.write_text("model: {d_modle: 8}\n")
+    cases = [
+        (["train", str(small_data), "--strategy", "naive", "--config", str(bad_cfg), "--out", str(tmp_path / "a")],
+         r"bad\.yaml.*TrainConfig\.lr.*-0\.1"),
+        (["train", str(small_data), "--strategy", "naive", "--config", str(typo_cfg), "--out", str(tmp_path / "b")],
+         r"typo\.yaml.*d_modle"),
+        (["train", str(small_data), "--strategy", "naive", "--classes", "wave,salsa", "--out", str(tmp_path / "c")],
+         "salsa"),
+        (["train", str(_no_split(small_data, tmp_path)), "--strategy", "naive", "--out", str(tmp_path / "d")],
+         "split"),
+        (["sample", str(tmp_path / "missing"), "--label", "wave", "--out", str(tmp_path / "s.npz")], "not found"),
+    ]
+    for argv, pattern in cases:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1
+        assert re.search(pattern, err), err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "s.npz").exists()
