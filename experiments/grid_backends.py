@@ -34,7 +34,8 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone) -> 
     if not payloads:
         return failures
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker) as pool:
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=ctx, initializer=_init_worker)
+    try:
         futures = {pool.submit(run_trial, p): p["trial_id"] for p in payloads}
         for future in as_completed(futures):
             try:
@@ -43,6 +44,8 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone) -> 
                 failures.append((futures[future], f"{type(exc).__name__}: {exc}"))
                 continue
             on_done(result)
+    finally:  # on an interrupt, queued trials are dropped rather than run to the end
+        pool.shutdown(wait=True, cancel_futures=True)
     return failures
 
 

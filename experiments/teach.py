@@ -12,6 +12,7 @@ writes (only the ``timing`` section differs).
 from __future__ import annotations
 
 import json
+import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -94,14 +95,15 @@ class TeachSession:
 
         cfg, state = self.cfg, self.state
         total = sum(f["demos"] for f in state.finished) + (len(cfg.classes) - len(state.finished)) * cfg.max_demos
-        with tqdm(total=total, initial=len(state.curve), disable=not progress, unit="demo", leave=False,
-                  dynamic_ncols=True) as bar:
+        # The bar only on a terminal; the progress lines go to stdout either way.
+        with tqdm(total=total, initial=len(state.curve), disable=not (progress and sys.stderr.isatty()),
+                  unit="demo", leave=False, dynamic_ncols=True) as bar:
             while state.class_index < len(cfg.classes):
                 label = cfg.classes[state.class_index]
                 row = self._present(label)
                 bar.update(1)
                 if progress:
-                    bar.write(progress_line(row, cfg.target))
+                    tqdm.write(progress_line(row, cfg.target))
                 if row["class_done"]:
                     bar.total -= cfg.max_demos - row["demos_seen"]
                     bar.refresh()

@@ -2,5 +2,6 @@
 
 import os
 
-# Headless rendering: Mesa's EGL works on CPU-only machines. Respect an explicit choice.
-os.environ.setdefault("MUJOCO_GL", "egl")
+# Headless rendering: Mesa's EGL works on CPU-only machines. Respect an explicit choice (empty = unset).
+if not os.environ.get("MUJOCO_GL"):
+    os.environ["MUJOCO_GL"] = "egl"

@@ -94,7 +94,7 @@ def test_config_that_does_not_match_the_weights_is_refused(tmp_path: Path) -> No
     config = json.loads((path / "config.json").read_text())
     config["model"]["d_model"] = 32
     (path / "config.json").write_text(json.dumps(config))
-    with pytest.raises(CheckpointError, match="does not match config.json.*size mismatch"):
+    with pytest.raises(CheckpointError, match=r"does not match config\.json.*size mismatch"):
         Strategy.load(path)
 
 

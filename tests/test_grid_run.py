@@ -96,10 +96,11 @@ def test_stored_results_that_do_not_fit_are_refused(local_grid: Path, icdl_dir: 
     other.mkdir()
     with pytest.raises(GridResultError, match=r"field 'data': .* is another dataset"):
         run_grid(load_grid_spec(spec_path, data=other), out, workers=1, log=lambda _: None)
-    victim = next(out.glob("trials/*/result.json"))
+    spec = load_grid_spec(spec_path, data=icdl_dir)
+    victim = result_path(out, spec.trials()[0].trial_id)
     victim.write_text('{"params": ')
     with pytest.raises(GridResultError, match=rf"{victim}: not valid JSON"):
-        run_grid(load_grid_spec(spec_path, data=icdl_dir), out, workers=1, log=lambda _: None)
+        run_grid(spec, out, workers=1, log=lambda _: None)
 
 
 def test_ray_backend_gives_the_local_numbers(local_grid: Path, icdl_dir: Path, tmp_path: Path) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import pytest
 import torch
@@ -20,8 +21,13 @@ def _trainer(seed: int = 0, **train) -> OnlineTrainer:
     return OnlineTrainer(model, dataclasses.replace(SMALL_TRAIN, **train), seed=seed)
 
 
+def _fixed(seq) -> Callable[[int], dict[str, torch.Tensor]]:
+    batch = make_batch([seq], [0])
+    return lambda r: batch
+
+
 def _run(trainer: OnlineTrainer, n: int = 4, reps: int = 3) -> list[dict[str, float]]:
-    return [trainer.present(lambda r, b=make_batch([d], [0]): b, reps) for d in demos(1, n)]
+    return [trainer.present(_fixed(d), reps) for d in demos(1, n)]
 
 
 @pytest.mark.parametrize("optimizer,lr", [("adam", 2e-3), ("sgd", 0.05), ("adabelief", 2e-3)])
@@ -56,7 +62,7 @@ def test_global_rng_use_between_updates_changes_nothing() -> None:
     out = []
     for d in demos(1, 4):
         torch.rand(1000)  # someone else's random draws between presentations
-        out.append(trainer.present(lambda r, b=make_batch([d], [0]): b, 3))
+        out.append(trainer.present(_fixed(d), 3))
     assert out == ref
 
 

@@ -311,7 +311,7 @@ def _random_tree(draw) -> tuple[str, dict[str, float]]:
     return "\n".join(parts), cfg
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(tree=_random_tree())
 def test_random_urdf_trees_convert_with_the_same_forward_kinematics(tree, tmp_path: Path):
     """Any tree of revolute/continuous/prismatic/fixed joints: MuJoCo's body poses equal yourdfpy's link poses.

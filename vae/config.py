@@ -73,9 +73,9 @@ class ModelConfig(_Serializable):
     n_features: int = 4
     # Latent size; None resolves to the paper's 12 (class-specific) or 16 (multi-class) in make_strategy.
     latent_dim: int | None = None
-    # Transformer width. Measured: 64 learns as well as 128/256 here and is 3x faster (not given in the paper).
+    # Transformer width (not given in the paper). Measured: 64 (128 with ff 256 no better online, slower).
     d_model: int = 64
-    # Feed-forward width of each transformer layer. Measured: 128 (ACTOR's 1024 is slower, no better).
+    # Feed-forward width. Measured: 128 (the paper code 2048 is slower: see benchmarks/bench_train.py).
     ff_size: int = 128
     # Tokens the decoder's memory holds, each its own projection of z plus the class bias (ACTOR: 1).
     memory_tokens: int = 1
@@ -93,15 +93,17 @@ class ModelConfig(_Serializable):
     encoder_conditioned: bool = False
     # Longest sequence the positional encoding covers (frames).
     max_len: int = 1000
-    # Pre-layer-norm transformer layers (False: the post-norm of ACTOR / torch's default).
-    norm_first: bool = False
+    # Pre-layer-norm transformer layers. Deviation: True (ACTOR/torch post-norm learns slower online, measured).
+    norm_first: bool = True
     # Positional encoding of frame t: "absolute" (t, ACTOR) or "relative" (t * reference_frames / length).
-    time_encoding: str = "absolute"
+    # Deviation: relative - demos differ in speed; stretched to one length their periods line up (measured better).
+    time_encoding: str = "relative"
     # Length the relative encoding stretches every sequence to (about the dataset's 27-33 frames).
     reference_frames: float = 30.0
     # Decoder output = class mean pose + class per-angle scale * linear output (running statistics of the
-    # demos seen, zero-initialised output layer). Deviation from the paper/ACTOR, see the README.
-    class_statistics: bool = False
+    # demos seen, zero-initialised output layer; encoder input standardised by the pooled statistics).
+    # Deviation from the paper/ACTOR: True - without it the narrow mean intervals of still joints are missed.
+    class_statistics: bool = True
     # Floor of the per-angle scale (normalised units; 0.02 = 3.6 degrees) so still joints keep a usable scale.
     min_scale: float = 0.02
 
@@ -130,31 +132,33 @@ class TrainConfig(_Serializable):
 
     # Optimiser: adam (paper), sgd or adabelief (pytorch_optimizer.AdaBelief).
     optimizer: str = "adam"
-    # Learning rate. Measured: 2e-3 (1e-4 of ACTOR learns nothing in 100 online updates).
-    lr: float = 2e-3
+    # Learning rate. Measured: 1e-3 (the paper's code 1e-4 learns almost nothing in 100 online updates).
+    lr: float = 1e-3
     # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
-    # grow to O(1) weights within a few updates). 1 = plain.
-    output_lr_scale: float = 1.0
+    # grow to O(1) weights within a few updates). Measured: 10 (1, 3, 30, 50, 150 tried).
+    output_lr_scale: float = 10.0
     # L2 weight decay of the optimiser.
     weight_decay: float = 0.0
-    # Adam / AdaBelief moment decays (beta1, beta2).
-    betas: tuple[float, float] = (0.9, 0.999)
+    # Adam / AdaBelief moment decays. Deviation: (0.0, 0.9) - momentum 0.9 spans two demos and averages
+    # their phases away (lower SD); measured better than (0.9, 0.999) and (0.5, 0.99).
+    betas: tuple[float, float] = (0.0, 0.9)
     # SGD momentum (ignored by adam / adabelief).
     momentum: float = 0.9
     # Demonstrations presented together (paper: 1).
     batch_size: int = 1
     # Updates on each presented batch; None resolves to the paper's 5 (class-specific) or 10 (multi-class).
     repetitions: int | None = None
-    # KL weight beta of the ELBO (rc is a per-frame mean). Measured: 1e-3 (ACTOR's 1e-5 leaves the prior unusable).
-    beta: float = 1e-3
-    # Posterior samples K per input in the reconstruction term. Measured: 1 (K=4 no better, slower).
+    # KL weight beta of the ELBO (rc is a per-frame mean). Measured: 1e-4 (1e-5..1e-1 tried).
+    beta: float = 1e-4
+    # Posterior samples K per input in the reconstruction term (the paper's code: 10). 1: fastest, no worse.
     k_samples: int = 1
-    # Reconstruction term over valid frames: l1, mse (ACTOR) or gaussian (learned per-angle scale).
+    # Reconstruction term over valid frames: l1 (the paper's code), mse (ACTOR) or gaussian (learned scale).
     recon: str = "mse"
     # Free bits: nats per latent dimension below which the KL is not penalised (0 = the plain ELBO).
     free_bits: float = 0.0
     # Reconstruction error divided by the class's per-angle scale (needs class_statistics): every joint counts.
-    standardized_loss: bool = False
+    # Deviation: True - still joints have tiny errors in degrees but narrow intervals.
+    standardized_loss: bool = True
     # Gradient-norm clip (0 = off).
     grad_clip: float = 1.0
     # torch intra-op threads set by the trainer: 1 makes CPU runs reproducible and is fastest for batch 1.

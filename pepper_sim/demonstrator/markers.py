@@ -1,9 +1,10 @@
 """Find the figure's joint markers in RGB frames with OpenCV and turn them into OpenPose-style keypoints.
 
-Each marker has a unique flat colour (`skeleton.MARKERS`). Per frame and marker, the pixels within
-`COLOUR_TOLERANCE` of the colour are segmented with ``cv2.inRange``; the blob's area against the
-marker's full area (the 90th percentile of its areas over the sequence, so no ground truth is used)
-gives the visible fraction:
+Each marker has a unique flat colour (`skeleton.MARKERS`) with channels in {0, 128, 255}. Every
+pixel is classified at once (``cv2.LUT`` maps each channel within `COLOUR_TOLERANCE` of 0, 128 or
+255 to a level; the three levels index the marker table), so one pass segments all markers. A
+marker's area against its full area (the 90th percentile of its areas over the sequence, so no
+ground truth is used) gives the visible fraction:
 
 - fully visible: the centre is the blob's centroid (``cv2.moments``);
 - partly hidden (an arm crossing the body or the other arm): the centre is that of the blob's
@@ -30,40 +31,67 @@ HAND_KNUCKLES = (5, 9, 13, 17)  # and from the palm marker; 0 is the wrist
 COCO18 = 18
 
 
-def segment(frames: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(T, H, W, 3) RGB -> per marker of `MARKERS` (in order): areas (T, M), centroids (T, M, 2) and minimum
-    enclosing circles (T, M, 3: x, y, radius), in pixels (x right, y down); NaN where the marker has no pixel."""
-    t, m = len(frames), len(MARKERS)
-    areas = np.zeros((t, m))
-    centroids = np.full((t, m, 2), np.nan)
-    circles = np.full((t, m, 3), np.nan)
-    bounds = [(np.clip(np.array(rgb) - COLOUR_TOLERANCE, 0, 255).astype(np.uint8),
-               np.clip(np.array(rgb) + COLOUR_TOLERANCE, 0, 255).astype(np.uint8))
-              for _, _, rgb in MARKERS.values()]
+def _tables() -> tuple[np.ndarray, np.ndarray]:
+    """Channel LUT (value -> level 0/1/2 for 0/128/255 within the tolerance, 3 otherwise) and the
+    table from a pixel's level code (r * 16 + g * 4 + b) to its marker index (len(MARKERS) = none)."""
+    levels = np.full(256, 3, dtype=np.uint8)
+    for level, centre in enumerate((0, 128, 255)):
+        levels[max(centre - COLOUR_TOLERANCE, 0):min(centre + COLOUR_TOLERANCE, 255) + 1] = level
+    table = np.full(64, len(MARKERS), dtype=np.uint8)
+    for j, (_, _, rgb) in enumerate(MARKERS.values()):
+        r, g, b = (int(levels[c]) for c in rgb)
+        table[r * 16 + g * 4 + b] = j
+    return levels, table
+
+
+_LEVELS, _TABLE = _tables()
+
+
+def label_image(frames: np.ndarray) -> np.ndarray:
+    """(T, H, W, 3) RGB -> (T, H, W) uint8 marker index of each pixel (len(MARKERS) where no marker)."""
+    out = np.empty(frames.shape[:3], dtype=np.uint8)
     for i, frame in enumerate(frames):
-        for j, (lo, hi) in enumerate(bounds):
-            mask = cv2.inRange(frame, lo, hi)
-            mom = cv2.moments(mask, binaryImage=True)
-            if mom["m00"] == 0:
-                continue
-            areas[i, j] = mom["m00"]
-            centroids[i, j] = (mom["m10"] / mom["m00"], mom["m01"] / mom["m00"])
-            (cx, cy), radius = cv2.minEnclosingCircle(cv2.findNonZero(mask))
-            circles[i, j] = (cx, cy, radius)
-    return areas, centroids, circles
+        lv = cv2.LUT(frame, _LEVELS)
+        out[i] = _TABLE[lv[..., 0] * 16 + lv[..., 1] * 4 + lv[..., 2]]
+    return out
 
 
-def locate(areas: np.ndarray, centroids: np.ndarray, circles: np.ndarray) -> np.ndarray:
+def segment(frames: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T, H, W, 3) RGB -> label image (T, H, W), areas (T, M) and centroids (T, M, 2) of every marker of
+    `MARKERS`, in pixels (x right, y down; NaN where the marker has no pixel)."""
+    labels = label_image(frames)
+    t, m = labels.shape[0], len(MARKERS)
+    frame, ys, xs = np.nonzero(labels < m)
+    index = frame * m + labels[frame, ys, xs]
+    areas = np.bincount(index, minlength=t * m).reshape(t, m).astype(np.float64)
+    sx = np.bincount(index, weights=xs, minlength=t * m).reshape(t, m)
+    sy = np.bincount(index, weights=ys, minlength=t * m).reshape(t, m)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        centroids = np.stack([sx / areas, sy / areas], axis=2)
+    return labels, areas, centroids
+
+
+def enclosing_circle(labels: np.ndarray, marker: int) -> tuple[float, float, float]:
+    """``cv2.minEnclosingCircle`` (x, y, radius) of one marker's pixels in one (H, W) label image."""
+    (cx, cy), radius = cv2.minEnclosingCircle(cv2.findNonZero((labels == marker).astype(np.uint8)))
+    return cx, cy, radius
+
+
+def locate(labels: np.ndarray, areas: np.ndarray, centroids: np.ndarray) -> np.ndarray:
     """Segmentation results -> (T, M, 3) marker centres (x, y) and confidence (visible fraction, or 0)."""
     seen = np.where(areas > 0, areas, np.nan)
     full = np.nanpercentile(seen, 90, axis=0) if np.isfinite(seen).any() else np.ones(areas.shape[1])
     full = np.where(np.isfinite(full), full, 1.0)
     visible = np.clip(areas / full[None, :], 0.0, 1.0)
-    xy = np.where((visible >= FULL_VISIBLE)[..., None], centroids, circles[..., :2])
-    whole_circle = circles[..., 2] >= CIRCLE_RADIUS * np.sqrt(full / np.pi)[None, :]
-    conf = np.where((visible >= FULL_VISIBLE) | ((visible >= MIN_VISIBLE) & whole_circle), visible, 0.0)
-    xy = np.where(conf[..., None] > 0, xy, 0.0)
-    return np.concatenate([xy, conf[..., None]], axis=2)
+    out = np.zeros((*areas.shape, 3))
+    whole = visible >= FULL_VISIBLE
+    out[whole, :2] = centroids[whole]
+    out[whole, 2] = visible[whole]
+    for i, j in np.argwhere(~whole & (visible >= MIN_VISIBLE)):
+        cx, cy, radius = enclosing_circle(labels[i], j)
+        if radius >= CIRCLE_RADIUS * np.sqrt(full[j] / np.pi):
+            out[i, j] = (cx, cy, visible[i, j])
+    return out
 
 
 def recover_wrists(markers: np.ndarray) -> np.ndarray:

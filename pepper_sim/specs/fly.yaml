@@ -18,7 +18,7 @@ joints:
     sine: {amplitude: [1, 10], periods: 1.5}
   RShoulderRoll:
     keyframes: [[0, -13], [0.1, -16], [0.4, -82], [0.75, -16], [1, -14]]
-    offset: [-11, 3]
+    offset: [-10, 3]
     scale: [0.92, 1.3]
   RElbowRoll:
     keyframes: [[0, 4], [0.4, 7], [1, 4]]

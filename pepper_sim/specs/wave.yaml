@@ -13,12 +13,12 @@ forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
     keyframes: [[0, 44], [0.1, 56], [0.22, 68], [0.6, 71], [1, 68]]
-    offset: [-13, 13]
+    offset: [-12, 15]
     scale: [0.41, 1.33]
     sine: {amplitude: [1, 9], periods: 2}
   LElbowRoll:
     keyframes: [[0, -25], [0.26, -140], [0.52, -26], [0.86, -138], [1, -136]]
-    offset: [-4, 12]
+    offset: [-3, 11]
     scale: [0.99, 1.03]
   RShoulderRoll:
     keyframes: [[0, -15], [1, -15]]
