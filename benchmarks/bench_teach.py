@@ -4,7 +4,7 @@ Default (quick, well under a minute): a one-class run of `teach` with the defaul
 work (100 samples judged, 10 replayed in MuJoCo, a 20 + 10 synthetic judge, a video), its wall time
 per demonstration beside the baseline measured in the same process: the bare parts of one
 demonstration called directly (demonstrator, learner update, command judging, 10 replays). The
-difference is the loop's own cost (bookkeeping, failure breakdown, checkpoint).
+difference is the loop's own cost (failure breakdown, safety summaries, checkpoint, bookkeeping).
 
 ``--full``: the main job itself, ``pepper-imitate teach`` with no arguments in a subprocess (goal:
 <= 300 s on 2 cores, every class at the target), with its summary.
@@ -23,18 +23,20 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 GOAL_S = 300.0
+# Stages of the loop that run once per demonstration (the rest: judge and videos, once per run).
+PER_DEMO_STAGES = ("demonstrate", "update", "judge_commands", "execute", "checkpoint")
 
 
 def quick() -> dict:
     """One class, max 3 demonstrations, against the bare parts of one demonstration."""
     import torch
-    from pepper_sim.execute import execute_planar
 
     from experiments.learner_eval import make_accept
     from experiments.teach import build_learner, run_teach
     from experiments.teach_config import TeachConfig
     from experiments.teach_eval import Judge
     from pepper_sim.demonstrator import Demonstrator
+    from pepper_sim.execute import execute_planar
     from pepper_sim.motion_file import read_motions
     from pepper_sim.simulator import PepperSimulator
     from vae.data import denormalize, normalize
@@ -48,16 +50,17 @@ def quick() -> dict:
         judge = Judge.from_motions(read_motions(Path(tmp) / "run" / "judge_demos.npz"), "bench")
     demos = report["summary"]["demos_total"]
     stages = report["timing"]["stages_s"]
-    per_demo_loop = (loop_s - stages.get("judge", 0.0) - stages.get("videos", 0.0)) / demos
+    per_demo_loop = sum(stages[k] for k in PER_DEMO_STAGES) / demos
 
     # Baseline: the same work per demonstration, each part called bare.
     learner = build_learner(cfg, make_accept(judge.intervals))
     evaluator = judge.evaluator(cfg.n_samples, 0)
     sim = PepperSimulator()
     parts = {"demonstrate": 0.0, "update": 0.0, "judge_commands": 0.0, "execute": 0.0}
-    for i in range(demos):
+    demonstrator = Demonstrator(seed=100)
+    for _ in range(demos):
         t = time.perf_counter()
-        demo = Demonstrator(seed=100 + i).perform("wave", n=1)
+        demo = demonstrator.perform("wave", n=1)
         parts["demonstrate"] += time.perf_counter() - t
         t = time.perf_counter()
         learner.observe([normalize(demo.sequence(0))], "wave")
@@ -76,7 +79,7 @@ def quick() -> dict:
         "quick_run": {"classes": list(cfg.classes), "demos": demos, "wall_s": round(loop_s, 3),
                       "stages_s": stages},
         "per_demo_s": {"loop": round(per_demo_loop, 4), "bare_parts_baseline": round(bare, 4),
-                       "loop_overhead_ratio": round(per_demo_loop / bare, 3),
+                       "loop_over_bare_ratio": round(per_demo_loop / bare, 3),
                        "bare_parts": {k: round(v / demos, 4) for k, v in parts.items()}},
         "judge_and_video_s": {"judge": stages.get("judge"), "videos": stages.get("videos")},
     }

@@ -31,6 +31,7 @@ from typing import Any
 import yaml
 
 from evaluation.intervals import LEVELS
+from experiments.config_io import _Loader as YamlLoader  # the learner YAML's loader: reads 1e-3 as a float
 from pepper_sim.shared_data import icdl2022_dir
 from vae.config import STRATEGIES, ModelConfig, StrategyConfig, TrainConfig
 from vae.strategies import (
@@ -117,13 +118,13 @@ class GridSpec:
 
 
 def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | None = None) -> GridSpec:
-    """Read a grid YAML file; `data` overrides its `data` field. Relative paths are relative to the file."""
+    """Read a grid YAML file. `data` (relative to the working folder) overrides its `data` field (relative to it)."""
     path = Path(path)
     src = str(path)
     if not path.is_file():
         raise FileNotFoundError(f"{src}: grid spec not found")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = yaml.load(path.read_text(), Loader=YamlLoader)
     except yaml.YAMLError as exc:
         raise GridSpecError(f"{src}: not valid YAML ({exc})") from None
     if not isinstance(raw, dict):
@@ -143,7 +144,8 @@ def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | 
     if not isinstance(seeds, list):
         raise GridSpecError(f"{src}: field 'seeds': must be a list of integers, got {seeds!r}")
     return GridSpec(
-        data=resolve_data(data if data is not None else raw.get("data"), path.parent, src),
+        data=resolve_data(data, Path.cwd(), "--data") if data is not None else resolve_data(raw.get("data"),
+                                                                                             path.parent, src),
         level=raw.get("level", "medium"),
         seeds=tuple(seeds),
         base=base,

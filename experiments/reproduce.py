@@ -26,7 +26,7 @@ import yaml
 from evaluation.intervals import LEVELS
 from experiments.grid import run_trials
 from experiments.grid_metrics import CHECKPOINTS
-from experiments.grid_spec import SECTIONS, GridSpec, GridSpecError, Trial
+from experiments.grid_spec import SECTIONS, GridSpec, GridSpecError, Trial, YamlLoader
 from pepper_sim.atomic_io import write_json
 
 EXPERIMENTS = ("table1", "fig4_optimizer", "fig4_latent", "fig5", "fig6")
@@ -89,7 +89,7 @@ def load_reproduce_config(path: str | os.PathLike[str] | None = None, demos: int
     if not path.is_file():
         raise FileNotFoundError(f"{src}: reproduce config not found")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = yaml.load(path.read_text(), Loader=YamlLoader)
     except yaml.YAMLError as exc:
         raise GridSpecError(f"{src}: not valid YAML ({exc})") from None
     if not isinstance(raw, dict) or not isinstance(raw.get("experiments"), dict):

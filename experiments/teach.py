@@ -23,8 +23,8 @@ from typing import Any
 from tqdm import tqdm
 
 from experiments.teach_config import TeachConfig
-from experiments.teach_eval import EVAL_TAG, Judge, evaluate_step, progress_line
-from experiments.teach_sources import DemoSource, derive_seed, make_source
+from experiments.teach_eval import Judge, evaluate_step, progress_line
+from experiments.teach_sources import EVAL_TAG, DemoSource, derive_seed, make_source
 from experiments.teach_state import (
     CHECKPOINT_DIR,
     LEARNER_DIR,
@@ -60,7 +60,8 @@ def build_learner(cfg: TeachConfig, accept: Any) -> Strategy:
 class TeachSession:
     """One run: its config, demonstration source, judge, learner, simulator and state."""
 
-    def __init__(self, cfg: TeachConfig, run_dir: Path, state: TeachState, learner: Any | None) -> None:
+    def __init__(self, cfg: TeachConfig, run_dir: Path, state: TeachState, learner: Path | None,
+                 source: DemoSource | None = None) -> None:
         import torch
 
         from experiments.learner_eval import make_accept
@@ -71,8 +72,8 @@ class TeachSession:
         self.cfg, self.run_dir, self.state = cfg, run_dir, state
         self.resumed_at = state.step if learner is not None else None
         self.stages: dict[str, float] = {}  # wall-clock seconds per stage of this session (report's timing)
-        self.source: DemoSource = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos,
-                                              cfg.heldout_demos, run_dir)
+        self.source = source or make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos,
+                                            cfg.heldout_demos, run_dir)
         with self.timed("judge"):
             self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe())
         self.evaluator = self.judge.evaluator(cfg.n_samples, derive_seed(cfg.seed, EVAL_TAG))
@@ -124,7 +125,7 @@ class TeachSession:
         available = self.source.count(label)
         limit = cfg.max_demos if available is None else min(cfg.max_demos, available)
         done = state.streak >= cfg.consecutive or state.demos_seen >= limit
-        row["class_done"] = done
+        row.update(class_done=done, retrained=None)  # retrained: the losses of a replay-after retraining
         if done:
             with self.timed("update"):
                 retrain = self.learner.end_class(label)
@@ -147,8 +148,10 @@ def run_teach(cfg: TeachConfig, run_dir: str | Path, progress: bool = True) -> d
     if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
         raise ResumeError(f"{run_dir}: already holds a teaching run; continue it with --resume {run_dir} "
                           "or choose another --out")
+    # Bad data fails here, before the run folder is claimed.
+    source = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)
     write_json(run_dir / CONFIG_FILE, cfg.to_dict())
-    return TeachSession(cfg, run_dir, TeachState(), None).teach(progress)
+    return TeachSession(cfg, run_dir, TeachState(), None, source).teach(progress)
 
 
 def read_run_config(run_dir: Path) -> TeachConfig:

@@ -4,6 +4,12 @@ The command metrics (robustness at 3 levels, diversity, class success, test loss
 learner's evaluation callback (`experiments.learner_eval.LearnerEvaluator`). On top, the loop takes
 the same seeded samples again, replays the first K through the safety layer on the simulated Pepper
 and scores the trajectories it measured (mapped back to planar angles), and explains what fails.
+
+The executed motion is judged twice: against the same intervals as the commands (what the person
+did; people fold their elbows to 180 deg, Pepper stops at 89.5, so classes with deep folds cannot
+pass), and against ``reachable`` intervals, fit on the judge's demonstrations clipped into the
+planar angles Pepper's joints can show (`pepper_sim.retarget.planar_range_deg`): does the robot
+perform the class as well as its body allows?
 """
 
 from __future__ import annotations
@@ -16,15 +22,15 @@ import numpy as np
 from evaluation.failures import describe_failures, failure_breakdown
 from evaluation.intervals import LEVELS, Intervals
 from experiments.learner_eval import LearnerEvaluator
+from pepper_sim.joints import limit_arrays
 from pepper_sim.motion_file import Motions
-from pepper_sim.retarget import arm_up_from_majority
+from pepper_sim.retarget import arm_up_from_majority, planar_range_deg
 from pepper_sim.safety import summarize_reports
 from vae.data import denormalize
 
 if TYPE_CHECKING:
     from experiments.teach import TeachSession
 
-EVAL_TAG = 4
 HINT_LEVEL = "medium"  # failures are explained at the level of the stop rule
 
 
@@ -37,13 +43,19 @@ class Judge:
     heldout: Motions  # held-out demonstrations: class success and test loss
     arm_up: dict[str, np.ndarray]  # per class (2,) bool: the robot's arms up or down (training-frame majority)
     source: str  # where the judge's demonstrations come from, in words
+    reachable: Intervals  # the same demonstrations clipped into the planar angles Pepper's joints can show
 
     @classmethod
     def from_motions(cls, motions: Motions, source: str) -> Judge:
         """Fit the intervals on the ``train`` split; hold out the ``test`` split."""
         train = motions.where(split="train")
+        limits = limit_arrays()
+        box = planar_range_deg(limits["lower"], limits["upper"])
+        valid = np.arange(train.angles_deg.shape[1])[None, :, None] < train.lengths[:, None, None]
+        clipped = np.where(valid, np.clip(train.angles_deg, box[:, 0], box[:, 1]), 0.0)
         return cls(Intervals.fit(train.angles_deg, train.lengths, train.labels), train,
-                   motions.where(split="test"), arm_up_from_majority(train), source)
+                   motions.where(split="test"), arm_up_from_majority(train), source,
+                   Intervals.fit(clipped, train.lengths, train.labels))
 
     @property
     def fps(self) -> float:
@@ -75,9 +87,14 @@ def execute(session: TeachSession, label: str, deg: np.ndarray, lengths: np.ndar
         measured[i, :n] = result.planar_deg[:n]
         reports.append(result.safety)
         session.state.motors.add(result.commanded_rad)
-    verdicts = session.judge.intervals.verdicts(label, measured, lengths, LEVELS)
-    return {"robustness": {lvl: float(v.mean()) for lvl, v in verdicts.items()},
+    judge = session.judge
+    return {"robustness": _accuracy(judge.intervals.verdicts(label, measured, lengths, LEVELS)),
+            "reachable": _accuracy(judge.reachable.verdicts(label, measured, lengths, LEVELS)),
             "safety": summarize_reports(reports)}
+
+
+def _accuracy(verdicts: dict[str, np.ndarray]) -> dict[str, float]:
+    return {level: float(v.mean()) for level, v in verdicts.items()}
 
 
 def evaluate_step(session: TeachSession, label: str, losses: dict[str, float]) -> dict[str, Any]:
@@ -88,8 +105,8 @@ def evaluate_step(session: TeachSession, label: str, losses: dict[str, float]) -
     with session.timed("judge_commands"):
         row.update(session.evaluator(session.learner))
     row.update(train_rc=losses["rc"], train_kl=losses["kl"], train_total=losses["total"])
-    extra: dict[str, dict[str, Any]] = {"executed_robustness": {}, "safety_rate": {}, "safety": {},
-                                        "failures": {}, "hint": {}}
+    extra: dict[str, dict[str, Any]] = {"executed_robustness": {}, "executed_reachable": {}, "safety_rate": {},
+                                        "safety": {}, "failures": {}, "hint": {}}
     for lab in session.learner.classes:
         with session.timed("judge_commands"):
             x, lengths = session.learner.sample(lab, cfg.n_samples, seed)
@@ -101,6 +118,7 @@ def evaluate_step(session: TeachSession, label: str, losses: dict[str, float]) -
         with session.timed("execute"):
             executed = execute(session, lab, deg[:k], lengths[:k])
         extra["executed_robustness"][lab] = executed["robustness"]
+        extra["executed_reachable"][lab] = executed["reachable"]
         extra["safety_rate"][lab] = executed["safety"]["safe_fraction"]
         extra["safety"][lab] = executed["safety"]
     row.update(extra)

@@ -29,15 +29,19 @@ PLOTS = {"learning_curves": "plots/learning_curves.png", "accuracy_matrix": "plo
 
 def class_summary(session: TeachSession, forgot: dict[str, float]) -> dict[str, dict[str, Any]]:
     """Per class: demonstrations needed, target reached, and the final row's metrics."""
-    final = session.state.curve[-1]
+    curve = session.state.curve
+    final = curve[-1]
     out = {}
     for done in session.state.finished:
         label = done["class"]
+        last_taught = [row for row in curve if row["class"] == label][-1]
         out[label] = {
             "demos": done["demos"],
             "reached_target": done["reached_target"],
+            "medium_when_done": last_taught["robustness"][label]["medium"],
             "robustness": final["robustness"][label],
             "executed_robustness": final["executed_robustness"][label],
+            "executed_reachable": final["executed_reachable"][label],
             "diversity": final["diversity"][label],
             "class_success": final["class_success"][label],
             "test_loss": final["test_loss"][label],
@@ -49,14 +53,16 @@ def class_summary(session: TeachSession, forgot: dict[str, float]) -> dict[str, 
 
 def summary_table(classes: dict[str, dict[str, Any]]) -> str:
     """The per-class summary as a Markdown table (also what `teach` prints)."""
-    lines = ["| class | demos | target reached | robustness d / m / e | executed m | diversity | class success "
-             "| safety rate | forgetting |",
-             "|---|---:|:---:|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| class | demos | target reached | m when done | robustness d / m / e | executed m | in reach m "
+             "| diversity | class success | safety rate | forgetting |",
+             "|---|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for label, s in classes.items():
         r = s["robustness"]
         lines.append(f"| {label} | {s['demos']} | {'yes' if s['reached_target'] else 'no'} | "
+                     f"{s['medium_when_done']:.2f} | "
                      f"{r['difficult']:.2f} / {r['medium']:.2f} / {r['easy']:.2f} | "
-                     f"{s['executed_robustness']['medium']:.2f} | {s['diversity']:.2f} | {s['class_success']:.2f} | "
+                     f"{s['executed_robustness']['medium']:.2f} | {s['executed_reachable']['medium']:.2f} | "
+                     f"{s['diversity']:.2f} | {s['class_success']:.2f} | "
                      f"{s['safety_rate']:.2f} | {s['forgetting']:.2f} |")
     return "\n".join(lines)
 
@@ -78,15 +84,19 @@ def summary_markdown(report: dict[str, Any]) -> str:
         f"{'yes' if s['all_reached'] else 'no'}.",
         "",
         f"Robustness: {cfg['n_samples']} class-conditioned samples per class judged as commands; executed: the first "
-        f"{cfg['n_executed']} replayed in MuJoCo through the safety layer and judged on the measured motion; safety "
+        f"{cfg['n_executed']} replayed in MuJoCo through the safety layer and judged on the measured motion (in "
+        "reach: against intervals of the judge's demonstrations clipped to the angles Pepper can show); safety "
         "rate: fraction of those the safety layer passed unchanged and without self-collision; class success: "
-        "reconstructions of the held-out demonstrations (medium); forgetting: best minus final medium robustness.",
+        "reconstructions of the held-out demonstrations (medium); m when done: medium robustness when the class "
+        "ended; the other columns are after the whole curriculum; forgetting: best minus final medium robustness.",
         "",
         f"Judge: {report['judge']['source']}.",
         "",
         f"Motor commands: {motors['frames']} frames reached the simulated motors; per joint [min, max] rad: "
         + ", ".join(f"{j} [{lo:.3f}, {hi:.3f}]" for j, lo, hi in zip(motors["joints"], motors["low"], motors["high"],
                                                                       strict=True)) + ".",
+        "",
+        f"Wall time of this session: {report['timing']['wall_s']:.0f} s.",
         "",
         "Outputs: `report.json`, " + ", ".join(f"`{p}`" for p in report["plots"].values())
         + "".join(f", `{v['path']}`" for v in report["videos"].values()) + ", `checkpoint/`.",
@@ -115,6 +125,8 @@ def write_outputs(session: TeachSession) -> dict[str, Any]:
     per_class = class_summary(session, forgot)
     report: dict[str, Any] = {
         "config": cfg.to_dict(),
+        "learner": {"model": session.learner.model_cfg.to_dict(), "train": session.learner.train_cfg.to_dict(),
+                    "strategy": session.learner.strategy_cfg.to_dict()},
         "judge": session.judge.describe(),
         "curve": state.curve,
         "summary": {

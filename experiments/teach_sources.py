@@ -26,7 +26,7 @@ from pepper_sim.motion_file import MotionFileError, Motions, read_motions, write
 
 JUDGE_FILE = "judge_demos.npz"
 # Tags that keep the seeds of the different random streams of a run apart.
-STREAM_TAG, JUDGE_TAG, VIDEO_TAG = 1, 2, 3
+STREAM_TAG, JUDGE_TAG, VIDEO_TAG, EVAL_TAG = 1, 2, 3, 4
 
 
 def derive_seed(seed: int, *keys: int) -> int:

@@ -87,7 +87,9 @@ def side_by_side(left: list[np.ndarray], right: list[np.ndarray], width: int, he
         panels = []
         for clip, caption in zip((left, right), captions, strict=True):
             panel = _fit(clip[min(i, len(clip) - 1)], width, height)
-            cv2.putText(panel, caption, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, _CAPTION_SCALE, _CAPTION_COLOR, 1,
+            (tw, th), _ = cv2.getTextSize(caption, cv2.FONT_HERSHEY_SIMPLEX, _CAPTION_SCALE, 1)
+            cv2.rectangle(panel, (4, 4), (12 + tw, 12 + th), (255, 255, 255), cv2.FILLED)
+            cv2.putText(panel, caption, (8, 8 + th), cv2.FONT_HERSHEY_SIMPLEX, _CAPTION_SCALE, _CAPTION_COLOR, 1,
                         cv2.LINE_AA)
             panels.append(panel)
         frames.append(np.concatenate(panels, axis=1))
@@ -101,7 +103,6 @@ def write_class_video(session: TeachSession, label: str, motors: MotorRange) -> 
     join ``motors``), rendered from the front camera at the motion's frame rate.
     """
     from pepper_sim.execute import execute_planar
-
     from pepper_sim.render import render_replay, write_video
     from vae.data import denormalize
 

@@ -21,13 +21,16 @@ def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps
 
 def execute_motions(motions: Motions, sim: PepperSimulator | None = None,
                     arm_up: dict[str, np.ndarray] | None = None) -> list[ReplayResult]:
-    """Execute every sequence of ``motions`` at its fps; flags from the file, else ``arm_up[label]``, else down."""
+    """Execute every sequence of ``motions`` at its fps; flags from the file, else ``arm_up[label]``, else down.
+
+    All sequences run in one multi-threaded rollout (``PepperSimulator.replay_many``).
+    """
     sim = PepperSimulator() if sim is None else sim
-    results = []
+    trajectories = []
     for i in range(len(motions)):
         if motions.arm_up is not None:
             flags = motions.arm_up[i, : int(motions.lengths[i])]
         else:
             flags = None if arm_up is None else arm_up.get(str(motions.labels[i]))
-        results.append(execute_planar(motions.sequence(i), flags, fps=motions.fps, sim=sim))
-    return results
+        trajectories.append(planar_to_joints(motions.sequence(i), flags))
+    return sim.replay_many(trajectories, fps=motions.fps)

@@ -163,23 +163,35 @@ def joint_qpos_addresses(model: mujoco.MjModel, joints: tuple[str, ...] = ARM_JO
     return model.jnt_qposadr[ids]
 
 
-def joints_to_planar(joints_rad: np.ndarray, model: mujoco.MjModel | None = None) -> np.ndarray:
-    """(T, 10) arm joints (rad) -> (T, 8) measured columns, via forward kinematics of the sites.
+def qpos_to_columns(model: mujoco.MjModel, qpos: np.ndarray, data: mujoco.MjData | None = None) -> np.ndarray:
+    """(T, nq) full positions -> (T, 8) measured dataset columns, via forward kinematics of the arm sites.
 
     The first 4 columns are the planar degrees, 4-5 the arm directions (100 = wrist above elbow).
     """
+    data = mujoco.MjData(model) if data is None else data
+    sid = site_ids(model)
+    sites = np.empty((len(qpos), 6, 3))
+    for t, row in enumerate(qpos):
+        data.qpos[:] = row
+        mujoco.mj_kinematics(model, data)
+        sites[t] = data.site_xpos[sid]
+    return sites_to_planar(sites)
+
+
+def joints_to_columns(joints_rad: np.ndarray, model: mujoco.MjModel | None = None) -> np.ndarray:
+    """(T, 10) arm joints (rad) -> (T, 8) measured columns (other joints at the model's qpos0)."""
     q = np.asarray(joints_rad, dtype=np.float64)
     if q.ndim != 2 or q.shape[1] != len(ARM_JOINTS):
         raise RetargetError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
     model = _default_model() if model is None else model
-    data = mujoco.MjData(model)
-    adr, sid = joint_qpos_addresses(model), site_ids(model)
-    sites = np.empty((q.shape[0], 6, 3))
-    for t, row in enumerate(q):
-        data.qpos[adr] = row
-        mujoco.mj_kinematics(model, data)
-        sites[t] = data.site_xpos[sid]
-    return sites_to_planar(sites)
+    qpos = np.repeat(model.qpos0[None], len(q), axis=0)
+    qpos[:, joint_qpos_addresses(model)] = q
+    return qpos_to_columns(model, qpos)
+
+
+def joints_to_planar(joints_rad: np.ndarray, model: mujoco.MjModel | None = None) -> np.ndarray:
+    """(T, 10) arm joints (rad) -> (T, 4) planar degrees the robot shows (the inverse of ``planar_to_joints``)."""
+    return joints_to_columns(joints_rad, model)[:, :4]
 
 
 def arm_up_from_majority(motions: Motions) -> dict[str, np.ndarray]:

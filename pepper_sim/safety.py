@@ -156,8 +156,8 @@ class SafetyReport:
     velocity_limited_frames: dict[str, int]  # joint -> frames the velocity limiter shortened
     peak_velocity_ratio: float  # requested step / allowed step, max over frames and joints
     peak_force_ratio: float  # |actuator force| / effort, max over physics steps and joints
-    self_collisions: int  # frames with an arm touching the torso, head or the other arm
-    collision_pairs: dict[str, int] = field(default_factory=dict)  # "bodyA/bodyB" -> frames in contact
+    self_collisions: int  # frames (1/fps of the executed time) with an arm touching the body or other arm
+    collision_pairs: dict[str, int] = field(default_factory=dict)  # "armroot/body" -> frames in contact
 
     @property
     def safe(self) -> bool:
@@ -183,7 +183,7 @@ class SafetyReport:
 
 
 def summarize_reports(reports: list[SafetyReport]) -> dict:
-    """Totals over several actions: safe fraction, clamped and shortened frames per joint, collisions."""
+    """Totals over several actions: safe fraction, actions failing each check, frames per joint, collisions."""
     if not reports:
         raise ValueError("summarize_reports: no reports")
     joints = list(reports[0].clamped_frames)
@@ -192,6 +192,9 @@ def summarize_reports(reports: list[SafetyReport]) -> dict:
         "safe_fraction": sum(r.safe for r in reports) / len(reports),
         "clamped_frames": {j: sum(r.clamped_frames[j] for r in reports) for j in joints},
         "velocity_limited_frames": {j: sum(r.velocity_limited_frames[j] for r in reports) for j in joints},
+        "actions_clamped": sum(any(r.clamped_frames.values()) for r in reports),
+        "actions_velocity_limited": sum(any(r.velocity_limited_frames.values()) for r in reports),
+        "actions_at_effort_limit": sum(r.peak_force_ratio >= FORCE_SATURATION for r in reports),
         "actions_with_self_collision": sum(r.self_collisions > 0 for r in reports),
         "self_collision_frames": sum(r.self_collisions for r in reports),
         "peak_velocity_ratio": max(r.peak_velocity_ratio for r in reports),

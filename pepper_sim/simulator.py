@@ -13,6 +13,7 @@ both arms" and "left arm vs right arm" (self-collisions).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,11 +22,11 @@ import numpy as np
 from mujoco import rollout
 
 from pepper_sim.joints import ARM_JOINTS, scene_path
-from pepper_sim.retarget import joint_qpos_addresses, site_ids, sites_to_planar
+from pepper_sim.retarget import joint_qpos_addresses, qpos_to_columns
 from pepper_sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport
 
 HOME_KEY = "home"
-LEAD_IN_SPEED = 0.5  # fraction of each joint's velocity limit the lead-in moves at on average
+LEAD_IN_SPEED = 0.25  # fraction of each joint's velocity limit the lead-in moves at on average
 LEAD_IN_MIN_S = 0.3  # s, shortest lead-in move (small moves too must start gently)
 LEAD_IN_HOLD_S = 0.3  # s the lead-in holds the first pose before frame 0, for the servos to settle
 LEAD_IN_RATE = 100.0  # frames per second of the lead-in (fine, so its ease stays smooth at the servos)
@@ -109,6 +110,17 @@ def _load(scene: str | Path | None) -> tuple[mujoco.MjModel, list[str]]:
     return spec.compile(), [pair[0] for pair in pairs]
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """One trajectory ready for the physics: filtered frames and per-step controls."""
+
+    cmd: FilteredCommand  # the safety filter's output over all frames (lead-in included)
+    knots: np.ndarray  # (F + 1,) s, start and frame times
+    ctrl: np.ndarray  # (S, nu) control of every physics step
+    skip: int  # lead-in frames
+    fps: float  # frame rate of the trajectory proper
+
+
 def _check_fps(fps: float) -> None:
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
         raise ValueError(f"field 'fps': must be a positive number, got {fps!r}")
@@ -123,6 +135,7 @@ class PepperSimulator:
         self.filter = SafetyFilter(limits)
         m = self.model
         self.arm_qpos = joint_qpos_addresses(m, ARM_JOINTS)
+        self.arm_dofs = m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ARM_JOINTS]]
         self.arm_actuators = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in ARM_JOINTS])
         if np.any(self.arm_actuators < 0):
             raise ValueError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
@@ -133,7 +146,6 @@ class PepperSimulator:
         self.home_key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, HOME_KEY)
         if self.home_key < 0:
             raise ValueError(f"model: keyframe {HOME_KEY!r} not found")
-        self._sites = site_ids(m)
         force = [m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, _FORCE_PREFIX + j)] for j in ARM_JOINTS]
         contact = [m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, _CONTACT_PREFIX + p)]
                    for p in self.contact_pairs]
@@ -143,6 +155,7 @@ class PepperSimulator:
         self._state_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         self._scratch = mujoco.MjData(m)
         self._target = None
+        self.renderers: dict[tuple[int, int], mujoco.Renderer] = {}  # offscreen renderers by size (pepper_sim.render)
         self.reset()
 
     @property
@@ -213,77 +226,105 @@ class PepperSimulator:
         Tracking errors and the frame arrays cover the T frames; forces and contacts of the lead-in
         count in the safety report too (it is part of executing the action).
         """
-        _check_fps(fps)
+        return self._execute(self._plan_replay(targets_rad, fps, lead_in))
+
+    def replay_many(self, trajectories: list[np.ndarray], fps: float = 10.0, lead_in: bool = True,
+                    threads: int | None = None) -> list[ReplayResult]:
+        """``replay`` each (T_i, 10) trajectory, all in one multi-threaded ``mujoco.rollout`` call.
+
+        Same numbers as one ``replay`` after another; the simulator is left reset at ``home``.
+        """
+        if not trajectories:
+            raise ValueError("field 'trajectories': empty list")
+        plans = [self._plan_replay(t, fps, lead_in) for t in trajectories]
+        longest = max(len(p.ctrl) for p in plans)
+        ctrl = np.stack([np.vstack([p.ctrl, np.repeat(p.ctrl[-1:], longest - len(p.ctrl), axis=0)]) for p in plans])
+        start = self._state()
+        n_threads = max(1, min(len(plans), threads or os.cpu_count() or 1))
+        datas = [mujoco.MjData(self.model) for _ in range(n_threads)]
+        state, sensors = self._rollout(datas, np.repeat(start[None], len(plans), axis=0), ctrl)
+        results = [self._result(p, start, state[i, : len(p.ctrl)], sensors[i, : len(p.ctrl)])
+                   for i, p in enumerate(plans)]
         self.reset()
-        targets = self.filter.check_finite(targets_rad)
-        if not lead_in:
-            return self.run(targets, fps)
-        lead = self.lead_in(targets[0])
-        dts = np.r_[np.full(len(lead), 1.0 / LEAD_IN_RATE), np.full(len(targets), 1.0 / fps)]
-        return self._execute(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps)
+        return results
 
     def run(self, targets_rad: np.ndarray, fps: float = 10.0) -> ReplayResult:
         """Execute (T, 10) frame targets at ``fps`` from the current state; ``self.data`` ends at the last step."""
         _check_fps(fps)
         targets = self.filter.check_finite(targets_rad)
-        return self._execute(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps)
+        return self._execute(self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps))
 
-    def _execute(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float) -> ReplayResult:
-        """Frames ``targets`` each ``dts`` after the previous; the first ``skip`` are a lead-in.
+    def _plan_replay(self, targets_rad: np.ndarray, fps: float, lead_in: bool) -> _Plan:
+        _check_fps(fps)
+        targets = self.filter.check_finite(targets_rad)
+        self.reset()
+        if not lead_in:
+            return self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps)
+        lead = self.lead_in(targets[0])
+        dts = np.r_[np.full(len(lead), 1.0 / LEAD_IN_RATE), np.full(len(targets), 1.0 / fps)]
+        return self._plan(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps)
 
-        The lead-in is executed and in the safety report, left out of the frame arrays and errors.
-        """
-        m, d, h = self.model, self.data, self.timestep
+    def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float) -> _Plan:
+        """Filter frames ``targets`` (each ``dts`` after the previous) and interpolate them per physics step."""
+        h = self.timestep
         cmd = self.filter.filter(targets, start=self.command_rad, dt=dts)
         knots = np.r_[0.0, np.cumsum(dts)]
         n_steps = max(1, round(knots[-1] / h))
         values = np.vstack([self.command_rad, cmd.commanded])
         t = np.minimum(h * np.arange(1, n_steps + 1), knots[-1])
-        ctrl = np.repeat(d.ctrl[None], n_steps, axis=0)
+        ctrl = np.repeat(self.data.ctrl[None], n_steps, axis=0)
         for j, a in enumerate(self.arm_actuators):
             ctrl[:, a] = np.interp(t, knots, values[:, j])
-        start = np.empty(mujoco.mj_stateSize(m, self._state_spec))
-        mujoco.mj_getState(m, d, start, self._state_spec)
-        state, sensors = rollout.rollout(m, self._scratch, start[None], ctrl[None])
-        state, sensors = state[0], sensors[0]
-        if self._scratch.warning.number.any() or not np.isfinite(state).all():
-            raise SimulationError(f"physics unstable during replay (MuJoCo warnings {self._scratch.warning.number})")
-        mujoco.mj_setState(m, d, state[-1], self._state_spec)
-        d.ctrl[:] = ctrl[-1]
-        mujoco.mj_forward(m, d)
-        self._target = cmd.commanded[-1].copy()
+        return _Plan(cmd=cmd, knots=knots, ctrl=ctrl, skip=skip, fps=float(fps))
 
+    def _state(self) -> np.ndarray:
+        state = np.empty(mujoco.mj_stateSize(self.model, self._state_spec))
+        mujoco.mj_getState(self.model, self.data, state, self._state_spec)
+        return state
+
+    def _rollout(self, datas: list[mujoco.MjData], start: np.ndarray,
+                 ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        state, sensors = rollout.rollout(self.model, datas, start, ctrl)
+        warnings = sum(d.warning.number for d in datas)
+        if np.any(warnings) or not np.isfinite(state).all():
+            raise SimulationError(f"physics unstable during replay (MuJoCo warnings {warnings})")
+        return state, sensors
+
+    def _execute(self, plan: _Plan) -> ReplayResult:
+        """Run one plan from the current state; ``self.data`` ends at its last step."""
+        m, d = self.model, self.data
+        start = self._state()
+        state, sensors = self._rollout([self._scratch], start[None], plan.ctrl[None])
+        mujoco.mj_setState(m, d, state[0, -1], self._state_spec)
+        d.ctrl[:] = plan.ctrl[-1]
+        mujoco.mj_forward(m, d)
+        self._target = plan.cmd.commanded[-1].copy()
+        return self._result(plan, start, state[0], sensors[0])
+
+    def _result(self, plan: _Plan, start: np.ndarray, state: np.ndarray, sensors: np.ndarray) -> ReplayResult:
+        """Frame arrays, tracking errors and the safety report of an executed plan (lead-in left out)."""
+        h = self.timestep
         qpos = np.vstack([start[self._qpos_slice], state[:, self._qpos_slice]])
-        at_frame = np.minimum(np.rint(knots[1 + skip:] / h).astype(int), n_steps)
-        commanded = cmd.commanded[skip:]
+        at_frame = np.minimum(np.rint(plan.knots[1 + plan.skip:] / h).astype(int), len(state))
+        commanded = plan.cmd.commanded[plan.skip:]
         measured = qpos[at_frame][:, self.arm_qpos]
         error = np.degrees(commanded - measured)
-        columns = self._columns(qpos[at_frame])
+        columns = qpos_to_columns(self.model, qpos[at_frame], self._scratch)
         return ReplayResult(
-            fps=float(fps), commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
+            fps=plan.fps, commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
             arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt((error**2).mean(axis=0)),
-            tracking_max_deg=np.abs(error).max(axis=0), safety=self._report(cmd, sensors, knots), qpos=qpos,
-            step_dt=h, lead_in_s=float(knots[skip]),
+            tracking_max_deg=np.abs(error).max(axis=0), safety=self._report(plan.cmd, sensors, plan.fps),
+            qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
         )
 
-    def _columns(self, qpos: np.ndarray) -> np.ndarray:
-        """(T, nq) positions -> (T, 8) measured dataset columns from the arm sites."""
-        m, d = self.model, self._scratch
-        sites = np.empty((len(qpos), 6, 3))
-        for t, q in enumerate(qpos):
-            d.qpos[:] = q
-            mujoco.mj_kinematics(m, d)
-            sites[t] = d.site_xpos[self._sites]
-        return sites_to_planar(sites)
-
-    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, knots: np.ndarray) -> SafetyReport:
+    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float) -> SafetyReport:
+        """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included)."""
         names = self.filter.limits.joints
         force = np.abs(sensors[:, self._force_adr]) / self.filter.limits.effort
-        n_frames = len(knots) - 1
         step_end = self.timestep * np.arange(1, len(sensors) + 1)
-        frame_of_step = np.minimum(np.searchsorted(knots, step_end - 1e-9) - 1, n_frames - 1)
-        touching = np.zeros((n_frames, len(self._contact_adr)), dtype=bool)
-        np.logical_or.at(touching, frame_of_step, sensors[:, self._contact_adr] > 0)
+        bin_of_step = np.ceil(step_end * fps - 1e-6).astype(int) - 1
+        touching = np.zeros((bin_of_step[-1] + 1, len(self._contact_adr)), dtype=bool)
+        np.logical_or.at(touching, bin_of_step, sensors[:, self._contact_adr] > 0)
         return SafetyReport(
             clamped_frames={n: int(c) for n, c in zip(names, cmd.clamped_frames, strict=True)},
             velocity_limited_frames={n: int(c) for n, c in zip(names, cmd.velocity_limited_frames, strict=True)},

@@ -64,10 +64,9 @@ def test_arm_up_and_hand_open_read_from_the_image(takes):
     assert wave[:, 4].mean() > 50 and wave[:, 5].mean() < 10  # one arm up
 
 
-@pytest.mark.parametrize(("doc", "p95_max"), [(CROSS, 5.0), (DEEP_CLAP, 10.0)])
-def test_partial_occlusion(tmp_path, doc, p95_max):
-    """An arm crossing the body meets the goal (p95 <= 5 deg); hands crossing over each other's wrists
-    hide a wrist for several frames and the interpolation cuts corners (p95 <= 10 deg)."""
+@pytest.mark.parametrize("doc", [CROSS, DEEP_CLAP], ids=["cross", "deepclap"])
+def test_partial_occlusion(tmp_path, doc):
+    """Markers hidden by an arm crossing the body or the other hand: the goal still holds."""
     (tmp_path / f"{doc['label']}.yaml").write_text(yaml.safe_dump(doc))
     d = Demonstrator(seed=0, specs=tmp_path)
     try:
@@ -78,7 +77,7 @@ def test_partial_occlusion(tmp_path, doc, p95_max):
     assert np.mean(conf == 0) > 0.01 and np.mean((conf > 0) & (conf < 0.9)) > 0.01  # really (partly) hidden
     err = np.concatenate([t.errors_deg for t in ts])
     assert np.median(err) <= 2.0
-    assert np.percentile(err, 95) <= p95_max
+    assert np.percentile(err, 95) <= 5.0
 
 
 def test_angles_come_from_the_pixels(demonstrator):

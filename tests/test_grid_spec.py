@@ -51,6 +51,11 @@ def test_union_of_products_deduplicates(tmp_path: Path) -> None:
     assert sorted(t.params["model"]["latent_dim"] for t in trials) == [8, 8, 12, 12, 16, 16]
 
 
+def test_exponent_floats_read_as_numbers(tmp_path: Path) -> None:
+    trials = load_grid_spec(_spec(tmp_path, "grid: {train.lr: [3e-3, 5e-4]}\n")).trials()
+    assert [t.params["train"]["lr"] for t in trials] == [0.003, 0.0005]
+
+
 @pytest.mark.parametrize(
     ("text", "expected"),
     [

@@ -24,11 +24,12 @@ def raised(sim: PepperSimulator):
     return execute_planar(np.tile([85.0, -10.0, -6.0, 6.0], (10, 1)), np.array([True, False]), fps=10.0, sim=sim)
 
 
-def test_frames_at_the_motion_fps_or_a_chosen_fps(sim: PepperSimulator, raised) -> None:
-    frames = render_replay(sim, raised, width=W, height=H)
-    assert len(frames) == int(np.floor(raised.duration * 10 + 1e-9)) + 1
+def test_frames_at_the_motion_fps_or_a_chosen_fps(sim: PepperSimulator) -> None:
+    short = sim.replay(np.repeat(sim.home_rad[None], 4, axis=0), lead_in=False)  # 0.4 s
+    frames = render_replay(sim, short, width=W, height=H)
+    assert len(frames) == 5  # t = 0, 0.1, ..., 0.4
     assert all(f.shape == (H, W, 3) and f.dtype == np.uint8 for f in frames)
-    assert len(render_replay(sim, raised, width=W, height=H, fps=2.0)) == int(np.floor(raised.duration * 2 + 1e-9)) + 1
+    assert len(render_replay(sim, short, width=W, height=H, fps=5.0)) == 3
 
 
 def test_the_raised_left_arm_shows_on_the_right_of_the_front_view(sim: PepperSimulator, raised) -> None:
@@ -97,6 +98,6 @@ def test_bad_video_arguments_are_named(tmp_path, name: str, frames: list, fps: f
 
 
 def test_a_replay_becomes_a_video(tmp_path, sim: PepperSimulator, raised) -> None:
-    frames = render_replay(sim, raised, width=W, height=H)
+    frames = render_replay(sim, raised, width=W, height=H, fps=4.0)
     path = write_video(tmp_path / "replay.mp4", frames, fps=raised.fps)
     assert iio.imread(path, plugin="FFMPEG", index=None).shape == (len(frames), H, W, 3)

@@ -16,6 +16,7 @@ from pepper_sim.retarget import (
     PITCH_UP,
     RetargetError,
     arm_up_from_majority,
+    joints_to_columns,
     joints_to_planar,
     planar_range_deg,
     planar_to_joints,
@@ -42,7 +43,7 @@ def test_round_trip_through_forward_kinematics_within_one_degree(sample: tuple[n
     planar, flags = sample
     joints = planar_to_joints(planar, flags)
     assert np.all(joints >= LIMITS.low - 1e-9) and np.all(joints <= LIMITS.high + 1e-9)
-    measured = joints_to_planar(joints)
+    measured = joints_to_columns(joints)
     np.testing.assert_allclose(measured[:, :4], planar, atol=1.0)
     # the arm-direction flag is honoured: wrist above the elbow exactly when asked
     np.testing.assert_array_equal(measured[:, 4:6] > 50, flags)
@@ -52,7 +53,7 @@ def test_round_trip_is_exact_not_just_within_tolerance() -> None:
     rng = np.random.default_rng(0)
     planar = BOX[:, 0] + rng.random((200, 4)) * (BOX[:, 1] - BOX[:, 0])
     flags = rng.random((200, 2)) > 0.5
-    measured = joints_to_planar(planar_to_joints(planar, flags))[:, :4]
+    measured = joints_to_planar(planar_to_joints(planar, flags))
     assert np.abs(measured - planar).max() < 1e-6
 
 

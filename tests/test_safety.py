@@ -120,3 +120,4 @@ def test_summary_totals() -> None:
     s = summarize_reports(reports)
     assert s["safe_fraction"] == 0.5 and s["clamped_frames"]["RElbowRoll"] == 4
     assert s["actions_with_self_collision"] == 1 and s["self_collision_frames"] == 2
+    assert s["actions_clamped"] == 1 and s["actions_velocity_limited"] == 0 and s["actions_at_effort_limit"] == 0

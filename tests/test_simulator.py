@@ -88,6 +88,16 @@ def test_after_a_wave_the_arm_returns_home_and_holds_still(sim: PepperSimulator,
     assert np.abs(holding).max() < 0.5 and np.abs(holding[-1]).max() < 0.1
 
 
+def test_the_lead_in_to_a_raised_arm_stays_within_the_motors(sim: PepperSimulator) -> None:
+    sim.reset()
+    raised = planar_to_joints(np.array([[80.0, -70.0, -20.0, 10.0]]), np.array([True, False]))[0]  # pitch -pi/2
+    lead = sim.lead_in(raised)
+    result = sim.run(lead, fps=100.0)
+    assert result.safety.peak_force_ratio < 0.999 and result.safety.peak_velocity_ratio < 1.0
+    assert result.safety.safe
+    np.testing.assert_allclose(result.measured_rad[-1], raised, atol=np.radians(1.0))
+
+
 def test_nan_never_reaches_the_motors(sim: PepperSimulator) -> None:
     sim.reset()
     before = (sim.data.time, sim.command_rad)
@@ -147,6 +157,16 @@ def test_same_input_same_numbers(sim: PepperSimulator) -> None:
     b = execute_planar(planar, np.array([True, False]), sim=PepperSimulator())
     np.testing.assert_array_equal(a.qpos, b.qpos)
     assert a.safety.to_dict() == b.safety.to_dict()
+
+
+def test_batched_replay_gives_the_same_numbers_as_one_by_one(sim: PepperSimulator, train: Motions) -> None:
+    trajectories = [planar_to_joints(train.sequence(i), train.arm_up[i, : train.lengths[i]]) for i in (0, 25, 50)]
+    batch = sim.replay_many(trajectories, threads=2)
+    for trajectory, batched in zip(trajectories, batch, strict=True):
+        single = sim.replay(trajectory)
+        np.testing.assert_array_equal(single.qpos, batched.qpos)
+        np.testing.assert_array_equal(single.planar_deg, batched.planar_deg)
+        assert single.safety == batched.safety
 
 
 def test_frames_are_reached_at_their_times(sim: PepperSimulator) -> None:

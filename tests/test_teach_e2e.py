@@ -94,8 +94,8 @@ def test_report_follows_the_stop_rule(runs) -> None:
     # Every learned class is judged after every demonstration, with every metric.
     for row in curve:
         learned = list(dict.fromkeys(r["class"] for r in curve[: row["step"]]))
-        for key in ("robustness", "executed_robustness", "diversity", "class_success", "test_loss", "safety_rate",
-                    "failures", "hint"):
+        for key in ("robustness", "executed_robustness", "executed_reachable", "diversity", "class_success",
+                    "test_loss", "safety_rate", "failures", "hint"):
             assert list(row[key]) == learned, key
         for label in learned:
             assert 0.0 <= row["safety_rate"][label] <= 1.0
@@ -129,6 +129,13 @@ def test_videos_decode_with_the_expected_frames(runs) -> None:
         assert np.abs(frames[0][:, 96:].astype(int) - frames[-1][:, 96:].astype(int)).mean() > 0.1, label
 
 
+def test_a_finished_run_folder_is_not_started_again(runs, capsys) -> None:
+    before = (runs["full"] / "report.json").read_bytes()
+    assert main(["teach", *ARGS, "--out", str(runs["full"])]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert (runs["full"] / "report.json").read_bytes() == before
+
+
 def test_resumed_run_equals_the_uninterrupted_one(runs) -> None:
     full, resumed = _report(runs["full"]), _report(runs["resumed"])
     assert 1 <= runs["killed_at"] < full["summary"]["demos_total"]
@@ -148,20 +155,24 @@ def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) ->
     assert q.shape == times.shape and q.shape[0] == 10 and q.shape[1] >= 2 * 27
     limits = limit_arrays()
     assert np.all(q >= limits["lower"][:, None]) and np.all(q <= limits["upper"][:, None])
-    assert np.all(np.diff(times, axis=1) > 0) and doc["lead_in_s"] > 0 and times[0, 0] == pytest.approx(doc["lead_in_s"])
-    # At most one velocity limit per frame interval: the safety layer's limiter reached the file.
+    assert np.all(np.diff(times, axis=1) > 0)
+    assert doc["lead_in_s"] > 0 and times[0, 0] == pytest.approx(doc["lead_in_s"])
+    # No step beyond the velocity limit over one frame interval: the safety layer's limiter reached the file.
     assert np.all(np.abs(np.diff(q, axis=1)) <= limits["velocity"][:, None] * 0.1 + 1e-9)
     assert main(["export", str(runs["full"]), "--label", "dance", "--out", str(tmp_path / "d.json")]) == 2
 
 
-def test_real_demonstrations_with_their_own_judge(icdl_dir, tmp_path) -> None:
+def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir, tmp_path) -> None:
     run = tmp_path / "real"
+    learner_yaml = tmp_path / "learner.yaml"
+    learner_yaml.write_text("model:\n  latent_dim: 8\ntrain:\n  repetitions: 3\n")
     args = ["teach", "--data", str(icdl_dir), "--classes", "dance", "--max-demos", "2", "--samples", "10", "-k", "1",
-            "--video-size", "64x48", "--quiet", "--out", str(run)]
+            "--config", str(learner_yaml), "--video-size", "64x48", "--quiet", "--out", str(run)]
     assert main(args) == 0
     report = _report(run)
+    assert report["learner"]["model"]["latent_dim"] == 8 and report["learner"]["train"]["repetitions"] == 3
     judge = report["judge"]
-    assert judge["source"].startswith(str(icdl_dir))
+    assert judge["source"].startswith(str(Path(icdl_dir).resolve()))
     assert judge["train"] == {"dance": 20} and judge["test"] == {"dance": 10}
     assert len(report["curve"]) == 2 and report["summary"]["classes"]["dance"]["demos"] == 2
     assert not (run / "judge_demos.npz").exists()  # the data is read where it lies, never copied

@@ -12,6 +12,7 @@ from experiments.teach_config import TeachConfig, TeachConfigError
 from experiments.teach_sources import derive_seed
 from experiments.teach_state import MotorRange, ResumeError, TeachState, latest_step_dir, load_state
 from experiments.teach_video import side_by_side, stick_figure_clip
+from pepper_sim.motion_file import Motions, write_motions
 
 
 @pytest.mark.parametrize(("field", "value", "needle"), [
@@ -51,6 +52,23 @@ def test_cli_bad_settings_exit_2(tmp_path, capsys) -> None:
     assert "teach_config.json" in capsys.readouterr().err
     assert main(["teach", "--resume", str(tmp_path), "--seed", "3"]) == 2
     assert "drop option 'seed'" in capsys.readouterr().err
+
+
+def test_bad_demonstration_sources_exit_2_before_claiming_the_run_folder(tmp_path, capsys) -> None:
+    seqs = [np.full((30, 4), v, np.float32) for v in (10.0, 20.0, 30.0)]
+    no_split = tmp_path / "no_split.npz"
+    write_motions(no_split, Motions.from_sequences(seqs, ["wave"] * 3))
+    one_test = tmp_path / "one_class.npz"
+    write_motions(one_test, Motions.from_sequences(seqs, ["wave"] * 3, split=["train", "train", "test"]))
+    cases = [(["--data", str(no_split), "--classes", "wave"], "field 'split'"),
+             (["--data", str(one_test), "--classes", "wave,fly"], "no class 'fly'"),
+             (["--data", str(tmp_path / "missing.npz"), "--classes", "wave"], "not found"),
+             (["--classes", "wave,moonwalk"], "no class 'moonwalk'")]
+    for i, (args, needle) in enumerate(cases):
+        run = tmp_path / f"run{i}"
+        assert main(["teach", *args, "--quiet", "--out", str(run)]) == 2
+        assert needle in capsys.readouterr().err
+        assert not run.exists()
 
 
 def test_seeds_differ_per_stream_and_are_stable() -> None:

@@ -12,7 +12,7 @@ from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
 from vae.config import ConfigError, TrainConfig
 from vae.data import make_batch
 from vae.model import SequenceVAE
-from vae.trainer import OnlineTrainer, RngState
+from vae.trainer import OnlineTrainer, RngState, TrainingDivergedError
 
 
 def _trainer(seed: int = 0, **train) -> OnlineTrainer:
@@ -100,3 +100,12 @@ def test_threads_setting_is_applied() -> None:
 def test_train_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
         TrainConfig(**{field: value})
+
+
+def test_a_diverging_update_stops_with_a_clear_error() -> None:
+    trainer = _trainer()
+    batch = make_batch([demos(2, 1)[0] * 1e30], [0])  # squares overflow float32
+    before = trainer.model.embed.weight.detach().clone()
+    with pytest.raises(TrainingDivergedError, match="non-finite loss"):
+        trainer.present(lambda r: batch, 3)
+    assert torch.equal(trainer.model.embed.weight.detach(), before)  # no step was taken

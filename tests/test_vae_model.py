@@ -58,9 +58,9 @@ def test_a_sequence_decodes_the_same_alone_or_padded_in_a_batch() -> None:
 
 
 def test_decoder_depends_on_the_class_bias_and_on_z() -> None:
-    model = _model()
+    model = _model(class_statistics=False, centered_output=False)  # the paper's decoder (random output layer)
     with torch.no_grad():
-        model.class_bias[1].add_(1.0)
+        model.class_bias[1].normal_()
     mask = torch.ones(2, 30, dtype=torch.bool)
     z = torch.zeros(2, 4)
     out = model.decode(z, torch.tensor([0, 1]), mask)
@@ -89,18 +89,32 @@ def test_encoder_conditioning_changes_the_posterior_only_when_enabled() -> None:
         model = _model(encoder_conditioned=conditioned)
         if conditioned:
             with torch.no_grad():
-                model.encoder_bias[1].add_(1.0)
+                model.encoder_bias[1].normal_()
         mu0, _ = model.encode(batch["x"], torch.zeros(3, dtype=torch.long), batch["mask"])
         mu1, _ = model.encode(batch["x"], torch.ones(3, dtype=torch.long), batch["mask"])
         assert torch.allclose(mu0, mu1) != conditioned
 
 
 def test_class_statistics_set_the_decoded_mean_pose() -> None:
-    model = _model(class_statistics=True)  # zero-initialised output layer: output = class mean pose
+    model = _model()  # zero-initialised output layer and z offset: output = class mean pose
     mean = torch.tensor([0.1, -0.2, 0.3, -0.4])
     model.set_statistics(1, mean, torch.full((4,), 0.1), mean, torch.ones(4))
     out = model.decode(torch.randn(2, 4), torch.tensor([1, 1]), torch.ones(2, 7, dtype=torch.bool))
     torch.testing.assert_close(out, mean.expand(2, 7, 4))
+
+
+def test_centered_output_keeps_the_class_mean_whatever_the_pattern() -> None:
+    model = _model()
+    with torch.no_grad():
+        model.out.weight.normal_()
+        model.out.bias.fill_(3.0)
+    mean = torch.tensor([0.1, -0.2, 0.3, -0.4])
+    model.set_statistics(0, mean, torch.full((4,), 0.1), mean, torch.ones(4))
+    mask = torch.arange(9)[None, :] < torch.tensor([[9], [6]])
+    out = model.decode(torch.randn(2, 4), torch.tensor([0, 0]), mask)
+    torch.testing.assert_close(out[0].mean(0), mean)
+    torch.testing.assert_close(out[1, :6].mean(0), mean)
+    assert out[0].std(0).min() > 0.01  # the pattern itself is kept
 
 
 def test_sinusoidal_encoding_matches_the_formula() -> None:
@@ -113,10 +127,13 @@ def test_sinusoidal_encoding_matches_the_formula() -> None:
 
 
 @pytest.mark.parametrize("field,value", [("heads", 3), ("pooling", "max"), ("dropout", 1.5), ("d_model", 0),
-                                         ("latent_dim", -1), ("time_encoding", "x"), ("norm_first", 1)])
+                                         ("latent_dim", -1), ("time_encoding", "x"), ("norm_first", 1),
+                                         ("memory_tokens", 0), ("min_scale", 0.0)])
 def test_model_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
         ModelConfig(**{field: value})
+    with pytest.raises(ConfigError, match="centered_output.*class_statistics"):
+        ModelConfig(class_statistics=False)
 
 
 def test_unresolved_latent_size_is_refused() -> None:

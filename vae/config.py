@@ -104,6 +104,10 @@ class ModelConfig(_Serializable):
     # demos seen, zero-initialised output layer; encoder input standardised by the pooled statistics).
     # Deviation from the paper/ACTOR: True - without it the narrow mean intervals of still joints are missed.
     class_statistics: bool = True
+    # Centre the decoded pattern over each sample's valid frames and add a learned linear offset of z, so a
+    # sample's mean pose is the class mean (+ what z encodes). Needs class_statistics.
+    # Deviation: True - online, the decoded mean pose drifted out of the narrow intervals (measured).
+    centered_output: bool = True
     # Floor of the per-angle scale (normalised units; 0.02 = 3.6 degrees) so still joints keep a usable scale.
     min_scale: float = 0.02
 
@@ -118,7 +122,9 @@ class ModelConfig(_Serializable):
                "must be 'gelu' or 'relu'")
         _check(self.pooling in POOLINGS, "ModelConfig", "pooling", self.pooling, f"must be one of {POOLINGS}")
         _finite(self, "min_scale", 0.0, 10.0, low_open=True)
-        for name in ("encoder_conditioned", "norm_first", "class_statistics"):
+        _check(self.class_statistics or not self.centered_output, "ModelConfig", "centered_output",
+               self.centered_output, "needs class_statistics")
+        for name in ("encoder_conditioned", "norm_first", "class_statistics", "centered_output"):
             _check(isinstance(getattr(self, name), bool), "ModelConfig", name, getattr(self, name),
                    "must be true or false")
         _check(self.time_encoding in TIME_ENCODINGS, "ModelConfig", "time_encoding", self.time_encoding,
@@ -135,27 +141,32 @@ class TrainConfig(_Serializable):
     # Learning rate. Measured: 1e-3 (the paper's code 1e-4 learns almost nothing in 100 online updates).
     lr: float = 1e-3
     # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
-    # grow to O(1) weights within a few updates). Measured: 10 (1, 3, 30, 50, 150 tried).
-    output_lr_scale: float = 10.0
+    # grow to O(1) weights within a few updates). Measured: 3 (1, 3, 10, 30, 50, 150 tried).
+    output_lr_scale: float = 3.0
     # L2 weight decay of the optimiser.
     weight_decay: float = 0.0
-    # Adam / AdaBelief moment decays. Deviation: (0.0, 0.9) - momentum 0.9 spans two demos and averages
-    # their phases away (lower SD); measured better than (0.9, 0.999) and (0.5, 0.99).
-    betas: tuple[float, float] = (0.0, 0.9)
+    # Adam / AdaBelief moment decays; None: (0.0, 0.9) for adam, AdaBelief's own (0.9, 0.999) for adabelief
+    # (beta1 = 0 makes its belief term vanish). Deviation for adam: momentum 0.9 spans two demos and averages
+    # their phases away; (0.0, 0.9) measured better than (0.9, 0.999) and (0.5, 0.9).
+    betas: tuple[float, float] | None = None
     # SGD momentum (ignored by adam / adabelief).
     momentum: float = 0.9
     # Demonstrations presented together (paper: 1).
     batch_size: int = 1
     # Updates on each presented batch; None resolves to the paper's 5 (class-specific) or 10 (multi-class).
     repetitions: int | None = None
-    # KL weight beta of the ELBO (rc is a per-frame mean). Measured: 1e-4 (1e-5..1e-1 tried).
-    beta: float = 1e-4
+    # KL weight beta of the ELBO (rc is a per-frame standardised mean). Measured: 1e-2 (1e-5..1e-1 tried);
+    # smaller values leave prior samples off the posterior (their SD overshoots).
+    beta: float = 1e-2
     # Posterior samples K per input in the reconstruction term (the paper's code: 10). 1: fastest, no worse.
     k_samples: int = 1
     # Reconstruction term over valid frames: l1 (the paper's code), mse (ACTOR) or gaussian (learned scale).
     recon: str = "mse"
     # Free bits: nats per latent dimension below which the KL is not penalised (0 = the plain ELBO).
     free_bits: float = 0.0
+    # Weight of the moment-matching term (per-joint mean and SD of reconstruction vs input) added to rc.
+    # Deviation (beyond the paper): 1.0 - keeps the oscillation amplitude that phase averaging shrinks (0, 1, 3, 5).
+    feature_weight: float = 1.0
     # Reconstruction error divided by the class's per-angle scale (needs class_statistics): every joint counts.
     # Deviation: True - still joints have tiny errors in degrees but narrow intervals.
     standardized_loss: bool = True
@@ -172,15 +183,17 @@ class TrainConfig(_Serializable):
         _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
         _finite(self, "momentum", 0.0, 0.999)
         betas = self.betas
-        ok = isinstance(betas, tuple | list) and len(betas) == 2 and all(
-            isinstance(b, int | float) and not isinstance(b, bool) and 0.0 <= b < 1.0 for b in betas)
-        _check(ok, "TrainConfig", "betas", betas, "must be two numbers in [0, 1)")
-        object.__setattr__(self, "betas", tuple(float(b) for b in betas))
+        if betas is not None:
+            ok = isinstance(betas, tuple | list) and len(betas) == 2 and all(
+                isinstance(b, int | float) and not isinstance(b, bool) and 0.0 <= b < 1.0 for b in betas)
+            _check(ok, "TrainConfig", "betas", betas, "must be two numbers in [0, 1)")
+            object.__setattr__(self, "betas", tuple(float(b) for b in betas))
         _positive_int(self, "batch_size", "k_samples", "threads")
         if self.repetitions is not None:
             _positive_int(self, "repetitions")
         _finite(self, "beta", 0.0, 1e3)
         _finite(self, "free_bits", 0.0, 100.0)
+        _finite(self, "feature_weight", 0.0, 1e3)
         _check(self.recon in RECON_LOSSES, "TrainConfig", "recon", self.recon, f"must be one of {RECON_LOSSES}")
         _finite(self, "grad_clip", 0.0, 1e6)
         _check(isinstance(self.standardized_loss, bool), "TrainConfig", "standardized_loss", self.standardized_loss,

@@ -35,6 +35,31 @@ def reconstruction(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, kin
     return (err * w).sum() / count
 
 
+def moments(x: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Per-sequence mean and SD over valid frames of (..., B, T, F) -> two (..., B, F) tensors."""
+    w = mask.to(x.dtype)[..., None]
+    n = w.sum(-2).clamp_min(1.0)
+    mean = (x * w).sum(-2) / n
+    var = ((x - mean[..., None, :]).square() * w).sum(-2) / n
+    return mean, (var + 1e-8).sqrt()
+
+
+def feature_loss(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor,
+                 scale: torch.Tensor | None = None) -> torch.Tensor:
+    """Squared error between the per-joint mean and SD of reconstructions and inputs (the paper's judge features).
+
+    Mean over K, batch and angles; divided by ``scale`` (B, F) squared when given.
+    """
+    if recon.dim() == 3:
+        recon = recon[None]
+    mr, sr = moments(recon, mask)
+    mx, sx = moments(x, mask)
+    err = (mr - mx[None]).square() + (sr - sx[None]).square()
+    if scale is not None:
+        err = err / scale[None].square()
+    return err.mean()
+
+
 def kl_divergence(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
     """KL(q(z|x) || N(0, I)), summed over latent dimensions, mean over the batch."""
     return kl_per_dim(mu, logvar).sum()
@@ -47,13 +72,15 @@ def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
 
 def elbo_loss(out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor], *, beta: float, kind: str,
               log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None,
-              free_bits: float = 0.0) -> dict[str, torch.Tensor]:
+              free_bits: float = 0.0, feature_weight: float = 0.0) -> dict[str, torch.Tensor]:
     """Named terms ``rc``, ``kl`` and ``total = rc + beta * kl`` of a forward pass on ``batch``.
 
     With ``free_bits`` > 0 the penalised KL of each latent dimension is max(KL_d, free_bits) (``kl`` reports
-    the true KL).
+    the true KL). With ``feature_weight`` > 0, ``rc`` also holds that weight times `feature_loss`.
     """
     rc = reconstruction(out["recon"], batch["x"], batch["mask"], kind, log_sigma, scale)
+    if feature_weight > 0:
+        rc = rc + feature_weight * feature_loss(out["recon"], batch["x"], batch["mask"], scale)
     per_dim = kl_per_dim(out["mu"], out["logvar"])
     penalised = per_dim.clamp_min(free_bits).sum() if free_bits > 0 else per_dim.sum()
     return {"rc": rc, "kl": per_dim.sum(), "total": rc + beta * penalised}

@@ -57,6 +57,11 @@ class SequenceVAE(nn.Module):
         if cfg.class_statistics:
             nn.init.zeros_(self.out.weight)
             nn.init.zeros_(self.out.bias)
+        if cfg.centered_output:
+            # The mean pose of a sample: class mean + scale * offset(z); the decoder's pattern is centred.
+            self.z_offset = nn.Linear(cfg.latent_dim, cfg.n_features)
+            nn.init.zeros_(self.z_offset.weight)
+            nn.init.zeros_(self.z_offset.bias)
         # Per-class running mean pose and per-angle scale of the demonstrations seen (set by the strategy).
         self.register_buffer("stat_mean", torch.zeros(0, cfg.n_features))
         self.register_buffer("stat_scale", torch.ones(0, cfg.n_features))
@@ -138,6 +143,10 @@ class SequenceVAE(nn.Module):
         queries = self.positional(mask)
         h = self.decoder(queries, memory, tgt_key_padding_mask=~mask)
         out = self.out(h)
+        if self.cfg.centered_output:
+            w = mask[..., None].to(h.dtype)
+            centre = (out * w).sum(1, keepdim=True) / w.sum(1, keepdim=True).clamp_min(1.0)
+            out = out - centre + self.z_offset(z)[:, None]
         if self.cfg.class_statistics:
             out = out * self.stat_scale[y][:, None] + self.stat_mean[y][:, None]
         return out * mask[..., None].to(h.dtype)

@@ -26,7 +26,7 @@ def loss_terms(model: SequenceVAE, out: dict[str, torch.Tensor], batch: dict[str
     """The configured ELBO terms of a forward pass (standardised by the class scales if configured)."""
     scale = model.scale_of(batch["y"]) if cfg.standardized_loss else None
     return elbo_loss(out, batch, beta=cfg.beta, kind=cfg.recon, log_sigma=model.log_sigma, scale=scale,
-                     free_bits=cfg.free_bits)
+                     free_bits=cfg.free_bits, feature_weight=cfg.feature_weight)
 
 
 class RngState:
@@ -48,13 +48,21 @@ class RngState:
             torch.set_rng_state(outer)
 
 
+ADAM_BETAS = (0.0, 0.9)  # measured (see TrainConfig.betas)
+ADABELIEF_BETAS = (0.9, 0.999)  # AdaBelief's defaults
+
+
+class TrainingDivergedError(ArithmeticError):
+    """An update produced a non-finite loss; training stops instead of writing NaN weights."""
+
+
 def make_optimizer(groups: list[dict], cfg: TrainConfig) -> torch.optim.Optimizer:
     """The configured optimiser over parameter groups (dicts with "params" and optionally "lr")."""
     if cfg.optimizer == "adam":
-        return torch.optim.Adam(groups, lr=cfg.lr, betas=cfg.betas, weight_decay=cfg.weight_decay)
+        return torch.optim.Adam(groups, lr=cfg.lr, betas=cfg.betas or ADAM_BETAS, weight_decay=cfg.weight_decay)
     if cfg.optimizer == "sgd":
         return torch.optim.SGD(groups, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
-    return AdaBelief(groups, lr=cfg.lr, betas=cfg.betas, weight_decay=cfg.weight_decay)
+    return AdaBelief(groups, lr=cfg.lr, betas=cfg.betas or ADABELIEF_BETAS, weight_decay=cfg.weight_decay)
 
 
 class OnlineTrainer:
@@ -87,6 +95,9 @@ class OnlineTrainer:
     def _update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         out = self.model(batch, self.cfg.k_samples)
         terms = loss_terms(self.model, out, batch, self.cfg)
+        if not torch.isfinite(terms["total"]):
+            raise TrainingDivergedError(f"non-finite loss (rc={float(terms['rc'])}, kl={float(terms['kl'])}): "
+                                        f"lower TrainConfig.lr={self.cfg.lr}")
         self.optimizer.zero_grad(set_to_none=True)
         terms["total"].backward()
         if self.cfg.grad_clip > 0:

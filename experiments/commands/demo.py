@@ -24,6 +24,14 @@ def parse_split(text: str | None, n: int | None) -> tuple[int, list[str] | None]
     return train + test, ["train"] * train + ["test"] * test
 
 
+def check_outputs(out: str, video: str | None, video_suffixes: tuple[str, ...]) -> None:
+    """The motion file must be ``.npz`` and the video one of ``video_suffixes``, before any work is done."""
+    if not out.endswith(".npz"):
+        raise DemoArgumentError(f"{out}: field '--out': the motion file must end in '.npz'")
+    if video is not None and not video.lower().endswith(video_suffixes):
+        raise DemoArgumentError(f"{video}: field '--video': suffix must be one of {video_suffixes}")
+
+
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register `demo`."""
     p = subparsers.add_parser(
@@ -47,8 +55,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Perform, validate, write; nothing is written on error."""
-    from pathlib import Path
-
     import numpy as np
 
     from pepper_sim.demonstrator import Demonstrator, takes_to_motions
@@ -56,11 +62,7 @@ def run(args: argparse.Namespace) -> int:
     from pepper_sim.motion_file import Motions, write_motions
     from pepper_sim.render import VIDEO_SUFFIXES, write_video
 
-    out = Path(args.out)
-    if out.suffix != ".npz":
-        raise DemoArgumentError(f"{out}: field '--out': suffix {out.suffix!r} is not '.npz'")
-    if args.video is not None and Path(args.video).suffix.lower() not in VIDEO_SUFFIXES:
-        raise DemoArgumentError(f"{args.video}: field '--video': suffix must be one of {VIDEO_SUFFIXES}")
+    check_outputs(args.out, args.video, VIDEO_SUFFIXES)
     if args.n is not None and args.n < 1:
         raise DemoArgumentError(f"field '-n': {args.n} is not a positive integer")
     n, split = parse_split(args.split, args.n)
@@ -78,9 +80,9 @@ def run(args: argparse.Namespace) -> int:
             frames += [f for t in takes for f in draw_detections(t.frames, t.keypoints, label)]
     demonstrator.close()
     motions = Motions.concatenate(parts)
-    write_motions(out, motions)
+    write_motions(args.out, motions)
     err = np.concatenate(errors)
-    print(f"wrote {out}: {len(motions)} demonstrations ({n} per class: {', '.join(labels)}), seed {args.seed}; "
+    print(f"wrote {args.out}: {len(motions)} demonstrations ({n} per class: {', '.join(labels)}), seed {args.seed}; "
           f"extraction error vs ground truth: median {np.median(err):.2f} deg, p95 {np.percentile(err, 95):.2f} deg, "
           f"max {err.max():.2f} deg")
     if args.video is not None:

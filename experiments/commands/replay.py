@@ -45,11 +45,13 @@ def _run(args: argparse.Namespace) -> int:
     from pepper_sim.atomic_io import write_json
     from pepper_sim.execute import execute_motions
     from pepper_sim.motion_file import read_motions
-    from pepper_sim.render import render_replay, write_video
+    from pepper_sim.render import check_video_path, render_replay, write_video
     from pepper_sim.retarget import arm_up_from_majority
     from pepper_sim.safety import summarize_reports
     from pepper_sim.simulator import PepperSimulator
 
+    if args.video:
+        check_video_path(args.video)
     motions = read_motions(args.motions)
     if args.label is not None or args.split is not None:
         motions = motions.where(label=args.label, split=args.split)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import fields
+from pathlib import Path
 
 from experiments.teach_config import STRATEGIES, TeachConfig
 
@@ -76,6 +77,9 @@ def _run(args: argparse.Namespace) -> int:
     from experiments.teach import default_run_dir, resume_teach, run_teach
 
     given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
+    for opt, field in (("data", "data"), ("config", "learner_config")):
+        if getattr(args, opt) is not None:
+            given[field] = str(Path(getattr(args, opt)).resolve())  # a resumed run finds it from any folder
     if args.judge_demos is not None:
         given["reference_demos"], given["heldout_demos"] = args.judge_demos
     if args.video_size is not None:

@@ -11,8 +11,8 @@ ground truth is used) gives the visible fraction:
   minimum enclosing circle, which is exact while more than half of the disc shows (checked by the
   circle keeping the marker's full radius); the confidence is the visible fraction;
 - mostly hidden (below `MIN_VISIBLE`): confidence 0, and `pose_angles` interpolates it over time;
-  a hidden wrist whose elbow and palm are seen is put back on the elbow-palm line instead (the
-  palm marker lies on the forearm's axis, `skeleton.PALM` beyond the wrist).
+  a hidden wrist whose elbow and palm (or open fingertip) are seen is put back on that line instead
+  (both markers lie on the forearm's axis, `skeleton.PALM` and `PALM + FINGER` beyond the wrist).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from pepper_sim.demonstrator.skeleton import FOREARM, MARKERS, PALM
+from pepper_sim.demonstrator.skeleton import FINGER, FOREARM, MARKERS, PALM
 
 COLOUR_TOLERANCE = 40  # per channel, 0..255 (rendered marker colours are exact; this absorbs codec noise)
 FULL_VISIBLE = 0.9  # visible fraction above which the centroid is used
@@ -95,15 +95,16 @@ def locate(labels: np.ndarray, areas: np.ndarray, centroids: np.ndarray) -> np.n
 
 
 def recover_wrists(markers: np.ndarray) -> np.ndarray:
-    """Fill hidden wrists from the elbow and palm markers where both are seen (a copy; see module docstring)."""
+    """Fill hidden wrists from the elbow and the palm (else the fingertip) where both are seen (a copy)."""
     out = markers.copy()
     names = list(MARKERS)
     for side in ("r", "l"):
-        w, e, p = (names.index(f"{side}_{part}") for part in ("wrist", "elbow", "palm"))
-        fill = (out[:, w, 2] == 0) & (out[:, e, 2] > 0) & (out[:, p, 2] > 0)
-        ratio = FOREARM / (FOREARM + PALM)
-        out[fill, w, :2] = out[fill, e, :2] + ratio * (out[fill, p, :2] - out[fill, e, :2])
-        out[fill, w, 2] = np.minimum(out[fill, e, 2], out[fill, p, 2])
+        w, e = names.index(f"{side}_wrist"), names.index(f"{side}_elbow")
+        for part, reach in (("palm", PALM), ("tip", PALM + FINGER)):  # distance beyond the wrist on the forearm axis
+            p = names.index(f"{side}_{part}")
+            fill = (out[:, w, 2] == 0) & (out[:, e, 2] > 0) & (out[:, p, 2] > 0)
+            out[fill, w, :2] = out[fill, e, :2] + FOREARM / (FOREARM + reach) * (out[fill, p, :2] - out[fill, e, :2])
+            out[fill, w, 2] = np.minimum(out[fill, e, 2], out[fill, p, 2])
     return out
 
 

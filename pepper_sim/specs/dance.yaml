@@ -11,10 +11,10 @@ joints:
   LShoulderRoll:
     keyframes: [[0, 55], [0.55, 65], [1, 61]]
     offset: [-6, 10]
-    sine: {amplitude: [0.5, 6.5], periods: 1.5}
+    sine: {amplitude: [0.5, 7.5], periods: 1.5}
   LElbowRoll:
     keyframes: [[0, -124], [0.08, -127], [0.3, -38], [0.6, -132], [0.92, -32], [1, -32]]
-    offset: [-5, 6]
+    offset: [-6, 7]
     scale: [0.93, 1.15]
   RShoulderRoll:
     keyframes: [[0, -70], [0.15, -80], [1, -82]]
@@ -22,7 +22,7 @@ joints:
     sine: {amplitude: [3, 13.5], periods: 1.5}
   RElbowRoll:
     keyframes: [[0, 118], [0.3, 140], [0.6, 38], [0.92, 136], [1, 136]]
-    offset: [-11, 1]
+    offset: [-12, 1]
     scale: [0.85, 1.1]
 styles:
   reach:                  # a few demonstrators open their arms wider (as in the real test set)

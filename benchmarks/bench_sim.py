@@ -1,0 +1,124 @@
+"""Simulator benchmark: prints JSON, each figure beside a bare baseline measured in the same run.
+
+- physics steps/s of the scene as the simulator runs it (``mujoco.rollout``, monitoring sensors)
+  vs a bare Python ``mj_step`` loop on the same scene;
+- real-time factor of replaying a 3 s action (safety filter, rollout, report, inverse retargeting)
+  vs the bare rollout of the same controls; goal >= 1000;
+- actions per second over 300 actions: ``replay_many`` (threads) vs one ``replay`` after another;
+- render fps at 640x480: ``render_replay`` vs a bare ``mujoco.Renderer`` loop; goal overhead <= 10 %.
+
+Run: ``python benchmarks/bench_sim.py`` (about 30 s on 2 cores).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import pepper_sim  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
+
+# isort: split
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from pepper_sim.joints import scene_path
+from pepper_sim.render import make_renderer, render_replay
+from pepper_sim.retarget import planar_to_joints
+from pepper_sim.simulator import PepperSimulator
+
+
+def best_of(fn, repeats: int) -> float:
+    """Fastest wall time (s) of ``repeats`` calls."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def action(seconds: float = 3.0, fps: float = 10.0, phase: float = 0.0) -> np.ndarray:
+    """An in-limit 3 s wave-like action (T, 10)."""
+    t = np.arange(int(seconds * fps)) / fps
+    wave = np.sin(2 * np.pi * (t + phase))
+    planar = np.stack([60 + 15 * wave, -50 + 25 * wave, -20 - 5 * wave, 20 + 5 * wave], axis=1)
+    return planar_to_joints(planar, np.array([True, False]))
+
+
+def bench_physics(sim: PepperSimulator, steps: int = 3000) -> dict:
+    bare = mujoco.MjModel.from_xml_path(str(scene_path()))
+    data = mujoco.MjData(bare)
+    mujoco.mj_resetDataKeyframe(bare, data, 0)
+
+    def loop() -> None:
+        for _ in range(steps):
+            mujoco.mj_step(bare, data)
+
+    sim.reset()
+    start = sim._state()
+    ctrl = np.repeat(sim.data.ctrl[None, None], steps, axis=1)
+    ours = best_of(lambda: sim._rollout([sim._scratch], start[None], ctrl), 5)
+    base = best_of(loop, 5)
+    return {"sim_steps_per_s": steps / ours, "bare_mj_step_loop_steps_per_s": steps / base,
+            "ratio": base / ours}
+
+
+def bench_replay(sim: PepperSimulator) -> dict:
+    targets = action()
+    seconds = len(targets) / 10.0
+    ours = best_of(lambda: sim.replay(targets, lead_in=False), 20)
+    sim.reset()
+    start = sim._state()
+    plan = sim._plan(targets, np.full(len(targets), 0.1), skip=0, fps=10.0)
+    base = best_of(lambda: rollout.rollout(sim.model, sim._scratch, start[None], plan.ctrl[None]), 20)
+    with_lead = sim.replay(targets)
+    lead_wall = best_of(lambda: sim.replay(targets), 10)
+    return {"action_s": seconds, "real_time_factor": seconds / ours, "bare_rollout_real_time_factor": seconds / base,
+            "with_lead_in_real_time_factor": with_lead.duration / lead_wall, "goal_real_time_factor": 1000}
+
+
+def bench_many(sim: PepperSimulator, n: int = 300) -> dict:
+    actions = [action(phase=k / n) for k in range(n)]
+    threads = os.cpu_count() or 1
+    batch = best_of(lambda: sim.replay_many(actions, threads=threads), 1)
+    sequential = best_of(lambda: [sim.replay(a) for a in actions], 1)
+    return {"actions": n, "replay_many_actions_per_s": n / batch, "threads": threads,
+            "sequential_replay_actions_per_s": n / sequential}
+
+
+def bench_render(sim: PepperSimulator, frames: int = 12) -> dict:
+    result = sim.replay(action())
+    fps = (frames - 1) / result.duration
+    render_replay(sim, result, width=640, height=480, fps=fps)  # warm the cached renderer
+    ours = best_of(lambda: render_replay(sim, result, width=640, height=480, fps=fps), 2)
+    data = mujoco.MjData(sim.model)
+    mujoco.mj_resetDataKeyframe(sim.model, data, sim.home_key)
+    mujoco.mj_forward(sim.model, data)
+    with make_renderer(sim.model, 640, 480) as renderer:  # same shadow map and buffer as render_replay
+
+        def loop() -> None:
+            for _ in range(frames):
+                renderer.update_scene(data, camera="front")
+                renderer.render()
+
+        loop()
+        base = best_of(loop, 2)
+    return {"render_replay_fps": frames / ours, "bare_renderer_fps": frames / base,
+            "overhead_fraction": ours / base - 1.0, "goal_overhead_fraction": 0.10}
+
+
+def main() -> None:
+    sim = PepperSimulator()
+    report = {
+        "physics": bench_physics(sim),
+        "replay_3s_action": bench_replay(sim),
+        "actions_300": bench_many(sim),
+        "render_640x480": bench_render(sim),
+    }
+    print(json.dumps(report, indent=2))
+
+
+if __name__ == "__main__":
+    main()
