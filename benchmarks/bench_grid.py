@@ -1,8 +1,9 @@
 """Grid speed-up: the same grid on a 1-worker and a 2-worker local pool (one torch thread per worker).
 
 Prints JSON: wall time of each (pool start-up included, as a user sees it), the speed-up and whether it
-meets the issue's 1.7x. The 1-worker run is the baseline, measured in the same run on the same trials.
-Needs the shared ICDL 2022 dataset. Usage: python benchmarks/bench_grid.py [--trials N]
+meets the issue's 1.7x. The 1-worker run is the baseline, measured in the same run on the same trials;
+the two alternate `--repeats` times and the best of each counts (other load on the machine only slows).
+Needs the shared ICDL 2022 dataset. Usage: python benchmarks/bench_grid.py [--trials N] [--repeats R]
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ TARGET = 1.7
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--trials", type=int, default=8, help="trials in the grid (even; default 8)")
+    parser.add_argument("--trials", type=int, default=10, help="trials in the grid (even; default 10)")
+    parser.add_argument("--repeats", type=int, default=2, help="alternating runs of each pool size (default 2)")
     args = parser.parse_args()
     data = icdl2022_dir()
     if data is None:
@@ -35,13 +37,15 @@ def main() -> int:
     seeds = tuple(range(args.trials // 2))
     spec = GridSpec(data=data, seeds=seeds, base={"strategy": "class-specific", "classes": ["dance"]},
                     grid=({"model.latent_dim": [8, 12]},), source="bench_grid")
-    walls = {}
+    runs: dict[int, list[float]] = {1: [], 2: []}
     with tempfile.TemporaryDirectory() as tmp:
-        for workers in (1, 2):
-            t0 = time.perf_counter()
-            outcome = run_grid(spec, Path(tmp) / f"w{workers}", workers=workers, log=lambda _: None)
-            walls[workers] = time.perf_counter() - t0
-            assert outcome.ran == len(spec.trials())
+        for r in range(args.repeats):
+            for workers in (1, 2):
+                t0 = time.perf_counter()
+                outcome = run_grid(spec, Path(tmp) / f"w{workers}-{r}", workers=workers, log=lambda _: None)
+                runs[workers].append(time.perf_counter() - t0)
+                assert outcome.ran == len(spec.trials())
+    walls = {w: min(times) for w, times in runs.items()}
     speedup = walls[1] / walls[2]
     print(json.dumps({
         "benchmark": "grid_local_pool",
@@ -50,6 +54,7 @@ def main() -> int:
         "cpus": os.cpu_count(),
         "wall_s_1_worker": round(walls[1], 2),
         "wall_s_2_workers": round(walls[2], 2),
+        "runs_s": {str(w): [round(t, 2) for t in times] for w, times in runs.items()},
         "speedup": round(speedup, 3),
         "target_speedup": TARGET,
         "meets_target": speedup >= TARGET,

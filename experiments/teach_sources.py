@@ -160,8 +160,11 @@ class SyntheticDemos:
                 f"{self._heldout} more held out for class success and test loss ({JUDGE_FILE})")
 
     def clip(self, label: str) -> list[np.ndarray]:
-        """The frames of the class's first demonstration, as Pepper's camera saw them."""
-        return list(self._takes(label, self._stream_seed, range(1), keep_frames=True)[0].frames)
+        """The frames of the class's first demonstration as Pepper's camera saw them, with the detected skeleton."""
+        from pepper_sim.demonstrator.overlay import draw_detections
+
+        take = self._takes(label, self._stream_seed, range(1), keep_frames=True)[0]
+        return draw_detections(take.frames, take.keypoints)
 
 
 def make_source(data: str | None, seed: int, classes: tuple[str, ...], reference_demos: int, heldout_demos: int,

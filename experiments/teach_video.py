@@ -112,8 +112,11 @@ def write_class_video(session: TeachSession, label: str, motors: MotorRange) -> 
     result = execute_planar(planar, session.judge.arm_up[label], fps=session.judge.fps, sim=session.sim)
     motors.add(result.commanded_rad)
     robot = render_replay(session.sim, result, camera="front", width=cfg.video_width, height=cfg.video_height)
-    demo = session.source.clip(label)
-    frames = side_by_side(demo, robot, cfg.video_width, cfg.video_height)
+    # Pepper imitates like a mirror (its left arm does what the person's right arm did). Seen from the camera in
+    # front of the robot, that arm is on the image's right, while Pepper's camera saw the person's right arm on
+    # the left: the demonstrator is shown mirrored so that both moving arms are on the same side.
+    demo = [np.ascontiguousarray(f[:, ::-1]) for f in session.source.clip(label)]
+    frames = side_by_side(demo, robot, cfg.video_width, cfg.video_height, ("demonstrator (mirrored)", "robot"))
     rel = f"videos/{label}.mp4"
     write_video(session.run_dir / rel, frames, fps=session.judge.fps)
     return {"path": rel, "frames": len(frames), "demo_frames": len(demo), "robot_frames": len(robot),

@@ -91,6 +91,8 @@ def render_replay(sim: PepperSimulator, result: ReplayResult, camera: str = "fro
     renderer is cached on ``sim`` per size.
     """
     fps = result.fps if fps is None else float(fps)
+    if result.qpos.shape[1] != sim.model.nq:
+        raise RenderError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {sim.model.nq}")
     cid = camera_id(sim.model, camera)
     times = frame_times(result.duration, fps)
     steps = np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)

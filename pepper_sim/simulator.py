@@ -26,11 +26,25 @@ from pepper_sim.retarget import joint_qpos_addresses, qpos_to_columns
 from pepper_sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport
 
 HOME_KEY = "home"
-LEAD_IN_SPEED = 0.25  # fraction of each joint's velocity limit the lead-in moves at on average
-LEAD_IN_MIN_S = 0.3  # s, shortest lead-in move (small moves too must start gently)
-LEAD_IN_HOLD_S = 0.3  # s the lead-in holds the first pose before frame 0, for the servos to settle
-LEAD_IN_RATE = 100.0  # frames per second of the lead-in (fine, so its ease stays smooth at the servos)
 _FORCE_PREFIX, _CONTACT_PREFIX = "safety/force/", "safety/contact/"
+
+
+@dataclass(frozen=True)
+class LeadIn:
+    """How ``replay`` moves from the current pose to a trajectory's first frame."""
+
+    speed: float = 0.25  # fraction of each velocity limit moved at on average (the passive damping eats the
+    # effort near full speed)
+    min_s: float = 0.3  # s, shortest move (small moves too must start gently)
+    hold_s: float = 0.3  # s holding the first pose before frame 0, for the servos to settle
+    rate: float = 100.0  # frames per second of the lead-in (fine, so the ease stays smooth at the servos)
+
+    def __post_init__(self) -> None:
+        checks = {"speed": 0 < self.speed <= 1, "min_s": self.min_s > 0, "hold_s": self.hold_s >= 0,
+                  "rate": self.rate > 0}
+        for name, ok in checks.items():
+            if not (ok and np.isfinite(getattr(self, name))):
+                raise ValueError(f"LeadIn: field '{name}' is out of range: {getattr(self, name)!r}")
 
 
 class SimulationError(RuntimeError):
@@ -52,11 +66,6 @@ class ReplayResult:
     qpos: np.ndarray  # (S + 1, nq) full state positions at the start and after every physics step
     step_dt: float  # physics timestep (s)
     lead_in_s: float = 0.0  # seconds of the move from the start pose to frame 0 that precede the frames
-
-    @property
-    def frames(self) -> int:
-        """Number of frames T."""
-        return int(self.commanded_rad.shape[0])
 
     @property
     def duration(self) -> float:
@@ -129,8 +138,10 @@ def _check_fps(fps: float) -> None:
 class PepperSimulator:
     """The scene with Pepper, its arm actuators behind a ``SafetyFilter``."""
 
-    def __init__(self, scene: str | Path | None = None, limits: SafetyLimits | None = None) -> None:
+    def __init__(self, scene: str | Path | None = None, limits: SafetyLimits | None = None,
+                 lead_in: LeadIn | None = None) -> None:
         self.model, self.contact_pairs = _load(scene)
+        self.lead = LeadIn() if lead_in is None else lead_in
         self.data = mujoco.MjData(self.model)
         self.filter = SafetyFilter(limits)
         m = self.model
@@ -207,16 +218,15 @@ class PepperSimulator:
         return self.run(self._target[None], fps=1.0 / (n * self.timestep))
 
     def lead_in(self, first_rad: np.ndarray) -> np.ndarray:
-        """(L, 10) frames at ``LEAD_IN_RATE`` easing from the current command to ``first_rad`` (clamped).
+        """(L, 10) frames at ``lead.rate`` easing from the current command to ``first_rad`` (clamped).
 
-        A cosine ease (starts and stops at rest) of at least ``LEAD_IN_MIN_S``, at no more than
-        ``LEAD_IN_SPEED`` of each velocity limit on average, then ``LEAD_IN_HOLD_S`` of holding for
-        the servos to settle.
+        A cosine ease (starts and stops at rest) of at least ``lead.min_s``, at ``lead.speed`` of each
+        velocity limit on average at most, then ``lead.hold_s`` of holding (see ``LeadIn``).
         """
-        lim = self.filter.limits
+        lim, lead = self.filter.limits, self.lead
         start, goal = self.command_rad, self.filter.clamp(np.asarray(first_rad)[None])[0][0]
-        move_s = max(LEAD_IN_MIN_S, float(np.max(np.abs(goal - start) / (LEAD_IN_SPEED * lim.velocity))))
-        n_move, n_hold = int(np.ceil(move_s * LEAD_IN_RATE)), int(np.ceil(LEAD_IN_HOLD_S * LEAD_IN_RATE))
+        move_s = max(lead.min_s, float(np.max(np.abs(goal - start) / (lead.speed * lim.velocity))))
+        n_move, n_hold = int(np.ceil(move_s * lead.rate)), int(np.ceil(lead.hold_s * lead.rate))
         ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
         return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
 
@@ -261,7 +271,7 @@ class PepperSimulator:
         if not lead_in:
             return self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps)
         lead = self.lead_in(targets[0])
-        dts = np.r_[np.full(len(lead), 1.0 / LEAD_IN_RATE), np.full(len(targets), 1.0 / fps)]
+        dts = np.r_[np.full(len(lead), 1.0 / self.lead.rate), np.full(len(targets), 1.0 / fps)]
         return self._plan(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps)
 
     def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float) -> _Plan:

@@ -127,3 +127,25 @@ def test_ground_truth_columns_are_the_clipped_planar_angles():
 
 def test_specs_dir_is_packaged():
     assert (SPECS_DIR / "wave.yaml").is_file()
+
+
+def test_every_shipped_class_is_distinct_under_its_own_intervals():
+    """Intervals fit on 20 generated demos per class accept held-out demos of that class only (4+ classes)."""
+    from evaluation.intervals import Intervals
+    from pepper_sim.motion_file import Motions
+
+    specs = load_specs()
+    fit, held = [], []
+    for label, spec in specs.items():
+        perfs = [generate(spec, 2, i) for i in range(2 * BLOCK)]
+        seqs = [p.planar_deg.astype(np.float32) for p in perfs]
+        fit.append(Motions.from_sequences(seqs[:BLOCK], [label] * BLOCK))
+        held.append(Motions.from_sequences(seqs[BLOCK:], [label] * BLOCK))
+    train = Motions.concatenate(fit)
+    intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
+    for h in held:
+        label = h.classes[0]
+        assert intervals.sample_accuracy(label, h.angles_deg, h.lengths, "medium") >= 0.8, label
+        for other in specs:
+            if other != label:
+                assert intervals.sample_accuracy(other, h.angles_deg, h.lengths, "medium") == 0.0, (label, other)

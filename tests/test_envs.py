@@ -75,6 +75,21 @@ def test_episode_length_and_observations() -> None:
     assert steps == T and ts.discount == 1.0
 
 
+@pytest.mark.parametrize("fps", [5.0, 10.0, 25.0])
+def test_one_episode_is_one_pass_over_the_reference(fps: float) -> None:
+    for frames in (3, 31):
+        env = make_environment(np.tile(SIM.home_rad, (frames, 1)), fps=fps, sim=SIM)
+        ts, steps = env.reset(), 0
+        while not ts.last():
+            ts, steps = env.step(SIM.home_rad), steps + 1
+        assert steps == frames
+
+
+def test_frame_rates_that_do_not_divide_the_physics_rate_are_refused() -> None:
+    with pytest.raises(ValueError, match="'fps'"):
+        make_environment(REFERENCE, fps=30.0, sim=SIM)
+
+
 def test_seeded_start_is_reproducible_and_seed_dependent() -> None:
     def start(seed: int) -> np.ndarray:
         return make_environment(REFERENCE, seed=seed, sim=SIM).reset().observation["position"]

@@ -52,6 +52,10 @@ def test_replay_selects_a_label_and_uses_the_class_majority(tmp_path) -> None:
                  "--report", str(report)]) == 0
     doc = json.loads(report.read_text())
     assert [a["label"] for a in doc["actions"]] == ["wave"] and doc["summary"]["actions"] == 1
+    video = tmp_path / "head.mp4"
+    assert main(["replay", str(sample_path), "--label", "fly", "--camera", "head", "--video", str(video),
+                 "--width", "32", "--height", "24", "--video-fps", "2"]) == 0
+    assert iio.imread(video, plugin="FFMPEG", index=None).shape[1:] == (24, 32, 3)
 
 
 def test_bad_input_exits_2_naming_the_file(tmp_path, capsys) -> None:

@@ -12,7 +12,7 @@ from pepper_sim.joints import ARM_JOINTS
 from pepper_sim.motion_file import Motions
 from pepper_sim.retarget import arm_up_from_majority, planar_range_deg, planar_to_joints
 from pepper_sim.safety import UnsafeCommandError, summarize_reports
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.simulator import LeadIn, PepperSimulator
 
 IDX = {n: i for i, n in enumerate(ARM_JOINTS)}
 
@@ -193,6 +193,12 @@ def test_set_targets_by_name_then_step(sim: PepperSimulator) -> None:
         sim.set_targets({"Knee": 0.0})
     with pytest.raises(ValueError, match="'n'"):
         sim.step(0)
+
+
+@pytest.mark.parametrize("field", ["speed", "min_s", "hold_s", "rate"])
+def test_lead_in_config_is_validated(field: str) -> None:
+    with pytest.raises(ValueError, match=field):
+        LeadIn(**{field: -1.0})
 
 
 def test_missing_scene_is_named(tmp_path) -> None:

@@ -29,7 +29,7 @@ def _strategy(name: str, accept=None, **strategy):
 
 def test_paper_defaults_are_resolved_per_strategy() -> None:
     cs, naive = make_strategy("class-specific"), make_strategy("naive")
-    assert (cs.model_cfg.latent_dim, cs.train_cfg.repetitions) == (12, 5)
+    assert (cs.model_cfg.latent_dim, cs.train_cfg.repetitions) == (12, 10)
     assert (naive.model_cfg.latent_dim, naive.train_cfg.repetitions) == (16, 10)
     with pytest.raises(ConfigError, match="strategy"):
         make_strategy("ewc")

@@ -162,13 +162,16 @@ def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) ->
     assert main(["export", str(runs["full"]), "--label", "dance", "--out", str(tmp_path / "d.json")]) == 2
 
 
-def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir, tmp_path) -> None:
+def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir, tmp_path, capsys) -> None:
     run = tmp_path / "real"
     learner_yaml = tmp_path / "learner.yaml"
     learner_yaml.write_text("model:\n  latent_dim: 8\ntrain:\n  repetitions: 3\n")
     args = ["teach", "--data", str(icdl_dir), "--classes", "dance", "--max-demos", "2", "--samples", "10", "-k", "1",
-            "--config", str(learner_yaml), "--video-size", "64x48", "--quiet", "--out", str(run)]
+            "--config", str(learner_yaml), "--video-size", "64x48", "--out", str(run)]
     assert main(args) == 0
+    # One progress line per demonstration, with the numbers and a hint of what fails.
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("#")]
+    assert len(lines) == 2 and all("robustness d/m/e" in line and "| dance: " in line for line in lines)
     report = _report(run)
     assert report["learner"]["model"]["latent_dim"] == 8 and report["learner"]["train"]["repetitions"] == 3
     judge = report["judge"]

@@ -1,9 +1,9 @@
 """Configuration dataclasses of the learner, validated on construction.
 
 Defaults are the paper's final choice (1 layer, 4 heads, Adam, batch size 1, latent 12 class-specific /
-16 multi-class, 5 / 10 repetitions). The values the paper does not give (lr, beta, K, ff size, d_model,
-dropout, pooling, reconstruction loss) were chosen by seeded measurement on the ICDL 2022 data; each
-choice is noted at its default.
+16 multi-class, 10 repetitions multi-class) except where a note says otherwise. The values the paper does
+not give (lr, beta, K, ff size, d_model, dropout, pooling, reconstruction loss) were chosen by seeded
+measurement on the ICDL 2022 data; each choice is noted at its default.
 """
 
 from __future__ import annotations
@@ -143,6 +143,10 @@ class TrainConfig(_Serializable):
     # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
     # grow to O(1) weights within a few updates). Measured: 3 (1, 3, 10, 30, 50, 150 tried).
     output_lr_scale: float = 3.0
+    # Learning-rate decay over a class's demonstrations: lr / (1 + k / lr_decay_demos) for the k-th (from 0)
+    # demo of the class, so later demos refine an average instead of replacing it. 0 = constant lr.
+    # Deviation (not in the paper): 5 - with a constant lr the last demo dominates (S20 < S15, measured 2, 3, 5, 10).
+    lr_decay_demos: float = 5.0
     # L2 weight decay of the optimiser.
     weight_decay: float = 0.0
     # Adam / AdaBelief moment decays; None: (0.0, 0.9) for adam, AdaBelief's own (0.9, 0.999) for adabelief
@@ -153,7 +157,9 @@ class TrainConfig(_Serializable):
     momentum: float = 0.9
     # Demonstrations presented together (paper: 1).
     batch_size: int = 1
-    # Updates on each presented batch; None resolves to the paper's 5 (class-specific) or 10 (multi-class).
+    # Updates on each presented batch; None resolves to 10 for every strategy. Deviation: the paper uses 5 for
+    # class-specific VAEs (it found 5 <= N <= 10 best); 10 measured better here (S10 dance 0.99 -> 1.0, wave
+    # 0.65 -> 0.86, 3 seeds).
     repetitions: int | None = None
     # KL weight beta of the ELBO (rc is a per-frame standardised mean). Measured: 1e-2 (1e-5..1e-1 tried);
     # smaller values leave prior samples off the posterior (their SD overshoots).
@@ -181,6 +187,7 @@ class TrainConfig(_Serializable):
         _finite(self, "lr", 0.0, 10.0, low_open=True)
         _finite(self, "weight_decay", 0.0, 1.0)
         _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
+        _finite(self, "lr_decay_demos", 0.0, 1e6)
         _finite(self, "momentum", 0.0, 0.999)
         betas = self.betas
         if betas is not None:

@@ -30,7 +30,8 @@ from vae.trainer import OnlineTrainer, RngState, loss_terms
 
 Accept = Callable[[str, np.ndarray, np.ndarray], np.ndarray]
 MULTI_CLASS_LATENT, CLASS_SPECIFIC_LATENT = 16, 12
-MULTI_CLASS_REPETITIONS, CLASS_SPECIFIC_REPETITIONS = 10, 5
+MULTI_CLASS_REPETITIONS = 10
+CLASS_SPECIFIC_REPETITIONS = 10  # the paper: 5; see TrainConfig.repetitions
 
 
 class UnknownClassError(ValueError):
@@ -166,9 +167,15 @@ class Strategy:
             raise ValueError(f"label: expected a non-empty str, got {label!r}")
         learner = self.learner_of(label) if label in self.classes else self.start_class(label)
         row = learner.row(label)
+        factor = self.lr_factor(len(learner.lengths[row]))
         learner.record(row, seqs)
         build = self.builder(learner, seqs, row)
-        return learner.trainer.present(build, self.train_cfg.repetitions)
+        return learner.trainer.present(build, self.train_cfg.repetitions, factor)
+
+    def lr_factor(self, seen: int) -> float:
+        """Learning-rate factor for a batch after ``seen`` demonstrations of its class (TrainConfig.lr_decay_demos)."""
+        decay = self.train_cfg.lr_decay_demos
+        return 1.0 if decay == 0 else 1.0 / (1.0 + seen / decay)
 
     def builder(self, learner: Learner, seqs: list[np.ndarray], row: int) -> Callable[[int], dict[str, torch.Tensor]]:
         """The batch of update r; here the presented demonstrations alone."""
@@ -340,7 +347,8 @@ class ReplayAfter(Replay):
             return {}
         reps = self.strategy_cfg.retrain_repetitions or self.train_cfg.repetitions
         row = learner.row(label)
-        terms = [learner.trainer.present(self.mixed(learner, seqs, row), reps) for seqs in self.stored]
+        factor = self.lr_factor(len(learner.lengths[row]) - len(self.stored[-1]))
+        terms = [learner.trainer.present(self.mixed(learner, seqs, row), reps, factor) for seqs in self.stored]
         self.stored = []
         return {k: float(np.mean([t[k] for t in terms])) for k in terms[0]}
 

@@ -96,7 +96,7 @@ class OnlineTrainer:
         out = self.model(batch, self.cfg.k_samples)
         terms = loss_terms(self.model, out, batch, self.cfg)
         if not torch.isfinite(terms["total"]):
-            raise TrainingDivergedError(f"non-finite loss (rc={float(terms['rc'])}, kl={float(terms['kl'])}): "
+            raise TrainingDivergedError(f"non-finite loss (rc={terms['rc'].detach().item()}, kl={terms['kl'].detach().item()}): "
                                         f"lower TrainConfig.lr={self.cfg.lr}")
         self.optimizer.zero_grad(set_to_none=True)
         terms["total"].backward()
@@ -105,11 +105,15 @@ class OnlineTrainer:
         self.optimizer.step()
         return {k: float(v.detach()) for k, v in terms.items()}
 
-    def present(self, build: Callable[[int], dict[str, torch.Tensor]], repetitions: int) -> dict[str, float]:
+    def present(self, build: Callable[[int], dict[str, torch.Tensor]], repetitions: int,
+                lr_factor: float = 1.0) -> dict[str, float]:
         """``repetitions`` updates, update r on the batch ``build(r)`` (built on this trainer's random stream).
 
+        Every group's learning rate is its configured one times ``lr_factor`` for these updates.
         Returns the mean over the updates of rc, kl and total.
         """
+        for i, group in enumerate(self.optimizer.param_groups):
+            group["lr"] = self.cfg.lr * (self.cfg.output_lr_scale if i == 1 else 1.0) * lr_factor
         self.model.train()
         totals = {"rc": 0.0, "kl": 0.0, "total": 0.0}
         with self.rng.active():

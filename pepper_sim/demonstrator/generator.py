@@ -21,6 +21,7 @@ from pepper_sim.pose_angles import keypoints_to_columns
 BLOCK = 20  # demonstrations per stratification block (the paper's 20 training demos per class)
 SHOULDER_RANGE = (-90.0, 90.0)  # planar shoulder rolls the 2D formula can express, degrees
 ELBOW_MAX = 179.0  # largest elbow fold, degrees
+MAX_REPEAT_SHARE = 0.5  # repeated frames come in pairs, so at most every other frame repeats
 
 
 @dataclass(frozen=True)
@@ -113,11 +114,12 @@ def generate(spec: ClassSpec, seed: int, index: int) -> Performance:
     planar[:, 3] = np.clip(planar[:, 3], 0.0, ELBOW_MAX)
     raised = {side: 1.0 if mode == "raised" else -1.0 for side, mode in spec.forearm.items()}
     hinge = np.stack([planar[:, 0], -raised["L"] * planar[:, 1], -planar[:, 2], raised["R"] * planar[:, 3]], axis=1)
-    repeats = rng.random(n) < spec.repeat_prob * 2.0 * u["repeats"]
+    share = min(spec.repeat_prob * 2.0 * u["repeats"], MAX_REPEAT_SHARE)  # this demo's share of repeated frames
+    draws = rng.random(n) < share / (1.0 - share)  # a frame repeats only a fresh one: pairs, like the real camera
     image_index = np.arange(n)
     for i in range(1, n):
-        if repeats[i]:
-            image_index[i] = image_index[i - 1]
+        if draws[i] and image_index[i - 1] == i - 1:
+            image_index[i] = i - 1
     hand = np.repeat(_hand_chain(spec, n, rng)[:, None], 2, axis=1)
     hinge, hand = hinge[image_index], hand[image_index]
     columns = keypoints_to_columns(planar_keypoints(hinge))

@@ -94,7 +94,7 @@ class ClassSpec:
     description: str = ""  # one line for people
     frames: tuple[int, int] = (27, 33)  # sequence length range at 10 fps (the paper: 27-33 poses)
     time_shift: float = 0.0  # max |shift| of the template in normalised time (phase deviation)
-    repeat_prob: float = 0.0  # probability that a frame repeats the previous image (the real camera: ~28 %)
+    repeat_prob: float = 0.0  # mean share of frames repeating the previous (fresh) image (the real camera: ~28 %)
     noise_deg: float = 1.0  # SD of Gaussian noise per frame and joint, degrees
     hand_open_fraction: float = 0.5  # share of frames with open hands (both hands together, as in the data)
     hand_open_run: float = 4.0  # mean length in frames of an open-hand run

@@ -122,6 +122,9 @@ def make_environment(reference_rad: np.ndarray, fps: float = 10.0, camera: tuple
                      seed: int | None = 0, sim: PepperSimulator | None = None) -> control.Environment:
     """The dm_env environment for one reference trajectory (episode = T frames at ``fps``)."""
     sim = PepperSimulator() if sim is None else sim
+    substeps = 1.0 / (float(fps) * sim.timestep) if fps > 0 else 0.0
+    if not (substeps >= 1 and abs(substeps - round(substeps)) < 1e-6):
+        raise ValueError(f"field 'fps': {fps!r} must divide the physics rate of {1 / sim.timestep:g} Hz")
     task = ImitationTask(reference_rad, sim, fps=fps, camera=camera, random=seed)
     physics = dm_mujoco.Physics.from_byte_string(model_bytes(sim.model))
     return control.Environment(physics, task, time_limit=task.frames / task.fps, control_timestep=1.0 / task.fps)

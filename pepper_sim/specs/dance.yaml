@@ -10,16 +10,16 @@ forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
     keyframes: [[0, 55], [0.55, 65], [1, 61]]
-    offset: [-6, 10]
-    sine: {amplitude: [0.5, 7.5], periods: 1.5}
+    offset: [-5, 10]
+    sine: {amplitude: [1.5, 7.5], periods: 1.5}
   LElbowRoll:
     keyframes: [[0, -124], [0.08, -127], [0.3, -38], [0.6, -132], [0.92, -32], [1, -32]]
-    offset: [-6, 7]
-    scale: [0.93, 1.15]
+    offset: [-4, 7]
+    scale: [0.84, 1.18]
   RShoulderRoll:
     keyframes: [[0, -70], [0.15, -80], [1, -82]]
-    offset: [-3, 1]
-    sine: {amplitude: [3, 13.5], periods: 1.5}
+    offset: [-3, 0]
+    sine: {amplitude: [4, 14.5], periods: 1.5}
   RElbowRoll:
     keyframes: [[0, 118], [0.3, 140], [0.6, 38], [0.92, 136], [1, 136]]
     offset: [-12, 1]

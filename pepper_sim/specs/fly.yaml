@@ -11,18 +11,18 @@ joints:
   LShoulderRoll:
     keyframes: [[0, 11], [0.1, 14], [0.4, 76], [0.75, 12], [1, 10]]
     offset: [-4, 10]
-    scale: [0.88, 1.3]
+    scale: [0.95, 1.3]
   LElbowRoll:
     keyframes: [[0, -6], [0.4, -15], [0.8, -6], [1, -5]]
-    offset: [-7, 4]
-    sine: {amplitude: [1, 10], periods: 1.5}
+    offset: [-8, 5]
+    sine: {amplitude: [2, 10], periods: 1.5}
   RShoulderRoll:
     keyframes: [[0, -13], [0.1, -16], [0.4, -82], [0.75, -16], [1, -14]]
-    offset: [-10, 3]
-    scale: [0.92, 1.3]
+    offset: [-8, 2]
+    scale: [0.97, 1.3]
   RElbowRoll:
     keyframes: [[0, 4], [0.4, 7], [1, 4]]
-    offset: [-3, 5]
+    offset: [-4, 6]
     sine: {amplitude: [0.5, 6], periods: 1.5}
 styles:
   soar:                   # a few demonstrators keep their arms higher (as in the real test set)

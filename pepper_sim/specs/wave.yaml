@@ -13,20 +13,20 @@ forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
     keyframes: [[0, 44], [0.1, 56], [0.22, 68], [0.6, 71], [1, 68]]
-    offset: [-12, 15]
-    scale: [0.41, 1.33]
-    sine: {amplitude: [1, 9], periods: 2}
+    offset: [-12, 18]
+    scale: [0.35, 1.27]
+    sine: {amplitude: [3, 10], periods: 2}
   LElbowRoll:
     keyframes: [[0, -25], [0.26, -140], [0.52, -26], [0.86, -138], [1, -136]]
     offset: [-3, 11]
-    scale: [0.99, 1.03]
+    scale: [1.02, 1.09]
   RShoulderRoll:
     keyframes: [[0, -15], [1, -15]]
     offset: [-2.2, 2.6]
-    sine: {amplitude: [1, 8], periods: 1}
+    sine: {amplitude: [1, 9], periods: 1}
   RElbowRoll:
     keyframes: [[0, 6], [1, 6]]
-    offset: [-6.5, 8]
+    offset: [-6.5, 7]
     sine: {amplitude: [0, 8], periods: 2}
 styles:
   vigour:                 # a few demonstrators swing harder (the real test set has some)
