@@ -24,8 +24,10 @@ from pepper_sim.shared_data import icdl2022_dir
 from vae.config import ModelConfig, TrainConfig
 from vae.strategies import make_strategy
 
-PAPER_MODEL = ModelConfig(ff_size=2048, class_statistics=False, norm_first=False, time_encoding="absolute")
-PAPER_TRAIN = TrainConfig(lr=1e-4, k_samples=10, recon="l1")
+PAPER_MODEL = ModelConfig(ff_size=2048, class_statistics=False, centered_output=False, norm_first=False,
+                          time_encoding="absolute")
+PAPER_TRAIN = TrainConfig(lr=1e-4, k_samples=10, recon="l1", repetitions=5, betas=(0.9, 0.999), output_lr_scale=1.0,
+                          lr_decay_demos=0.0, feature_weight=0.0, standardized_loss=False)
 
 
 def update_ms(model_cfg: ModelConfig | None, train_cfg: TrainConfig | None, seqs: list[np.ndarray],

@@ -8,8 +8,10 @@
 ``SafetyReport`` counts what had to change in one action: frames outside the position limits
 before clamping (per joint), frames the velocity limiter shortened (per joint), the peak requested
 velocity / limit, the peak actuator force / effort and the self-collision frames. The verdict
-``safe`` holds only when nothing had to change (no clamped or shortened frame, no actuator at its
-force limit) and nothing touched.
+``safe`` holds only when the safety layer had to change nothing (no clamped or shortened frame) and
+nothing touched. A motor at its effort limit is reported (``peak_force_ratio``, and
+``actions_at_effort_limit`` in the summary) but is not a violation: the motor simply delivers its
+rated torque (Pepper's shoulder rolls need 2.2 of their 2.666 N m just to hold a horizontal arm).
 """
 
 from __future__ import annotations
@@ -161,11 +163,10 @@ class SafetyReport:
 
     @property
     def safe(self) -> bool:
-        """True only when nothing had to change and nothing touched."""
+        """True only when the safety layer changed nothing and nothing touched (effort saturation is reported)."""
         return (
             not any(self.clamped_frames.values())
             and not any(self.velocity_limited_frames.values())
-            and self.peak_force_ratio < FORCE_SATURATION
             and self.self_collisions == 0
         )
 

@@ -124,3 +124,24 @@ def test_bad_requests(demonstrator):
         demonstrator.perform("wave", 0)
     with pytest.raises(SpecError, match="seed"):
         Demonstrator(seed=-1)
+
+
+def test_the_figure_stands_in_the_clear_area_and_only_it_has_marker_colours(demonstrator):
+    import mujoco
+
+    from pepper_sim.demonstrator.markers import label_image
+    from pepper_sim.demonstrator.skeleton import FIGURE_GROUP
+
+    stage = demonstrator.stage
+    neck = stage.data.xpos[mujoco.mj_name2id(stage.model, mujoco.mjtObj.mjOBJ_BODY, "demo_human")]
+    assert 1.2 <= neck[0] <= 2.5 and abs(neck[1]) < 1.0
+    arms_down = stage.render(pose_to_qpos(np.zeros((2, 4)), np.array([[True, False], [False, True]])))
+    assert set(np.unique(label_image(arms_down[:1])).tolist()) >= set(range(len(MARKERS) + 1)) - {
+        list(MARKERS).index("l_tip")}  # every marker is seen (a fist may hide its fingertip)
+    body, hands = detect(arms_down)
+    np.testing.assert_array_equal(keypoints_to_columns(body, "coco18", hands)[:, 6:8], [[100, 0], [0, 100]])
+    option = mujoco.MjvOption()
+    option.geomgroup[FIGURE_GROUP] = 0
+    stage.renderer.update_scene(stage.data, camera=stage.camera, scene_option=option)
+    empty = stage.renderer.render()
+    assert np.all(label_image(empty[None]) == len(MARKERS))  # the scene alone has no marker-coloured pixel

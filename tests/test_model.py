@@ -22,6 +22,7 @@ from pepper_sim.joints import (
     scene_path,
     urdf_path,
 )
+from pepper_sim.urdf_to_mjcf import TIMESTEP
 
 ALL = ARM_JOINTS + HEAD_JOINTS
 
@@ -58,7 +59,7 @@ def test_scene_steps_2s_of_random_control_without_any_warning(scene):
     rng = np.random.default_rng(0)
     lo, hi = scene.actuator_ctrlrange.T
     steps_per_target = round(0.1 / scene.opt.timestep)
-    assert scene.opt.timestep == 0.002
+    assert scene.opt.timestep == TIMESTEP
     for _ in range(20):
         data.ctrl[:] = rng.uniform(lo, hi)
         for _ in range(steps_per_target):

@@ -108,7 +108,8 @@ def test_verdict_is_safe_only_when_nothing_changed_and_nothing_touched() -> None
     assert _report().safe
     assert not _report(clamped_frames={**dict.fromkeys(ARM_JOINTS, 0), "LElbowRoll": 1}).safe
     assert not _report(velocity_limited_frames={**dict.fromkeys(ARM_JOINTS, 0), "LShoulderPitch": 2}).safe
-    assert not _report(peak_force_ratio=1.0).safe
+    assert _report(peak_force_ratio=1.0).safe  # effort saturation is reported, not a violation
+    assert _report(peak_force_ratio=1.0).to_dict()["peak_force_ratio"] == 1.0
     assert not _report(self_collisions=1).safe
     d = _report(self_collisions=3).to_dict()
     assert set(d) >= {"safe", "clamped_frames", "peak_velocity_ratio", "peak_force_ratio", "self_collisions"}

@@ -28,6 +28,7 @@ MARKER_LIFT = 0.035  # m, arm markers sit this far in front of their joint so th
 HAND_MARKER_RADIUS = 0.024  # m, palm and fingertip markers
 FIST_CURL = np.radians(120.0)  # finger hinge angle of a closed hand (fingertip hidden behind the palm)
 SKIN = (0.80, 0.66, 0.52)  # body colour (never a marker colour)
+FIGURE_GROUP = 1  # geom group of the figure (the robot's geoms use other groups)
 CLOTHES = (0.30, 0.35, 0.45)
 
 # Marker name -> (COCO-18 index or hand slot, RGB in 0..255). Every colour has a channel at 255 and
@@ -59,7 +60,7 @@ def _rgba(rgb: tuple[float, float, float]) -> list[float]:
 def _marker(body: mujoco.MjsBody, name: str, pos: list[float], radius: float = MARKER_RADIUS) -> None:
     rgb = MARKERS[name][2]
     body.add_geom(name=f"demo_marker_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0, 0], pos=pos,
-                  rgba=[c / 255.0 for c in rgb] + [1.0], contype=0, conaffinity=0, group=1)
+                  rgba=[c / 255.0 for c in rgb] + [1.0], contype=0, conaffinity=0, group=FIGURE_GROUP)
 
 
 def _moving_body(parent: mujoco.MjsBody, name: str, pos: list[float]) -> mujoco.MjsBody:
@@ -71,7 +72,7 @@ def _moving_body(parent: mujoco.MjsBody, name: str, pos: list[float]) -> mujoco.
 
 def _capsule(body: mujoco.MjsBody, a: list[float], b: list[float], radius: float, rgb: tuple[float, ...]) -> None:
     body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[*a, *b], size=[radius, 0, 0], rgba=_rgba(rgb),
-                  contype=0, conaffinity=0, group=1)
+                  contype=0, conaffinity=0, group=FIGURE_GROUP)
 
 
 def _arm(torso: mujoco.MjsBody, side: str) -> None:
@@ -91,7 +92,7 @@ def _arm(torso: mujoco.MjsBody, side: str) -> None:
     hand = fore.add_body(name=f"demo_{p}_hand", pos=[0, 0, -FOREARM])  # welded to the forearm
     _marker(hand, f"{p}_wrist", [MARKER_LIFT, 0, 0])
     hand.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.012, 0.035, PALM / 2 + 0.01], pos=[-0.015, 0, -PALM / 2],
-                  rgba=_rgba(SKIN), contype=0, conaffinity=0, group=1)
+                  rgba=_rgba(SKIN), contype=0, conaffinity=0, group=FIGURE_GROUP)
     _marker(hand, f"{p}_palm", [0, 0, -PALM], HAND_MARKER_RADIUS)
     fingers = _moving_body(hand, f"demo_{p}_fingers_body", [-0.015, 0, -PALM])
     fingers.add_joint(name=f"demo_{p}_fingers", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
@@ -106,11 +107,11 @@ def add_human(world: mujoco.MjsBody, pos: np.ndarray, quat: np.ndarray, floor_z:
     """
     torso = world.add_body(name="demo_human", pos=list(map(float, pos)), quat=list(map(float, quat)))
     torso.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.15, TORSO / 2], pos=[0, 0, -TORSO / 2],
-                   rgba=_rgba(CLOTHES), contype=0, conaffinity=0, group=1)
+                   rgba=_rgba(CLOTHES), contype=0, conaffinity=0, group=FIGURE_GROUP)
     _capsule(torso, [0, -SHOULDER_HALF_WIDTH, 0], [0, SHOULDER_HALF_WIDTH, 0], 0.04, CLOTHES)
     _capsule(torso, [0, 0, 0], [0, 0, 0.12], 0.035, SKIN)
     torso.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.1, 0, 0], pos=[0, 0, 0.23], rgba=_rgba(SKIN),
-                   contype=0, conaffinity=0, group=1)
+                   contype=0, conaffinity=0, group=FIGURE_GROUP)
     _marker(torso, "neck", [0.06, 0, 0])
     _marker(torso, "nose", [0.1, 0, 0.22], HAND_MARKER_RADIUS)
     leg = max(float(pos[2]) - TORSO - floor_z, 0.1)
@@ -122,8 +123,8 @@ def add_human(world: mujoco.MjsBody, pos: np.ndarray, quat: np.ndarray, floor_z:
 
 
 def pose_to_qpos(hinge_deg: np.ndarray, hand_open: np.ndarray) -> np.ndarray:
-    """(T, 4) hinge angles (R shoulder, R elbow, L shoulder, L elbow, degrees) and (T, 2) bool (right, left)
-    hand open -> (T, 6) joint positions in the order of JOINTS (radians)."""
+    """(T, 4) hinge angles (R shoulder, R elbow, L shoulder, L elbow of the person, degrees) and (T, 2) bool
+    hand open (the person's right, left = the robot-side L, R columns) -> (T, 6) qpos of JOINTS (radians)."""
     hinge = np.radians(np.asarray(hinge_deg, dtype=np.float64))
     curl = np.where(np.asarray(hand_open, dtype=bool), 0.0, FIST_CURL)
     return np.concatenate([hinge, curl], axis=1)

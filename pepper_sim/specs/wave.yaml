@@ -5,7 +5,7 @@
 label: wave
 description: one arm up, the forearm oscillating (two swings), the other arm down
 frames: [27, 33]          # poses at 10 fps, as in the paper
-time_shift: 0.09          # phase deviation: template shifted by up to 5 % of the sequence
+time_shift: 0.09          # phase deviation: template shifted by up to 9 % of the sequence
 repeat_prob: 0.28         # the real camera repeats ~28 % of its frames
 noise_deg: 1.2            # small per-frame noise (degrees)
 hand_open: {fraction: 0.68, mean_run: 5}
