@@ -1,7 +1,8 @@
 """Benchmark: generate + render (320x240, CameraTop) + extract 20 demonstrations of 30 frames.
 
-Baseline measured in the same run: rendering the same 600 frames alone. Target (issue 5): the whole
-pipeline in <= 10 s on 2 CPU cores. Prints one JSON object.
+Baseline measured in the same run: rendering the same 600 frames alone (and, for the breakdown,
+detecting the markers in them alone). The pipeline renders each repeated camera frame once. Target
+(issue 5): the whole pipeline in <= 10 s on 2 CPU cores. Prints one JSON object.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from pepper_sim.demonstrator import Demonstrator
 from pepper_sim.demonstrator.generator import generate
+from pepper_sim.demonstrator.markers import detect
 from pepper_sim.demonstrator.skeleton import pose_to_qpos
 
 N_DEMOS, FRAMES, TARGET_S = 20, 30, 10.0
@@ -32,8 +34,12 @@ def main() -> dict:
     qpos = np.concatenate([pose_to_qpos(t.hinge_deg, t.hand_open) for t in truths])
     stage.render(qpos[:5])  # warm the GL context
     t0 = time.perf_counter()
-    stage.render(qpos)
+    frames = stage.render(qpos)
     render_only = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for start in range(0, len(frames), FRAMES):
+        detect(frames[start:start + FRAMES])
+    detect_only = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     takes = [demonstrator.take(generate(specs[label], 0, i)) for i, label in enumerate(labels)]
@@ -47,6 +53,7 @@ def main() -> dict:
         "image": "320x240 CameraTop",
         "setup_s": round(setup, 3),
         "baseline_render_only_s": round(render_only, 3),
+        "detect_only_s": round(detect_only, 3),
         "pipeline_s": round(pipeline, 3),
         "pipeline_over_baseline": round(pipeline / render_only, 3),
         "rendered_frames": int(sum(len(np.unique(t.truth.image_index)) for t in takes)),

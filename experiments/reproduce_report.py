@@ -53,8 +53,10 @@ def table1_lines(table1: dict[str, Any], level: str, *, with_paper: bool) -> lis
     for batch, agg in table1["values"].items():
         points = agg["classes"]["dance"]["points"]
         paper = PAPER_TABLE1.get(batch) if with_paper else None
-        for metric, title in (("class_success", "Class success"), ("robustness", f"Robustness ({level})")):
-            cells = [_pm(_point(points, k, metric, level)) + (f" ({paper[metric][i]:.2f})" if paper else "")
+        for metric, title in (("class_success", "Class success"), ("robustness", f"Robustness ({level})"),
+                              ("diversity", "Diversity (not in the paper)")):
+            cells = [_pm(_point(points, k, metric, level))
+                     + (f" ({paper[metric][i]:.2f})" if paper and metric in paper else "")
                      for i, k in enumerate(CHECKPOINTS)]
             lines.append(f"| {batch} | {title} | " + " | ".join(cells) + " |")
     if with_paper:
@@ -152,7 +154,7 @@ def _fig4_latent_section(fig: dict[str, Any], level: str, claims: list) -> list[
 def _fig5_section(fig: dict[str, Any], level: str, claims: list) -> list[str]:
     lines = ["", "## Fig. 5: class-specific VAEs per class", "",
              "| Class | S5 | S10 | S15 | S20 | first demo with easy >= 0.99 | first with medium >= 0.9 | "
-             "final test loss |", "|---|---|---|---|---|---|---|---|"]
+             "final test loss | final diversity |", "|---|---|---|---|---|---|---|---|---|"]
     start = len(claims)
     reach: dict[str, int | None] = {}
     for label, agg in fig["values"].items():
@@ -160,8 +162,9 @@ def _fig5_section(fig: dict[str, Any], level: str, claims: list) -> list[str]:
         reach[label] = first_reaching(cls["curve"], "easy", FULL)
         medium = first_reaching(cls["curve"], "medium", HIGH)
         cells = [_pm(_point(cls["points"], k, "robustness", level)) for k in CHECKPOINTS]
-        loss = (cls["points"].get("final") or {}).get("test_loss")
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {_opt(reach[label])} | {_opt(medium)} | {_pm(loss)} |")
+        final = cls["points"].get("final") or {}
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {_opt(reach[label])} | {_opt(medium)} | "
+                     f"{_pm(final.get('test_loss'))} | {_pm(final.get('diversity'))} |")
     full = all(max(agg["classes"][lab]["curve"]["x"], default=0) >= 20 for lab, agg in fig["values"].items())
     if full and "dance" in reach:  # the claims are about 20 demonstrations: judged only when all were given
         d = reach["dance"]

@@ -54,3 +54,21 @@ def test_parse_split():
     assert parse_split("1,0", 1) == (1, ["train"])
     with pytest.raises(DemoArgumentError, match="no demonstration"):
         parse_split("0,0", None)
+
+
+def test_a_new_class_from_a_spec_folder(tmp_path):
+    import yaml
+
+    spec = {"label": "raise", "joints": {
+        "LShoulderRoll": {"keyframes": [[0, 10], [0.5, 80], [1, 10]]},
+        "LElbowRoll": {"keyframes": [[0, -5], [1, -5]]},
+        "RShoulderRoll": {"keyframes": [[0, -10], [0.5, -80], [1, -10]]},
+        "RElbowRoll": {"keyframes": [[0, 5], [1, 5]]},
+    }}
+    (tmp_path / "specs").mkdir()
+    (tmp_path / "specs" / "raise.yaml").write_text(yaml.safe_dump(spec))
+    out = tmp_path / "raise.npz"
+    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "all", "-n", "1", "--out", str(out)]) == 0
+    m = read_motions(out)
+    assert m.classes == ["raise"]
+    assert 70 < m.angles_deg[0, :, 0].max() < 90 and -90 < m.angles_deg[0, :, 2].min() < -70  # read from pixels

@@ -10,6 +10,7 @@ from experiments.cli import main
 from experiments.grid_spec import GridSpecError, load_grid_spec
 from experiments.reproduce import DEFAULT_CONFIG, load_reproduce_config
 from vae.config import ConfigError
+from vae.strategies import CLASS_SPECIFIC_LATENT, CLASS_SPECIFIC_REPETITIONS
 
 CONFIGS = Path(__file__).resolve().parents[1] / "experiments" / "configs"
 
@@ -33,12 +34,15 @@ def test_shipped_grids_expand_to_valid_distinct_trials() -> None:
 
 
 def test_ids_hash_parameters_and_defaults_collapse(tmp_path: Path) -> None:
+    latent, reps = CLASS_SPECIFIC_LATENT, CLASS_SPECIFIC_REPETITIONS
     a = load_grid_spec(_spec(tmp_path, "base: {classes: [dance]}\ngrid: {train.batch_size: [1, 5]}\n")).trials()
-    b = load_grid_spec(_spec(tmp_path, "base: {classes: [dance]}\ngrid: {model.latent_dim: [12, 8]}\n")).trials()
-    # batch size 1 and latent 12 are both the class-specific defaults: the same trial, the same id.
+    b = load_grid_spec(_spec(tmp_path, f"base: {{classes: [dance]}}\ngrid: {{model.latent_dim: [{latent}, 3]}}\n")
+                       ).trials()
+    # batch size 1 and the class-specific latent size are both defaults: the same trial, the same id.
     assert a[0].trial_id == b[0].trial_id
-    assert a[0].params["model"] == {"latent_dim": 12} and a[0].params["train"] == {"repetitions": 5}
-    assert a[1].params["train"] == {"batch_size": 5, "repetitions": 5}
+    assert a[0].params["model"] == {"latent_dim": latent} and a[0].params["train"] == {"repetitions": reps}
+    assert a[1].params["train"] == {"batch_size": 5, "repetitions": reps}
+    assert b[1].params["model"] == {"latent_dim": 3}
     assert len({a[1].trial_id, b[1].trial_id, a[0].trial_id}) == 3
     # the id does not depend on where in the grid a trial sits
     c = load_grid_spec(_spec(tmp_path, "base: {classes: [dance]}\ngrid: {train.batch_size: [5]}\n")).trials()

@@ -11,6 +11,7 @@ import pytest
 
 from experiments.cli import main
 from experiments.grid_table import result_path
+from vae.strategies import CLASS_SPECIFIC_LATENT
 
 REDUCED = """\
 level: medium
@@ -18,10 +19,10 @@ demos: 5
 experiments:
   table1: {base: {strategy: class-specific, classes: [dance]}, grid: {train.batch_size: [1, 5]}}
   fig4_optimizer: {base: {strategy: class-specific, classes: [dance]}, grid: {train.optimizer: [adam, sgd]}}
-  fig4_latent: {base: {strategy: class-specific, classes: [dance]}, grid: {model.latent_dim: [8, 12]}}
+  fig4_latent: {base: {strategy: class-specific, classes: [dance]}, grid: {model.latent_dim: [8, LATENT]}}
   fig5: {base: {strategy: class-specific}, grid: {classes: [[dance], [fly]]}}
   fig6: {base: {classes: [dance, fly]}, grid: {strategy: [naive, replay-continuous]}}
-"""
+""".replace("LATENT", str(CLASS_SPECIFIC_LATENT))  # the default latent size: the same trial as Table I's batch 1
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +62,8 @@ def test_aggregates_are_the_seeds_mean_and_sd(reproduced: Path) -> None:
     # recompute Table I's batch-1 S5 robustness from the stored trial results
     rows = json.loads((reproduced / "results.json").read_text())["rows"]
     batch1 = [r for r in rows if r["strategy"] == "class-specific" and r["classes"] == "dance"
-              and r["train.batch_size"] == 1 and r["train.optimizer"] == "adam" and r["model.latent_dim"] == 12]
+              and r["train.batch_size"] == 1 and r["train.optimizer"] == "adam"
+              and r["model.latent_dim"] == CLASS_SPECIFIC_LATENT]
     assert sorted(r["seed"] for r in batch1) == [0, 1]
     values = []
     for r in batch1:
@@ -105,4 +107,4 @@ def test_paper_comparison_puts_the_papers_numbers_beside_ours(reproduced: Path) 
     assert "the paper's code run here | 0.28 | 0.33 | 0.47 | 0.64" in text
     assert "2 seed(s)" in text and "5 training demonstrations per class" in text
     table1 = (reproduced / "table1.md").read_text().splitlines()
-    assert len(table1) == 2 + 4 and table1[2].startswith("| 1 | Class success | ")
+    assert len(table1) == 2 + 2 * 3 and table1[2].startswith("| 1 | Class success | ")

@@ -132,8 +132,12 @@ def test_sinusoidal_encoding_matches_the_formula() -> None:
 def test_model_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
         ModelConfig(**{field: value})
-    with pytest.raises(ConfigError, match="centered_output.*class_statistics"):
+
+
+def test_centered_output_needs_class_statistics() -> None:
+    with pytest.raises(ConfigError, match=r"centered_output.*class_statistics"):
         ModelConfig(class_statistics=False)
+    ModelConfig(class_statistics=False, centered_output=False)
 
 
 def test_unresolved_latent_size_is_refused() -> None:

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-STRATEGY_NAMES = ("class-specific", "naive", "replay-continuous", "replay-after")
+from vae.config import STRATEGIES
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``train`` subcommand."""
     p = subparsers.add_parser("train", help="train a learner on a dataset's train split, evaluating after each demo")
     p.add_argument("data", help="ICDL 2022 folder or motion file (.npz) with a train/test split")
-    p.add_argument("--strategy", required=True, choices=STRATEGY_NAMES, help="incremental strategy")
+    p.add_argument("--strategy", required=True, choices=STRATEGIES, help="incremental strategy")
     p.add_argument("--classes", default=None, help="comma-separated class order (default: the data's order)")
     p.add_argument("--config", default=None, help="learner YAML (sections model, train, strategy)")
     p.add_argument("--seed", type=int, default=0, help="seed of initialisation, demo order and evaluation")

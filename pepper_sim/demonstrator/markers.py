@@ -6,7 +6,7 @@ pixel is classified at once (``cv2.LUT`` maps each channel within `COLOUR_TOLERA
 marker's area against its full area (the 90th percentile of its areas over the sequence, so no
 ground truth is used) gives the visible fraction:
 
-- fully visible: the centre is the blob's centroid (``cv2.moments``);
+- fully visible: the centre is the mean of the marker's pixels;
 - partly hidden (an arm crossing the body or the other arm): the centre is that of the blob's
   minimum enclosing circle, which is exact while more than half of the disc shows (checked by the
   circle keeping the marker's full radius); the confidence is the visible fraction;
@@ -95,14 +95,25 @@ def locate(labels: np.ndarray, areas: np.ndarray, centroids: np.ndarray) -> np.n
 
 
 def recover_wrists(markers: np.ndarray) -> np.ndarray:
-    """Fill hidden wrists from the elbow and the palm (else the fingertip) where both are seen (a copy)."""
+    """Fill hidden wrists from the elbow and the palm, else an open hand's fingertip, where both are seen (a copy).
+
+    A fingertip counts only beyond the palm (farther from the elbow than forearm + palm, the forearm's
+    pixel length being its median over the frames where elbow and wrist are both seen): a fist's
+    fingertip curls back toward the wrist.
+    """
     out = markers.copy()
     names = list(MARKERS)
     for side in ("r", "l"):
         w, e = names.index(f"{side}_wrist"), names.index(f"{side}_elbow")
+        both = (out[:, w, 2] > 0) & (out[:, e, 2] > 0)
+        lengths = np.linalg.norm(out[both, w, :2] - out[both, e, :2], axis=1)
+        forearm_px = float(np.median(lengths)) if both.any() else 0.0
         for part, reach in (("palm", PALM), ("tip", PALM + FINGER)):  # distance beyond the wrist on the forearm axis
             p = names.index(f"{side}_{part}")
+            span = np.linalg.norm(out[:, p, :2] - out[:, e, :2], axis=1)
             fill = (out[:, w, 2] == 0) & (out[:, e, 2] > 0) & (out[:, p, 2] > 0)
+            if part == "tip":
+                fill &= (forearm_px > 0) & (span > forearm_px * (FOREARM + PALM) / FOREARM)
             out[fill, w, :2] = out[fill, e, :2] + FOREARM / (FOREARM + reach) * (out[fill, p, :2] - out[fill, e, :2])
             out[fill, w, 2] = np.minimum(out[fill, e, 2], out[fill, p, 2])
     return out
