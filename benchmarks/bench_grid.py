@@ -27,8 +27,8 @@ TARGET = 1.7
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--trials", type=int, default=10, help="trials in the grid (even; default 10)")
-    parser.add_argument("--repeats", type=int, default=2, help="alternating runs of each pool size (default 2)")
+    parser.add_argument("--trials", type=int, default=16, help="trials in the grid (even; default 16)")
+    parser.add_argument("--repeats", type=int, default=1, help="alternating runs of each pool size (default 1)")
     args = parser.parse_args()
     data = icdl2022_dir()
     if data is None:

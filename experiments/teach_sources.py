@@ -1,6 +1,6 @@
 """Where the teaching loop's demonstrations and its judge come from.
 
-Two sources, one interface (`count`, `demo`, `judge_motions`, `clip`):
+Two sources, one interface (`DemoSource`: `count`, `demo`, `judge_motions`, `clip`, `describe`):
 
 - **recorded** (`--data DIR|motions.npz`): the training split of each class, in file order, is the
   stream of demonstrations; the judge's intervals are fit on that training split (the paper) and

@@ -56,9 +56,8 @@ def summarize(curve: list[dict[str, Any]], classes: list[str]) -> dict[str, Any]
     last = curve[-1]
     milestones = {}
     for label in classes:
-        rows = [r for r in curve if r["class"] == label]
-        milestones[label] = {f"S{k}": rows[k - 1]["robustness"][label]["medium"] for k in MILESTONES
-                             if k <= len(rows) and rows[k - 1]["demos_seen"] == k}
+        seen = {r["demos_seen"]: r for r in curve if r["class"] == label}  # last row at each count
+        milestones[label] = {f"S{k}": seen[k]["robustness"][label]["medium"] for k in MILESTONES if k in seen}
     return {
         "final": {label: {"robustness": last["robustness"][label], "diversity": last["diversity"][label],
                           "class_success": last["class_success"].get(label),

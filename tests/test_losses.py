@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-from vae.losses import elbo_loss, kl_divergence, reconstruction
+from vae.losses import elbo_loss, feature_loss, kl_per_dim, reconstruction
 
 
 def _case() -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -53,10 +53,22 @@ def test_k_samples_are_averaged_and_scale_standardises() -> None:
 
 
 def test_kl_is_zero_at_the_prior_and_matches_closed_form() -> None:
-    assert kl_divergence(torch.zeros(3, 4), torch.zeros(3, 4)).item() == 0.0
+    assert kl_per_dim(torch.zeros(3, 4), torch.zeros(3, 4)).sum().item() == 0.0
     mu, logvar = torch.tensor([[1.0, 0.0]]), torch.tensor([[0.0, math.log(4.0)]])
-    expected = 0.5 * 1.0 + 0.5 * (4.0 - 1.0 - math.log(4.0))
-    assert kl_divergence(mu, logvar).item() == pytest.approx(expected)
+    per_dim = kl_per_dim(mu, logvar)
+    assert per_dim[0].item() == pytest.approx(0.5)
+    assert per_dim[1].item() == pytest.approx(0.5 * (4.0 - 1.0 - math.log(4.0)))
+
+
+def test_feature_loss_compares_means_and_sds_over_valid_frames() -> None:
+    x = torch.zeros(1, 6, 4)
+    x[0, :4, 0] = torch.tensor([1.0, -1.0, 1.0, -1.0])  # mean 0, SD 1 over the 4 valid frames
+    mask = torch.tensor([[1, 1, 1, 1, 0, 0]], dtype=torch.bool)
+    assert feature_loss(x.clone(), x, mask).item() == pytest.approx(0.0, abs=1e-6)
+    shifted = x + 0.5  # mean error 0.5 on every angle, SDs unchanged
+    assert feature_loss(shifted, x, mask).item() == pytest.approx(0.25, abs=1e-6)
+    flat = torch.zeros(1, 6, 4)  # SD 0 instead of 1 on angle 0 only: (1^2) / 4 angles
+    assert feature_loss(flat, x, mask).item() == pytest.approx(0.25, abs=1e-3)
 
 
 def test_elbo_names_terms_and_free_bits_only_change_the_penalty() -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -134,3 +136,16 @@ def test_bad_input_is_refused_with_a_clear_error() -> None:
     s.observe(demos(0, 1), "wave")
     with pytest.raises(ValueError, match="lengths"):
         s.sample("wave", 2, seed=0, lengths=np.array([0, 5]))
+
+
+def test_learning_rate_decays_over_a_class_demonstrations() -> None:
+    s = make_strategy("class-specific", SMALL_MODEL, dataclasses.replace(SMALL_TRAIN, lr=1e-3, lr_decay_demos=5.0,
+                                                                        output_lr_scale=3.0), seed=0)
+    lrs = []
+    for seed in range(6):
+        s.observe(demos(seed, 1), "wave")
+        lrs.append([g["lr"] for g in s.learners[0].trainer.optimizer.param_groups[:2]])
+    assert lrs[0] == pytest.approx([1e-3, 3e-3])
+    assert lrs[5] == pytest.approx([0.5e-3, 1.5e-3])  # 6th demo: 1 / (1 + 5 / 5)
+    s.observe(demos(9, 1, offset=-0.3), "fly")  # a new class starts again at the full rate
+    assert s.learners[1].trainer.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3)

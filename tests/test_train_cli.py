@@ -122,3 +122,15 @@ def test_bad_input_exits_2_with_one_clear_line(small_data: Path, config: Path, t
         assert len(err.splitlines()) == 1
         assert re.search(pattern, err), err
     assert not (tmp_path / "a").exists() and not (tmp_path / "s.npz").exists()
+
+
+def test_batches_of_several_demos_are_presented_together(small_data: Path) -> None:
+    from experiments.train_run import run_training
+    from vae.config import ModelConfig, TrainConfig
+
+    report = run_training(read_motions(small_data), "naive", model_cfg=ModelConfig(d_model=16, ff_size=32, heads=2),
+                          train_cfg=TrainConfig(batch_size=2, repetitions=1), classes=["fly", "wave"], seed=0,
+                          n_samples=4)
+    assert [(r["class"], r["demos_seen"], r["step"]) for r in report["curve"]] == [
+        ("fly", 2, 2), ("fly", 3, 3), ("wave", 2, 5), ("wave", 3, 6)]
+    assert report["summary"]["medium_at"] == {"fly": {}, "wave": {}}  # fewer than 5 demos: no milestone

@@ -143,3 +143,43 @@ def test_centered_output_needs_class_statistics() -> None:
 def test_unresolved_latent_size_is_refused() -> None:
     with pytest.raises(ValueError, match="latent_dim"):
         SequenceVAE(ModelConfig())
+
+
+def _copy_attention(dst, src) -> None:
+    dst.qkv.weight.data.copy_(src.in_proj_weight)
+    dst.qkv.bias.data.copy_(src.in_proj_bias)
+    dst.out.weight.data.copy_(src.out_proj.weight)
+    dst.out.bias.data.copy_(src.out_proj.bias)
+
+
+def _copy_block(dst, src, cross: bool) -> None:
+    _copy_attention(dst.self_attn, src.self_attn)
+    if cross:
+        _copy_attention(dst.cross_attn, src.multihead_attn)
+    for mine, theirs in ((dst.ff.fc1, src.linear1), (dst.ff.fc2, src.linear2)):
+        mine.load_state_dict(theirs.state_dict())
+    norms = [src.norm1, src.norm2, src.norm3] if cross else [src.norm1, src.norm2]
+    for mine, theirs in zip(dst.norms, norms, strict=True):
+        mine.load_state_dict(theirs.state_dict())
+
+
+@pytest.mark.parametrize("norm_first", [True, False])
+def test_lean_layers_compute_what_torch_transformer_layers_compute(norm_first: bool) -> None:
+    from torch import nn
+
+    from vae.layers import Block
+
+    torch.manual_seed(0)
+    x, memory = torch.randn(2, 9, 16), torch.randn(2, 3, 16)
+    valid = torch.arange(9)[None, :] < torch.tensor([[9], [5]])
+    args = {"d_model": 16, "heads": 4, "ff_size": 32, "dropout": 0.0, "activation": "gelu", "norm_first": norm_first}
+    enc_ref = nn.TransformerEncoderLayer(16, 4, 32, 0.0, "gelu", batch_first=True, norm_first=norm_first).eval()
+    enc = Block(cross=False, **args).eval()
+    _copy_block(enc, enc_ref, cross=False)
+    expected = enc_ref(x, src_key_padding_mask=~valid)
+    torch.testing.assert_close(enc(x, valid)[valid], expected[valid], atol=1e-5, rtol=1e-5)
+    dec_ref = nn.TransformerDecoderLayer(16, 4, 32, 0.0, "gelu", batch_first=True, norm_first=norm_first).eval()
+    dec = Block(cross=True, **args).eval()
+    _copy_block(dec, dec_ref, cross=True)
+    expected = dec_ref(x, memory, tgt_key_padding_mask=~valid)
+    torch.testing.assert_close(dec(x, valid, memory)[valid], expected[valid], atol=1e-5, rtol=1e-5)

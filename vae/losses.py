@@ -60,13 +60,8 @@ def feature_loss(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor,
     return err.mean()
 
 
-def kl_divergence(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
-    """KL(q(z|x) || N(0, I)), summed over latent dimensions, mean over the batch."""
-    return kl_per_dim(mu, logvar).sum()
-
-
 def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
-    """(latent,) KL of each latent dimension, mean over the batch."""
+    """(latent,) KL(q(z|x) || N(0, I)) of each latent dimension, mean over the batch (the ELBO's KL is the sum)."""
     return (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0)
 
 

@@ -1,10 +1,11 @@
 """ACTOR-style conditional transformer VAE over variable-length planar arm-angle sequences.
 
 Encoder: linear embedding + sinusoidal positional encoding, a TransformerEncoder with a key-padding
-mask, then either ACTOR's learnable mu/sigma query tokens or a masked mean (the paper's code). The
-encoder is not told the class unless ``encoder_conditioned``. Decoder: memory = projected z + a learned
-class bias; queries = positional encodings of the T output steps; a TransformerDecoder and a linear layer
-to the 4 angles; padded frames are zeroed. The class table grows (new rows appended, old rows kept).
+mask (`vae.layers`: the math of torch's), then either ACTOR's learnable mu/sigma query tokens or a masked
+mean (the paper's code). The encoder is not told the class unless ``encoder_conditioned``. Decoder:
+memory = projected z + a learned class bias; queries = positional encodings of the T output steps; a
+TransformerDecoder and a linear layer to the 4 angles; padded frames are zeroed. The class table grows
+(new rows appended, old rows kept).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import torch
 from torch import nn
 
 from vae.config import ModelConfig
+from vae.layers import Stack
 
 
 def sinusoidal_encoding(positions: torch.Tensor, d_model: int) -> torch.Tensor:
@@ -36,11 +38,9 @@ class SequenceVAE(nn.Module):
         d = cfg.d_model
         self.register_buffer("pe", sinusoidal_encoding(torch.arange(cfg.max_len), d), persistent=False)
         self.embed = nn.Linear(cfg.n_features, d)
-        self.encoder = nn.TransformerEncoder(
-            nn.TransformerEncoderLayer(d, cfg.heads, cfg.ff_size, cfg.dropout, cfg.activation, batch_first=True,
-                                       norm_first=cfg.norm_first),
-            cfg.layers, enable_nested_tensor=False,
-        )
+        block = {"d_model": d, "heads": cfg.heads, "ff_size": cfg.ff_size, "dropout": cfg.dropout,
+                 "activation": cfg.activation, "norm_first": cfg.norm_first}
+        self.encoder = Stack(cfg.layers, cross=False, **block)
         if cfg.pooling == "tokens":
             self.dist_tokens = nn.Parameter(torch.randn(2, d) * 0.02)
         self.to_mu = nn.Linear(d, cfg.latent_dim)
@@ -48,11 +48,7 @@ class SequenceVAE(nn.Module):
         self.from_z = nn.Linear(cfg.latent_dim, d * cfg.memory_tokens)
         if cfg.memory_tokens > 1:
             self.memory_pos = nn.Parameter(torch.randn(cfg.memory_tokens, d) * 0.02)
-        self.decoder = nn.TransformerDecoder(
-            nn.TransformerDecoderLayer(d, cfg.heads, cfg.ff_size, cfg.dropout, cfg.activation, batch_first=True,
-                                       norm_first=cfg.norm_first),
-            cfg.layers,
-        )
+        self.decoder = Stack(cfg.layers, cross=True, **block)
         self.out = nn.Linear(d, cfg.n_features)
         if cfg.class_statistics:
             nn.init.zeros_(self.out.weight)
@@ -128,9 +124,9 @@ class SequenceVAE(nn.Module):
             tokens = self.dist_tokens.expand(x.shape[0], -1, -1)
             h = torch.cat([tokens, h], dim=1)
             pad = torch.cat([mask.new_ones(x.shape[0], 2), mask], dim=1)
-            h = self.encoder(h, src_key_padding_mask=~pad)
+            h = self.encoder(h, pad)
             return self.to_mu(h[:, 0]), self.to_logvar(h[:, 1])
-        h = self.encoder(h, src_key_padding_mask=~mask)
+        h = self.encoder(h, mask)
         w = mask.to(h.dtype)[..., None]
         pooled = (h * w).sum(1) / w.sum(1).clamp_min(1.0)
         return self.to_mu(pooled), self.to_logvar(pooled)
@@ -141,7 +137,7 @@ class SequenceVAE(nn.Module):
         if self.cfg.memory_tokens > 1:
             memory = memory + self.memory_pos
         queries = self.positional(mask)
-        h = self.decoder(queries, memory, tgt_key_padding_mask=~mask)
+        h = self.decoder(queries, mask, memory)
         out = self.out(h)
         if self.cfg.centered_output:
             w = mask[..., None].to(h.dtype)
