@@ -3,6 +3,7 @@
 Prints JSON: wall time of each (pool start-up included, as a user sees it), the speed-up and whether it
 meets the issue's 1.7x. The 1-worker run is the baseline, measured in the same run on the same trials;
 the two alternate `--repeats` times and the best of each counts (other load on the machine only slows).
+`mean_trial_s` shows whether the trials themselves slowed down (other load on the cores) in a run.
 Needs the shared ICDL 2022 dataset. Usage: python benchmarks/bench_grid.py [--trials N] [--repeats R]
 """
 
@@ -38,6 +39,7 @@ def main() -> int:
     spec = GridSpec(data=data, seeds=seeds, base={"strategy": "class-specific", "classes": ["dance"]},
                     grid=({"model.latent_dim": [8, 12]},), source="bench_grid")
     runs: dict[int, list[float]] = {1: [], 2: []}
+    trial_s: dict[int, list[float]] = {1: [], 2: []}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeats):
             for workers in (1, 2):
@@ -45,6 +47,7 @@ def main() -> int:
                 outcome = run_grid(spec, Path(tmp) / f"w{workers}-{r}", workers=workers, log=lambda _: None)
                 runs[workers].append(time.perf_counter() - t0)
                 assert outcome.ran == len(spec.trials())
+                trial_s[workers] += [row["time_s"] for row in outcome.rows]
     walls = {w: min(times) for w, times in runs.items()}
     speedup = walls[1] / walls[2]
     print(json.dumps({
@@ -55,6 +58,7 @@ def main() -> int:
         "wall_s_1_worker": round(walls[1], 2),
         "wall_s_2_workers": round(walls[2], 2),
         "runs_s": {str(w): [round(t, 2) for t in times] for w, times in runs.items()},
+        "mean_trial_s": {str(w): round(sum(t) / len(t), 3) for w, t in trial_s.items()},
         "speedup": round(speedup, 3),
         "target_speedup": TARGET,
         "meets_target": speedup >= TARGET,
