@@ -2,10 +2,10 @@
 
 Thresholds sit just below what was measured (same seed => same numbers on CPU; the margin absorbs other
 CPUs / BLAS builds). Measured (seed 0, medium robustness at S5/S10/S15/S20):
-class-specific dance 1.00/1.00/1.00/0.84, fly 1.00/1.00/1.00/0.00, wave 0.33/0.30/1.00/0.99;
-naive: each class >= 0.94 while taught, the first two forgotten completely by the end (final 0.00);
-replay-continuous: dance (first class, nothing to replay yet) exactly as naive; fly 0.47/0.37/0.51/0.00,
-final wave 0.84, final dance 0.00 (the replay does not hold it for this seed).
+class-specific dance 1.00/1.00/1.00/0.95, fly 1.00/1.00/1.00/0.00, wave 0.98/0.61/1.00/0.98;
+naive: each class 1.00 at S10, the first two forgotten completely by the end (final 0.00);
+replay-continuous: dance (first class, nothing to replay yet) exactly as naive; fly 0.33/0.29/0.65/0.00,
+wave 0.73/0.70/0.39/0.76, final dance 0.01 (the replay does not hold it).
 """
 
 from __future__ import annotations
@@ -42,14 +42,14 @@ def test_class_specific_reaches_the_measured_curve(data: Motions) -> None:
     report = run_training(data, "class-specific", classes=CLASSES, seed=0)
     validate_rows(report["curve"])
     at = _at(report)
-    expected = {"dance": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.8},
+    expected = {"dance": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.9},
                 "fly": {"S5": 0.95, "S10": 0.95, "S15": 0.95},
-                "wave": {"S5": 0.25, "S10": 0.25, "S15": 0.95, "S20": 0.95}}
+                "wave": {"S5": 0.9, "S10": 0.5, "S15": 0.95, "S20": 0.95}}
     for label, floors in expected.items():
         for milestone, floor in floors.items():
             assert at[label][milestone] >= floor, (label, milestone, at[label])
     values = [v for label in CLASSES for v in at[label].values()]
-    assert np.mean(values) >= 0.75  # measured 0.79
+    assert np.mean(values) >= 0.85  # measured 0.88
     # each class is sampled from its own VAE: teaching fly and wave leaves dance's samples untouched
     later = [row["robustness"]["dance"] for row in report["curve"][20:]]
     assert all(r == later[0] for r in later)
@@ -59,13 +59,13 @@ def test_naive_learns_each_class_then_forgets_it(naive: dict) -> None:
     at = _at(naive)
     for label in CLASSES:
         assert max(at[label].values()) >= 0.95, (label, at[label])
-        assert min(at[label]["S10"], at[label]["S15"]) >= 0.9, (label, at[label])  # measured >= 0.94
+        assert at[label]["S10"] >= 0.95, (label, at[label])  # measured 1.00
     final = {c: v["robustness"]["medium"] for c, v in naive["summary"]["final"].items()}
     assert final["dance"] <= 0.05 and final["fly"] <= 0.05  # the collapse the paper reports
     assert final["wave"] >= 0.95
     assert naive["summary"]["forgetting"]["dance"] >= 0.9
     matrix = np.array(naive["summary"]["accuracy_matrix"], dtype=float)
-    assert matrix[0, 0] >= 0.85 and matrix[0, 2] <= 0.05  # dance after dance (0.88) vs after wave (0.00)
+    assert matrix[0, 0] >= 0.9 and matrix[0, 2] <= 0.05  # dance after dance (0.95) vs after wave (0.00)
 
 
 def test_replay_continuous_curve(data: Motions, naive: dict) -> None:
@@ -74,6 +74,6 @@ def test_replay_continuous_curve(data: Motions, naive: dict) -> None:
     assert curve[:20] == base[:20]  # the first class trains exactly like naive (nothing to replay yet)
     assert curve[20:] != base[20:]  # from the second class on, the replayed samples change the updates
     at = _at(report)
-    assert at["fly"]["S15"] >= 0.45 and at["wave"]["S10"] >= 0.6  # measured 0.51, 0.70
+    assert at["fly"]["S15"] >= 0.6 and at["wave"]["S10"] >= 0.6  # measured 0.65, 0.70
     final = {c: v["robustness"]["medium"] for c, v in report["summary"]["final"].items()}
-    assert final["wave"] >= 0.8  # measured 0.84
+    assert final["wave"] >= 0.7  # measured 0.76

@@ -164,15 +164,17 @@ class TrainConfig(_Serializable):
     # KL weight beta of the ELBO (rc is a per-frame standardised mean). Measured: 1e-2 (1e-5..1e-1 tried);
     # smaller values leave prior samples off the posterior (their SD overshoots).
     beta: float = 1e-2
-    # Posterior samples K per input in the reconstruction term (the paper's code: 10). 1: fastest, no worse.
-    k_samples: int = 1
+    # Posterior samples K per input in the reconstruction term (the paper's code: 10). Measured: 2
+    # (class-specific mean robustness over S5..S20, 5 seeds: K=1 0.90, 2 0.94, 4 0.92-0.95; K=2 costs ~20 %).
+    k_samples: int = 2
     # Reconstruction term over valid frames: l1 (the paper's code), mse (ACTOR) or gaussian (learned scale).
     recon: str = "mse"
     # Free bits: nats per latent dimension below which the KL is not penalised (0 = the plain ELBO).
     free_bits: float = 0.0
     # Weight of the moment-matching term (per-joint mean and SD of reconstruction vs input) added to rc.
-    # Deviation (beyond the paper): 1.0 - keeps the oscillation amplitude that phase averaging shrinks (0, 1, 3, 5).
-    feature_weight: float = 1.0
+    # Deviation (beyond the paper): 2.0 - keeps the oscillation amplitude that phase averaging shrinks
+    # (0, 1, 2, 3, 5 tried).
+    feature_weight: float = 2.0
     # Reconstruction error divided by the class's per-angle scale (needs class_statistics): every joint counts.
     # Deviation: True - still joints have tiny errors in degrees but narrow intervals.
     standardized_loss: bool = True

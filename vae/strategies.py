@@ -157,7 +157,7 @@ class Strategy:
         return learner
 
     def batch(self, sequences: list[np.ndarray], rows: list[int]) -> dict[str, torch.Tensor]:
-        """The batch dict ``{x, y, mask, lengths}`` of owner C's ``make_batch``."""
+        """The batch dict ``{x, y, mask, lengths}`` of ``vae.data.make_batch``."""
         return make_batch(sequences, rows)
 
     def observe(self, sequences: list[np.ndarray], label: str) -> dict[str, float]:

@@ -123,8 +123,3 @@ class OnlineTrainer:
                 for k, v in self._update(build(r)).items():
                     totals[k] += v
         return {k: v / repetitions for k, v in totals.items()}
-
-    def draw(self, n: int, high: int) -> torch.Tensor:
-        """n integers in [0, high) from this trainer's random stream (e.g. generated lengths)."""
-        with self.rng.active():
-            return torch.randint(high, (n,))
