@@ -1,6 +1,6 @@
 """Benchmark of the teaching loop; prints JSON.
 
-Default (quick, well under a minute): a one-class run of `teach` with the default per-demonstration
+Default (quick, well under a minute): a one-class, 6-demonstration run of `teach` with the default per-demonstration
 work (100 samples judged, 10 replayed in MuJoCo, a 20 + 10 synthetic judge, a video), its wall time
 per demonstration beside the baseline measured in the same process: the bare parts of one
 demonstration called directly (demonstrator, learner update, command judging, 10 replays). The
@@ -28,7 +28,8 @@ PER_DEMO_STAGES = ("demonstrate", "update", "judge_commands", "execute", "checkp
 
 
 def quick() -> dict:
-    """One class, max 3 demonstrations, against the bare parts of one demonstration."""
+    """One class, 6 demonstrations, against the bare parts of one demonstration."""
+    import numpy as np
     import torch
 
     from experiments.learner_eval import make_accept
@@ -42,7 +43,11 @@ def quick() -> dict:
     from vae.data import denormalize, normalize
 
     torch.set_num_threads(1)
-    cfg = TeachConfig(classes=("wave",), max_demos=3, consecutive=3)
+    cfg = TeachConfig(classes=("wave",), max_demos=6, consecutive=6)
+    # Warm torch up first (its first update and sampling allocate), so that neither side pays for it.
+    warm = build_learner(cfg, None)
+    warm.observe([np.zeros((30, 4), np.float32)], "wave")
+    warm.sample("wave", cfg.n_samples, 0)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         report = run_teach(cfg, Path(tmp) / "run", progress=False)
@@ -58,6 +63,7 @@ def quick() -> dict:
     sim = PepperSimulator()
     parts = {"demonstrate": 0.0, "update": 0.0, "judge_commands": 0.0, "execute": 0.0}
     demonstrator = Demonstrator(seed=100)
+    demonstrator.perform("wave", n=1)  # builds its renderer, as the loop's judge batch did before its stream
     for _ in range(demos):
         t = time.perf_counter()
         demo = demonstrator.perform("wave", n=1)

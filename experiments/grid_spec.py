@@ -121,17 +121,7 @@ def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | 
     """Read a grid YAML file. `data` (relative to the working folder) overrides its `data` field (relative to it)."""
     path = Path(path)
     src = str(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{src}: grid spec not found")
-    try:
-        raw = yaml.load(path.read_text(), Loader=YamlLoader)
-    except yaml.YAMLError as exc:
-        raise GridSpecError(f"{src}: not valid YAML ({exc})") from None
-    if not isinstance(raw, dict):
-        raise GridSpecError(f"{src}: top level must be a mapping, got {type(raw).__name__}")
-    unknown = sorted(set(raw) - {"data", "level", "seeds", "base", "grid"})
-    if unknown:
-        raise GridSpecError(f"{src}: unknown field {unknown[0]!r} (known: base, data, grid, level, seeds)")
+    raw = read_yaml_mapping(path, "grid spec", ("base", "data", "grid", "level", "seeds"))
     grid = raw.get("grid") or []
     if isinstance(grid, dict):
         grid = [grid]
@@ -152,6 +142,22 @@ def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | 
         grid=tuple(grid),
         source=src,
     )
+
+
+def read_yaml_mapping(path: Path, what: str, known: tuple[str, ...]) -> dict[str, Any]:
+    """A YAML file's top-level mapping (1e-3 read as a float); missing file, bad YAML or unknown keys raise."""
+    try:
+        raw = yaml.load(path.read_text(), Loader=YamlLoader)
+    except (FileNotFoundError, IsADirectoryError):
+        raise FileNotFoundError(f"{path}: {what} not found (or not a file)") from None
+    except yaml.YAMLError as exc:
+        raise GridSpecError(f"{path}: not valid YAML ({exc})") from None
+    if not isinstance(raw, dict):
+        raise GridSpecError(f"{path}: top level must be a mapping, got {type(raw).__name__}")
+    unknown = sorted(set(raw) - set(known))
+    if unknown:
+        raise GridSpecError(f"{path}: unknown field {unknown[0]!r} (known: {', '.join(known)})")
+    return raw
 
 
 def resolve_data(value: Any, relative_to: Path, source: str) -> Path:

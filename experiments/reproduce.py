@@ -21,12 +21,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from evaluation.intervals import LEVELS
 from experiments.grid import run_trials
 from experiments.grid_metrics import CHECKPOINTS
-from experiments.grid_spec import SECTIONS, GridSpec, GridSpecError, Trial, YamlLoader
+from experiments.grid_spec import SECTIONS, GridSpec, GridSpecError, Trial, read_yaml_mapping
 from pepper_sim.atomic_io import write_json
 
 EXPERIMENTS = ("table1", "fig4_optimizer", "fig4_latent", "fig5", "fig6")
@@ -86,17 +85,9 @@ def load_reproduce_config(path: str | os.PathLike[str] | None = None, demos: int
     """Read a reproduce YAML (default: the shipped `configs/reproduce.yaml`); `demos` overrides its field."""
     path = Path(path) if path is not None else DEFAULT_CONFIG
     src = str(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{src}: reproduce config not found")
-    try:
-        raw = yaml.load(path.read_text(), Loader=YamlLoader)
-    except yaml.YAMLError as exc:
-        raise GridSpecError(f"{src}: not valid YAML ({exc})") from None
-    if not isinstance(raw, dict) or not isinstance(raw.get("experiments"), dict):
+    raw = read_yaml_mapping(path, "reproduce config", ("demos", "experiments", "level"))
+    if not isinstance(raw.get("experiments"), dict):
         raise GridSpecError(f"{src}: field 'experiments': must be a mapping of experiment name -> {{base, grid}}")
-    unknown = sorted(set(raw) - {"level", "demos", "experiments"})
-    if unknown:
-        raise GridSpecError(f"{src}: unknown field {unknown[0]!r} (known: demos, experiments, level)")
     experiments = []
     for name, body in raw["experiments"].items():
         where = f"{src}: field 'experiments.{name}'"

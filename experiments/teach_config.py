@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+from vae.config import STRATEGIES
 
 
 class TeachConfigError(ValueError):

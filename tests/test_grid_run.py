@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import shutil
 import signal
@@ -57,7 +58,7 @@ def test_local_grid_writes_tables_consistent_with_the_train_runs(local_grid: Pat
     for row in doc["rows"]:
         for key in FIGURES:
             assert 0.0 <= row[key] <= 1.0
-        assert row["final_test_loss"] > 0 and row["final_diversity"] >= 0 and row["time_s"] > 0
+        assert math.isfinite(row["final_test_loss"]) and row["final_diversity"] >= 0 and row["time_s"] > 0
         assert row["robustness_S5"] is None  # 3 demonstrations never reach S5
         # the table's figures are the train run's own final curve row
         report = json.loads((local_grid / "trials" / row["trial_id"] / "run" / "report.json").read_text())

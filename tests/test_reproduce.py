@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import statistics
 from pathlib import Path
 
@@ -90,7 +91,7 @@ def test_values_are_sane(reproduced: Path) -> None:
                 rob = curve["robustness"]
                 assert all(e >= m >= d for e, m, d in zip(rob["easy"]["mean"], rob["medium"]["mean"],
                                                           rob["difficult"]["mean"], strict=True))
-                assert all(v > 0 for v in curve["test_loss"]["mean"])
+                assert all(math.isfinite(v) for v in curve["test_loss"]["mean"])  # an NLL may be negative
     # class-specific runs: one row per demo; the second class of Fig. 6 joins after the first's 5 demos
     assert exps["fig5"]["values"]["fly"]["classes"]["fly"]["curve"]["x"] == [1, 2, 3, 4, 5]
     naive = exps["fig6"]["values"]["naive"]["classes"]

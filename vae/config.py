@@ -108,6 +108,15 @@ class ModelConfig(_Serializable):
     # sample's mean pose is the class mean (+ what z encodes). Needs class_statistics.
     # Deviation: True - online, the decoded mean pose drifted out of the narrow intervals (measured).
     centered_output: bool = True
+    # SD (frames) of a latent time shift at initialisation: the decoder's frame positions are shifted by a learned
+    # linear function of z, initialised so z ~ N(0, I) shifts by this SD, so the decoder cannot ignore z and the
+    # phase of a periodic motion is a latent direction. 0 = off. Deviation (not in ACTOR/the paper).
+    # Default 0: it trades robustness for diversity (class-specific, seeds 0-4, lr_decay 1: with 1 frame diversity
+    # 0.37/0.24/0.35 vs 0.08/0.07/0.06, final medium 0.99/0.99/0.86 vs 1.0/1.0/0.96; 1.5 and 3 frames: lower still).
+    time_shift_frames: float = 0.0
+    # SD of the random initial class bias (0 = zeros). Deviation: 1.0 - zero-initialised rows grow too slowly to
+    # separate the classes of a multi-class VAE, whose samples then average two classes' patterns (measured).
+    class_bias_init: float = 1.0
     # Floor of the per-angle scale (normalised units; 0.02 = 3.6 degrees) so still joints keep a usable scale.
     min_scale: float = 0.02
 
@@ -122,6 +131,8 @@ class ModelConfig(_Serializable):
                "must be 'gelu' or 'relu'")
         _check(self.pooling in POOLINGS, "ModelConfig", "pooling", self.pooling, f"must be one of {POOLINGS}")
         _finite(self, "min_scale", 0.0, 10.0, low_open=True)
+        _finite(self, "class_bias_init", 0.0, 100.0)
+        _finite(self, "time_shift_frames", 0.0, 1000.0)
         _check(self.class_statistics or not self.centered_output, "ModelConfig", "centered_output",
                self.centered_output, "needs class_statistics")
         for name in ("encoder_conditioned", "norm_first", "class_statistics", "centered_output"):
@@ -144,9 +155,12 @@ class TrainConfig(_Serializable):
     # grow to O(1) weights within a few updates). Measured: 3 (1, 3, 10, 30, 50, 150 tried).
     output_lr_scale: float = 3.0
     # Learning-rate decay over a class's demonstrations: lr / (1 + k / lr_decay_demos) for the k-th (from 0)
-    # demo of the class, so later demos refine an average instead of replacing it. 0 = constant lr.
-    # Deviation (not in the paper): 5 - with a constant lr the last demo dominates (S20 < S15, measured 2, 3, 5, 10).
-    lr_decay_demos: float = 5.0
+    # demo of the class, so later demos refine an average instead of replacing it. 0 = constant lr. None resolves
+    # to 1 (class-specific) or 2 (multi-class) in make_strategy. Deviation (not in the paper): with a constant lr
+    # the last demo dominates. Measured (medium, mean of seeds 0-4): class-specific S15/S20 with 1: dance 1.0/1.0,
+    # fly 1.0/1.0, wave 1.0/0.96 vs with 2: 0.92/1.0, 0.85/0.90, 0.86/0.98; replay-continuous final with 2:
+    # 0.96/0.99/0.99 (forgetting 0.04/0.01/0.01) vs with 1: 1.0/1.0/0.93 (forgetting 0/0/0.07), with 5: 1.0/0.80/0.84.
+    lr_decay_demos: float | None = None
     # L2 weight decay of the optimiser.
     weight_decay: float = 0.0
     # Adam / AdaBelief moment decays; None: (0.0, 0.9) for adam, AdaBelief's own (0.9, 0.999) for adabelief
@@ -189,7 +203,8 @@ class TrainConfig(_Serializable):
         _finite(self, "lr", 0.0, 10.0, low_open=True)
         _finite(self, "weight_decay", 0.0, 1.0)
         _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
-        _finite(self, "lr_decay_demos", 0.0, 1e6)
+        if self.lr_decay_demos is not None:
+            _finite(self, "lr_decay_demos", 0.0, 1e6)
         _finite(self, "momentum", 0.0, 0.999)
         betas = self.betas
         if betas is not None:

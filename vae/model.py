@@ -49,6 +49,9 @@ class SequenceVAE(nn.Module):
         if cfg.memory_tokens > 1:
             self.memory_pos = nn.Parameter(torch.randn(cfg.memory_tokens, d) * 0.02)
         self.decoder = Stack(cfg.layers, cross=True, **block)
+        if cfg.time_shift_frames > 0:
+            self.time_shift = nn.Linear(cfg.latent_dim, 1, bias=False)
+            nn.init.normal_(self.time_shift.weight, std=cfg.time_shift_frames / math.sqrt(cfg.latent_dim))
         self.out = nn.Linear(d, cfg.n_features)
         if cfg.class_statistics:
             nn.init.zeros_(self.out.weight)
@@ -81,7 +84,7 @@ class SequenceVAE(nn.Module):
         f = self.cfg.n_features
         self.stat_mean = torch.cat([self.stat_mean, torch.zeros(1, f)])
         self.stat_scale = torch.cat([self.stat_scale, torch.ones(1, f)])
-        new = [nn.Parameter(torch.zeros(self.cfg.d_model))]
+        new = [nn.Parameter(torch.randn(self.cfg.d_model) * self.cfg.class_bias_init)]
         self.class_bias.append(new[0])
         if self.cfg.encoder_conditioned:
             new.append(nn.Parameter(torch.zeros(self.cfg.d_model)))
@@ -105,13 +108,21 @@ class SequenceVAE(nn.Module):
             raise IndexError(f"class index {y.tolist()} outside the class table of {len(table)} rows")
         return torch.stack(list(table))[y]
 
-    def positional(self, mask: torch.Tensor) -> torch.Tensor:
-        """(B, T, d_model) encodings of the frames: absolute frame index, or index rescaled to the length."""
+    def positional(self, mask: torch.Tensor, shift: torch.Tensor | None = None) -> torch.Tensor:
+        """(B, T, d_model) encodings of the frames: absolute frame index, or index rescaled to the length.
+
+        ``shift`` (B, 1), if given, is added to every frame's position (in frames).
+        """
         t = mask.shape[1]
-        if self.cfg.time_encoding == "absolute":
+        if self.cfg.time_encoding == "absolute" and shift is None:
             return self.pe[:t].expand(mask.shape[0], -1, -1)
-        lengths = mask.sum(1, keepdim=True).clamp_min(1).to(torch.float32)
-        return sinusoidal_encoding(torch.arange(t)[None, :] * (self.cfg.reference_frames / lengths), self.cfg.d_model)
+        positions = torch.arange(t, dtype=torch.float32)[None, :].expand(mask.shape[0], -1)
+        if self.cfg.time_encoding == "relative":
+            lengths = mask.sum(1, keepdim=True).clamp_min(1).to(torch.float32)
+            positions = positions * (self.cfg.reference_frames / lengths)
+        if shift is not None:
+            positions = positions + shift
+        return sinusoidal_encoding(positions, self.cfg.d_model)
 
     def encode(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Posterior mean and log-variance (B, latent) of the sequences x (B, T, F) with valid-frame mask."""
@@ -136,7 +147,7 @@ class SequenceVAE(nn.Module):
         memory = self.from_z(z).reshape(len(z), self.cfg.memory_tokens, -1) + self._rows(self.class_bias, y)[:, None]
         if self.cfg.memory_tokens > 1:
             memory = memory + self.memory_pos
-        queries = self.positional(mask)
+        queries = self.positional(mask, self.time_shift(z) if self.cfg.time_shift_frames > 0 else None)
         h = self.decoder(queries, mask, memory)
         out = self.out(h)
         if self.cfg.centered_output:

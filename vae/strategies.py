@@ -32,6 +32,7 @@ Accept = Callable[[str, np.ndarray, np.ndarray], np.ndarray]
 MULTI_CLASS_LATENT, CLASS_SPECIFIC_LATENT = 16, 12
 MULTI_CLASS_REPETITIONS = 10
 CLASS_SPECIFIC_REPETITIONS = 10  # the paper: 5; see TrainConfig.repetitions
+MULTI_CLASS_LR_DECAY, CLASS_SPECIFIC_LR_DECAY = 2.0, 1.0  # see TrainConfig.lr_decay_demos
 
 
 class UnknownClassError(ValueError):
@@ -121,8 +122,9 @@ class Strategy:
 
     def __init__(self, model_cfg: ModelConfig, train_cfg: TrainConfig, strategy_cfg: StrategyConfig,
                  accept: Accept | None = None, seed: int = 0) -> None:
-        if model_cfg.latent_dim is None or train_cfg.repetitions is None:
-            raise ConfigError("latent_dim and repetitions must be resolved: build strategies with make_strategy")
+        if model_cfg.latent_dim is None or train_cfg.repetitions is None or train_cfg.lr_decay_demos is None:
+            raise ConfigError("latent_dim, repetitions and lr_decay_demos must be resolved: build strategies with "
+                              "make_strategy")
         self.model_cfg, self.train_cfg, self.strategy_cfg = model_cfg, train_cfg, strategy_cfg
         self.accept = accept
         self.seed = int(seed)
@@ -385,4 +387,7 @@ def make_strategy(name: str, model_cfg: ModelConfig | None = None, train_cfg: Tr
     if train_cfg.repetitions is None:
         reps = MULTI_CLASS_REPETITIONS if cls.multi_class else CLASS_SPECIFIC_REPETITIONS
         train_cfg = replace(train_cfg, repetitions=reps)
+    if train_cfg.lr_decay_demos is None:
+        decay = MULTI_CLASS_LR_DECAY if cls.multi_class else CLASS_SPECIFIC_LR_DECAY
+        train_cfg = replace(train_cfg, lr_decay_demos=decay)
     return cls(model_cfg, train_cfg, strategy_cfg or StrategyConfig(), accept=accept, seed=seed)

@@ -91,7 +91,8 @@ class OnlineTrainer:
 
     def add_class(self) -> int:
         """Grow the class table by one row (trained from now on); returns the new row's index."""
-        self.optimizer.add_param_group({"params": self.model.add_class()})
+        with self.rng.active():
+            self.optimizer.add_param_group({"params": self.model.add_class()})
         return self.model.n_classes - 1
 
     def _update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:

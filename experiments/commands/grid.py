@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from experiments.grid_cli import add_backend_arguments, backend_options
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register `grid`."""
@@ -16,12 +18,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "strategy. An interrupted grid resumes: rerun the same command.",
     )
     p.add_argument("config", metavar="CONFIG.yaml", help="grid spec (see experiments/configs/grid_small.yaml)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local",
-                   help="local: a process pool over the cores (default); ray: Ray Tune (pip install '.[distributed]')")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="parallel trials (default: the CPU count locally; all the cluster's CPUs with ray)")
-    p.add_argument("--address", default=None,
-                   help="Ray cluster address (e.g. auto or ray://host:10001); default: a local Ray instance")
+    add_backend_arguments(p)
     p.add_argument("--data", default=None, help="dataset folder or motion file (overrides the spec's `data`)")
     p.add_argument("--out", required=True, metavar="DIR", help="grid folder (trials/, results.csv, results.json)")
     p.set_defaults(func=_run)
@@ -32,10 +29,9 @@ def _run(args: argparse.Namespace) -> int:
     from experiments.grid_spec import load_grid_spec
     from experiments.grid_table import format_best
 
-    if args.address is not None and args.backend != "ray":
-        raise ValueError(f"--address {args.address!r} needs --backend ray")
+    options = backend_options(args)
     spec = load_grid_spec(args.config, data=args.data)
-    outcome = run_grid(spec, args.out, backend=args.backend, workers=args.workers, address=args.address)
+    outcome = run_grid(spec, args.out, **options)
     print(f"{args.out}: {len(outcome.rows)} trials ({outcome.ran} run now, {outcome.skipped} already finished); "
           "results.csv, results.json")
     print(format_best(outcome.best, spec.level))

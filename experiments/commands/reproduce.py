@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from experiments.grid_cli import add_backend_arguments, backend_options
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register `reproduce`."""
@@ -22,9 +24,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="experiments to run (default: experiments/configs/reproduce.yaml)")
     p.add_argument("--demos", type=int, default=None, metavar="N",
                    help="training demonstrations per class (default: all; fewer for a quick look)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local", help="as for `grid` (default local)")
-    p.add_argument("--workers", type=int, default=None, metavar="N", help="parallel trials (default: CPU count)")
-    p.add_argument("--address", default=None, help="Ray cluster address (with --backend ray)")
+    add_backend_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(func=_run)
 
@@ -35,12 +35,10 @@ def _run(args: argparse.Namespace) -> int:
     from experiments.grid_spec import resolve_data
     from experiments.reproduce import load_reproduce_config, reproduce
 
-    if args.address is not None and args.backend != "ray":
-        raise ValueError(f"--address {args.address!r} needs --backend ray")
+    options = backend_options(args)
     config = load_reproduce_config(args.config, demos=args.demos)
     data = resolve_data(args.data, Path.cwd(), "--data")
-    summary = reproduce(config, data, args.out, seeds=args.seeds, backend=args.backend, workers=args.workers,
-                        address=args.address)
+    summary = reproduce(config, data, args.out, seeds=args.seeds, **options)
     print(f"{args.out}: {summary['trials']} trials over {args.seeds} seed(s) in {summary['wall_s']:.0f} s; "
           "table1.md, fig4.png, fig5.png, fig6.png, reproduction.json, paper_comparison.md")
     return 0
