@@ -140,14 +140,15 @@ def _fig4_latent_section(fig: dict[str, Any], level: str, claims: list) -> list[
     scores = {int(v): _mean(agg["classes"]["dance"], "S20", "robustness", level) for v, agg in fig["values"].items()}
     scores = {k: v for k, v in scores.items() if v is not None}
     if len(scores) >= 3:
-        best = max(scores, key=lambda k: (scores[k], -abs(k - 12)))
+        top = max(scores.values())
+        best = [k for k in sorted(scores) if scores[k] >= top - 0.01]
         lo, hi = min(scores), max(scores)
         claims.append(("the best latent size of the class-specific VAE is 12.",
-                       f"best at S20: {best} ({scores[best]:.2f}); 12 gives {scores.get(12, float('nan')):.2f}.",
-                       abs(scores.get(12, -1.0) - scores[best]) <= 0.05))
+                       f"best at S20 (within 0.01): {', '.join(map(str, best))} ({top:.2f}); "
+                       f"12 gives {scores.get(12, float('nan')):.2f}.", 12 in best))
         claims.append(("learning fails when the latent vector is too small or too big (a narrow range works).",
-                       f"latent {lo}: {scores[lo]:.2f}, latent {hi}: {scores[hi]:.2f}, best {scores[best]:.2f}.",
-                       scores[best] - max(scores[lo], scores[hi]) >= 0.2))
+                       f"latent {lo}: {scores[lo]:.2f}, latent {hi}: {scores[hi]:.2f}, best {top:.2f}.",
+                       top - max(scores[lo], scores[hi]) >= 0.2))
     return lines + _claim_lines(claims, since=start)
 
 

@@ -8,7 +8,7 @@ from vae.config import ModelConfig, TrainConfig
 
 # A small, fast learner for unit tests (the defaults are exercised by the learning-curve regression).
 SMALL_MODEL = ModelConfig(d_model=16, ff_size=32, heads=2, latent_dim=4)
-SMALL_TRAIN = TrainConfig(repetitions=2)
+SMALL_TRAIN = TrainConfig(repetitions=2, output_lr_scale=3.0)
 
 
 def wave_like(rng: np.random.Generator, length: int, offset: float = 0.3, amplitude: float = 0.2) -> np.ndarray:

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
-from vae.config import ConfigError, StrategyConfig
+from vae.config import ConfigError, StrategyConfig, TrainConfig
 from vae.strategies import UnknownClassError, make_strategy
 
 
@@ -33,6 +33,9 @@ def test_paper_defaults_are_resolved_per_strategy() -> None:
     cs, naive = make_strategy("class-specific"), make_strategy("naive")
     assert (cs.model_cfg.latent_dim, cs.train_cfg.repetitions) == (12, 10)
     assert (naive.model_cfg.latent_dim, naive.train_cfg.repetitions) == (16, 10)
+    assert (cs.train_cfg.lr_decay_demos, naive.train_cfg.lr_decay_demos) == (1.0, 2.0)
+    assert (cs.train_cfg.output_lr_scale, naive.train_cfg.output_lr_scale) == (10.0, 3.0)
+    assert make_strategy("naive", train_cfg=TrainConfig(lr_decay_demos=0.0)).train_cfg.lr_decay_demos == 0.0
     with pytest.raises(ConfigError, match="strategy"):
         make_strategy("ewc")
 
@@ -149,3 +152,18 @@ def test_learning_rate_decays_over_a_class_demonstrations() -> None:
     assert lrs[5] == pytest.approx([0.5e-3, 1.5e-3])  # 6th demo: 1 / (1 + 5 / 5)
     s.observe(demos(9, 1, offset=-0.3), "fly")  # a new class starts again at the full rate
     assert s.learners[1].trainer.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3)
+
+
+def test_new_class_rows_start_apart_and_the_same_for_a_seed() -> None:
+    """Random class-bias rows (ModelConfig.class_bias_init) separate the classes from the first update."""
+    def rows(seed: int) -> list[torch.Tensor]:
+        s = make_strategy("naive", SMALL_MODEL, dataclasses.replace(SMALL_TRAIN, lr=1e-9), seed=seed)
+        s.observe(demos(0, 1), "wave")
+        s.observe(demos(1, 1, offset=-0.3), "fly")
+        return [p.detach().clone() for p in s.learners[0].model.class_bias]
+
+    a, b, other = rows(0), rows(0), rows(1)
+    assert a[0].std() > 0.5 and not torch.allclose(a[0], a[1], atol=0.1)
+    for x, y in zip(a, b, strict=True):
+        torch.testing.assert_close(x, y)
+    assert not torch.allclose(a[1], other[1])

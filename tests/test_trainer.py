@@ -96,7 +96,8 @@ def test_threads_setting_is_applied() -> None:
 
 @pytest.mark.parametrize("field,value", [("optimizer", "rmsprop"), ("lr", 0.0), ("lr", float("nan")),
                                          ("batch_size", 0), ("repetitions", 0), ("k_samples", 1.5),
-                                         ("recon", "huber"), ("beta", -1.0), ("threads", 0)])
+                                         ("recon", "huber"), ("beta", -1.0), ("threads", 0),
+                                         ("lr_decay_demos", -1.0)])
 def test_train_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
         TrainConfig(**{field: value})
@@ -109,3 +110,8 @@ def test_a_diverging_update_stops_with_a_clear_error() -> None:
     with pytest.raises(TrainingDivergedError, match="non-finite loss"):
         trainer.present(lambda r: batch, 3)
     assert torch.equal(trainer.model.embed.weight.detach(), before)  # no step was taken
+
+
+def test_an_unresolved_output_lr_is_refused() -> None:
+    with pytest.raises(ConfigError, match="output_lr_scale"):
+        _trainer(output_lr_scale=None)

@@ -83,6 +83,24 @@ def test_class_table_grows_and_keeps_old_rows() -> None:
         model.decode(torch.zeros(1, 4), torch.tensor([3]), torch.ones(1, 5, dtype=torch.bool))
 
 
+def test_latent_time_shift_moves_the_decoder_positions_by_a_linear_function_of_z() -> None:
+    assert not hasattr(_model(), "time_shift")  # off by default
+    model = _model(time_shift_frames=3.0, class_statistics=False, centered_output=False)
+    assert model.time_shift.weight.std() > 0.3  # about 3 / sqrt(latent 4): z ~ N(0, I) shifts by ~3 frames
+    mask = torch.ones(2, 20, dtype=torch.bool)
+    shifted = model.positional(mask, torch.tensor([[0.0], [2.0]]))
+    expected = sinusoidal_encoding(torch.arange(20) * 1.5 + 2.0, model.cfg.d_model)  # relative: 30 / 20 per frame
+    torch.testing.assert_close(shifted[1], expected)
+    torch.testing.assert_close(shifted[0], model.positional(mask)[0])
+    with torch.no_grad():
+        model.from_z.weight.zero_()  # z reaches the decoder only through the time shift
+        z = torch.randn(2, 4)
+        out = model.decode(z, torch.tensor([0, 0]), mask)
+        model.time_shift.weight.zero_()
+        still = model.decode(z, torch.tensor([0, 0]), mask)
+    assert not torch.allclose(out[0], out[1]) and torch.allclose(still[0], still[1])
+
+
 def test_encoder_conditioning_changes_the_posterior_only_when_enabled() -> None:
     batch = _batch((0, 0, 0))
     for conditioned in (False, True):
@@ -128,7 +146,8 @@ def test_sinusoidal_encoding_matches_the_formula() -> None:
 
 @pytest.mark.parametrize("field,value", [("heads", 3), ("pooling", "max"), ("dropout", 1.5), ("d_model", 0),
                                          ("latent_dim", -1), ("time_encoding", "x"), ("norm_first", 1),
-                                         ("memory_tokens", 0), ("min_scale", 0.0)])
+                                         ("memory_tokens", 0), ("min_scale", 0.0), ("class_bias_init", -1.0),
+                                         ("time_shift_frames", float("inf"))])
 def test_model_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
         ModelConfig(**{field: value})

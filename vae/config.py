@@ -152,8 +152,11 @@ class TrainConfig(_Serializable):
     # Learning rate. Measured: 1e-3 (the paper's code 1e-4 learns almost nothing in 100 online updates).
     lr: float = 1e-3
     # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
-    # grow to O(1) weights within a few updates). Measured: 3 (1, 3, 10, 30, 50, 150 tried).
-    output_lr_scale: float = 3.0
+    # grow to O(1) weights within a few updates). None resolves to 10 (class-specific) or 3 (multi-class) in
+    # make_strategy. Measured (medium, mean | worst of seeds 0-4): class-specific wave S10 with 10: 0.97 | 0.93,
+    # with 6: 0.94 | 0.84, with 3: 0.83 | 0.68 (S20 1.0 / 1.0 / 0.96); replay-continuous final dance with 3: 0.96,
+    # with 6: 0.95, with 10: 0.88 (forgetting 0.12). Earlier: 1, 3, 10, 30, 50, 150 tried.
+    output_lr_scale: float | None = None
     # Learning-rate decay over a class's demonstrations: lr / (1 + k / lr_decay_demos) for the k-th (from 0)
     # demo of the class, so later demos refine an average instead of replacing it. 0 = constant lr. None resolves
     # to 1 (class-specific) or 2 (multi-class) in make_strategy. Deviation (not in the paper): with a constant lr
@@ -202,7 +205,8 @@ class TrainConfig(_Serializable):
                f"must be one of {OPTIMIZERS}")
         _finite(self, "lr", 0.0, 10.0, low_open=True)
         _finite(self, "weight_decay", 0.0, 1.0)
-        _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
+        if self.output_lr_scale is not None:
+            _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
         if self.lr_decay_demos is not None:
             _finite(self, "lr_decay_demos", 0.0, 1e6)
         _finite(self, "momentum", 0.0, 0.999)

@@ -33,6 +33,7 @@ MULTI_CLASS_LATENT, CLASS_SPECIFIC_LATENT = 16, 12
 MULTI_CLASS_REPETITIONS = 10
 CLASS_SPECIFIC_REPETITIONS = 10  # the paper: 5; see TrainConfig.repetitions
 MULTI_CLASS_LR_DECAY, CLASS_SPECIFIC_LR_DECAY = 2.0, 1.0  # see TrainConfig.lr_decay_demos
+MULTI_CLASS_OUTPUT_LR, CLASS_SPECIFIC_OUTPUT_LR = 3.0, 10.0  # see TrainConfig.output_lr_scale
 
 
 class UnknownClassError(ValueError):
@@ -122,9 +123,10 @@ class Strategy:
 
     def __init__(self, model_cfg: ModelConfig, train_cfg: TrainConfig, strategy_cfg: StrategyConfig,
                  accept: Accept | None = None, seed: int = 0) -> None:
-        if model_cfg.latent_dim is None or train_cfg.repetitions is None or train_cfg.lr_decay_demos is None:
-            raise ConfigError("latent_dim, repetitions and lr_decay_demos must be resolved: build strategies with "
-                              "make_strategy")
+        unresolved = (model_cfg.latent_dim, train_cfg.repetitions, train_cfg.lr_decay_demos, train_cfg.output_lr_scale)
+        if None in unresolved:
+            raise ConfigError("latent_dim, repetitions, lr_decay_demos and output_lr_scale must be resolved: build "
+                              "strategies with make_strategy")
         self.model_cfg, self.train_cfg, self.strategy_cfg = model_cfg, train_cfg, strategy_cfg
         self.accept = accept
         self.seed = int(seed)
@@ -376,7 +378,7 @@ _STRATEGIES: dict[str, type[Strategy]] = {
 def make_strategy(name: str, model_cfg: ModelConfig | None = None, train_cfg: TrainConfig | None = None,
                   strategy_cfg: StrategyConfig | None = None, accept: Accept | None = None,
                   seed: int = 0) -> Strategy:
-    """Build a strategy by name, resolving the paper's per-strategy defaults (latent size, repetitions)."""
+    """Build a strategy by name, resolving the per-strategy defaults (latent size, repetitions, lr decay, output lr)."""
     if name not in _STRATEGIES:
         raise ConfigError(f"strategy: {name!r} is not one of {sorted(_STRATEGIES)}")
     cls = _STRATEGIES[name]
@@ -384,10 +386,9 @@ def make_strategy(name: str, model_cfg: ModelConfig | None = None, train_cfg: Tr
     train_cfg = train_cfg or TrainConfig()
     if model_cfg.latent_dim is None:
         model_cfg = replace(model_cfg, latent_dim=MULTI_CLASS_LATENT if cls.multi_class else CLASS_SPECIFIC_LATENT)
-    if train_cfg.repetitions is None:
-        reps = MULTI_CLASS_REPETITIONS if cls.multi_class else CLASS_SPECIFIC_REPETITIONS
-        train_cfg = replace(train_cfg, repetitions=reps)
-    if train_cfg.lr_decay_demos is None:
-        decay = MULTI_CLASS_LR_DECAY if cls.multi_class else CLASS_SPECIFIC_LR_DECAY
-        train_cfg = replace(train_cfg, lr_decay_demos=decay)
+    per_strategy = {"repetitions": (MULTI_CLASS_REPETITIONS, CLASS_SPECIFIC_REPETITIONS),
+                    "lr_decay_demos": (MULTI_CLASS_LR_DECAY, CLASS_SPECIFIC_LR_DECAY),
+                    "output_lr_scale": (MULTI_CLASS_OUTPUT_LR, CLASS_SPECIFIC_OUTPUT_LR)}
+    unset = {k: v[0] if cls.multi_class else v[1] for k, v in per_strategy.items() if getattr(train_cfg, k) is None}
+    train_cfg = replace(train_cfg, **unset)
     return cls(model_cfg, train_cfg, strategy_cfg or StrategyConfig(), accept=accept, seed=seed)

@@ -16,7 +16,7 @@ import torch
 from pytorch_optimizer import AdaBelief
 from torch import nn
 
-from vae.config import TrainConfig
+from vae.config import ConfigError, TrainConfig
 from vae.losses import elbo_loss
 from vae.model import SequenceVAE
 
@@ -74,6 +74,8 @@ class OnlineTrainer:
     """
 
     def __init__(self, model: SequenceVAE, cfg: TrainConfig, seed: int) -> None:
+        if cfg.output_lr_scale is None:
+            raise ConfigError("TrainConfig.output_lr_scale: None must be resolved first (make_strategy does)")
         torch.set_num_threads(cfg.threads)
         self.model = model
         self.cfg = cfg
@@ -84,6 +86,7 @@ class OnlineTrainer:
         groups += [{"params": self._class_group(i)} for i in range(model.n_classes)]
         self.optimizer = make_optimizer(groups, cfg)
         self.rng = RngState(seed)
+        self.params = list(model.parameters())  # cached: walking the module tree costs ~0.2 ms per update
 
     def _class_group(self, i: int) -> list[nn.Parameter]:
         m = self.model
@@ -93,6 +96,7 @@ class OnlineTrainer:
         """Grow the class table by one row (trained from now on); returns the new row's index."""
         with self.rng.active():
             self.optimizer.add_param_group({"params": self.model.add_class()})
+        self.params = list(self.model.parameters())
         return self.model.n_classes - 1
 
     def _update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
@@ -104,7 +108,7 @@ class OnlineTrainer:
         self.optimizer.zero_grad(set_to_none=True)
         terms["total"].backward()
         if self.cfg.grad_clip > 0:
-            nn.utils.clip_grad_norm_(self.model.parameters(), self.cfg.grad_clip, foreach=True)
+            nn.utils.clip_grad_norm_(self.params, self.cfg.grad_clip, foreach=True)
         self.optimizer.step()
         return {k: float(v.detach()) for k, v in terms.items()}
 
