@@ -3,7 +3,9 @@
 Prints JSON: wall time of each (pool start-up included, as a user sees it), the speed-up and whether it
 meets the issue's 1.7x. The 1-worker run is the baseline, measured in the same run on the same trials;
 the two alternate `--repeats` times and the best of each counts (other load on the machine only slows).
-`mean_trial_s` shows whether the trials themselves slowed down (other load on the cores) in a run.
+`mean_trial_s` shows whether the trials themselves slowed down (other load on the cores) in a run, and
+`machine_speedup` (a pure-Python loop on 1 and on 2 processes, same run) what the cores can give right now:
+`efficiency` = speedup / machine_speedup is the pool's share of it.
 Needs the shared ICDL 2022 dataset. Usage: python benchmarks/bench_grid.py [--trials N] [--repeats R]
 """
 
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
 import tempfile
@@ -24,6 +27,28 @@ from experiments.grid_spec import GridSpec
 from pepper_sim.shared_data import icdl2022_dir
 
 TARGET = 1.7
+BURN = 20_000_000
+
+
+def _burn(n: int) -> float:
+    """A CPU-bound pure-Python loop; returns its wall time."""
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(n):
+        x += i * i
+    return time.perf_counter() - t0
+
+
+def machine_speedup() -> float:
+    """How much faster 2 processes finish 2 equal CPU-bound jobs than 1 process does them in turn."""
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        pool.map(_burn, [1000, 1000])  # start-up outside the timing
+        t0 = time.perf_counter()
+        pool.map(_burn, [BURN, BURN])
+        parallel = time.perf_counter() - t0
+    serial = 2 * _burn(BURN)
+    return serial / parallel
 
 
 def main() -> int:
@@ -50,6 +75,7 @@ def main() -> int:
                 trial_s[workers] += [row["time_s"] for row in outcome.rows]
     walls = {w: min(times) for w, times in runs.items()}
     speedup = walls[1] / walls[2]
+    machine = machine_speedup()
     print(json.dumps({
         "benchmark": "grid_local_pool",
         "trials": len(spec.trials()),
@@ -60,6 +86,8 @@ def main() -> int:
         "runs_s": {str(w): [round(t, 2) for t in times] for w, times in runs.items()},
         "mean_trial_s": {str(w): round(sum(t) / len(t), 3) for w, t in trial_s.items()},
         "speedup": round(speedup, 3),
+        "machine_speedup": round(machine, 3),
+        "efficiency": round(speedup / machine, 3),
         "target_speedup": TARGET,
         "meets_target": speedup >= TARGET,
     }, indent=2))

@@ -2,7 +2,7 @@
 
 Thresholds sit just below what was measured (same seed => same numbers on CPU; the margin absorbs other
 CPUs / BLAS builds). Measured (seed 0, medium robustness at S5/S10/S15/S20):
-class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/0.99, wave 0.02/0.68/1.00/1.00;
+class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.64/0.93/1.00/1.00;
 naive: dance 1.00/1.00/1.00/0.99, fly 1.00/1.00/1.00/0.95, wave 0.93/0.91/0.89/1.00, final 0.00/0.00/1.00;
 replay-continuous: dance (first class, nothing to replay yet) exactly as naive; fly 1.00/1.00/1.00/0.88,
 wave 0.00/0.83/1.00/0.95, final 1.00/0.96/0.95, forgetting 0.00/0.04/0.05;
@@ -49,12 +49,12 @@ def test_class_specific_reaches_the_measured_curve(data: Motions) -> None:
     at = _at(report)
     expected = {"dance": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
                 "fly": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
-                "wave": {"S10": 0.6, "S15": 0.95, "S20": 0.95}}
+                "wave": {"S5": 0.6, "S10": 0.9, "S15": 0.95, "S20": 0.95}}
     for label, floors in expected.items():
         for milestone, floor in floors.items():
             assert at[label][milestone] >= floor, (label, milestone, at[label])
     values = [v for label in CLASSES for v in at[label].values()]
-    assert np.mean(values) >= 0.85  # measured 0.89
+    assert np.mean(values) >= 0.93  # measured 0.96
     # each class is sampled from its own VAE: teaching fly and wave leaves dance's samples untouched
     later = [row["robustness"]["dance"] for row in report["curve"][20:]]
     assert all(r == later[0] for r in later)
