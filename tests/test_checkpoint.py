@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -108,3 +109,23 @@ def test_invalid_config_value_names_file_and_field(tmp_path: Path) -> None:
     (path / "config.json").write_text("{not json")
     with pytest.raises(CheckpointError, match="not valid JSON"):
         Strategy.load(path)
+
+
+def test_moving_average_is_saved_and_required(tmp_path: Path) -> None:
+    path = _saved(tmp_path)
+    loaded = Strategy.load(path, accept=_accept)
+    x, _ = loaded.sample("wave", 3, seed=1)
+    assert loaded.learners[0].trainer.average is not None
+    config = json.loads((path / "config.json").read_text())
+    config["train"]["ema_decay"] = 0.0  # the weights then sample: they differ from the average
+    (path / "config.json").write_text(json.dumps(config))
+    plain = Strategy.load(path, accept=_accept)
+    assert not np.allclose(plain.sample("wave", 3, seed=1)[0], x)
+    s = make_strategy("naive", SMALL_MODEL, dataclasses.replace(SMALL_TRAIN, ema_decay=0.0), seed=7)
+    s.observe(demos(0, 1), "wave")
+    saved = s.save(tmp_path / "plain")
+    config = json.loads((saved / "config.json").read_text())
+    config["train"]["ema_decay"] = 0.9  # an average the weights file does not hold
+    (saved / "config.json").write_text(json.dumps(config))
+    with pytest.raises(CheckpointError, match=r"does not match config\.json"):
+        Strategy.load(saved)

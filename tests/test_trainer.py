@@ -115,3 +115,15 @@ def test_a_diverging_update_stops_with_a_clear_error() -> None:
 def test_an_unresolved_output_lr_is_refused() -> None:
     with pytest.raises(ConfigError, match="output_lr_scale"):
         _trainer(output_lr_scale=None)
+
+
+def test_the_moving_average_follows_the_weights_and_samples() -> None:
+    trainer = _trainer(ema_decay=0.75)
+    before = [p.detach().clone() for p in trainer.average.parameters()]
+    trainer.present(_fixed(demos(4, 1)[0]), 1)
+    for old, avg, new in zip(before, trainer.average.parameters(), trainer.model.parameters(), strict=True):
+        torch.testing.assert_close(avg, 0.75 * old + 0.25 * new.detach())
+    assert trainer.sampler is trainer.average
+    torch.testing.assert_close(trainer.average.stat_scale, trainer.model.stat_scale)
+    plain = _trainer(ema_decay=0.0)
+    assert plain.average is None and plain.sampler is plain.model

@@ -1,10 +1,10 @@
 """Checkpoint folders of a strategy, written atomically and verified on load.
 
 Files: ``config.json`` (strategy name, seed, the three configs), ``state.json`` (class tables, lengths
-seen, optimiser hyper-parameters and step counters, strategy extras), ``model.safetensors`` (weights of
-every VAE, the replay snapshot, stored demonstrations), ``optimizer.safetensors`` (optimiser moments and
-the RNG states), ``manifest.json`` (SHA-256 of the other binary/state files). The folder is filled under a
-temporary name and renamed into place. Nothing is unpickled.
+seen, optimiser hyper-parameters and step counters, strategy extras), ``model.safetensors`` (weights and
+moving averages of every VAE, the replay snapshot, stored demonstrations), ``optimizer.safetensors``
+(optimiser moments and the RNG states), ``manifest.json`` (SHA-256 of the other binary/state files). The
+folder is filled under a temporary name and renamed into place. Nothing is unpickled.
 """
 
 from __future__ import annotations
@@ -67,6 +67,8 @@ def _fill(folder: Path, strategy: Any) -> None:
     learners = []
     for i, learner in enumerate(strategy.learners):
         weights.update({f"learner{i}.{k}": v.contiguous() for k, v in learner.model.state_dict().items()})
+        if learner.trainer.average is not None:
+            weights.update({f"average{i}.{k}": v.contiguous() for k, v in learner.trainer.average.state_dict().items()})
         optim[f"rng.learner{i}"] = learner.trainer.rng.state
         learners.append({
             "labels": learner.labels,
@@ -136,6 +138,10 @@ def _field(obj: dict, key: str, path: Path) -> Any:
     return obj[key]
 
 
+def _with_prefix(weights: dict[str, torch.Tensor], prefix: str) -> dict[str, torch.Tensor]:
+    return {k[len(prefix):]: v for k, v in weights.items() if k.startswith(prefix)}
+
+
 def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = None) -> Any:
     """Rebuild the strategy saved in ``directory`` with ``factory`` (``make_strategy``); verify everything."""
     if not directory.is_dir():
@@ -172,7 +178,9 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
             learner.lengths = [list(map(int, x)) for x in saved["lengths"]]
             learner.moments = [list(map(float, x)) for x in saved["moments"]]
             prefix = f"learner{i}."
-            learner.model.load_state_dict({k[len(prefix):]: v for k, v in weights.items() if k.startswith(prefix)})
+            learner.model.load_state_dict(_with_prefix(weights, prefix))
+            if learner.trainer.average is not None:
+                learner.trainer.average.load_state_dict(_with_prefix(weights, f"average{i}."))
             learner.trainer.optimizer.load_state_dict(_join_optimizer(saved["optimizer"], optim))
             learner.trainer.rng.state = optim[f"rng.learner{i}"]
         strategy.init_rng.state = optim["rng.init"]

@@ -111,11 +111,13 @@ class ModelConfig(_Serializable):
     # SD (frames) of a latent time shift at initialisation: the decoder's frame positions are shifted by a learned
     # linear function of z, initialised so z ~ N(0, I) shifts by this SD, so the decoder cannot ignore z and the
     # phase of a periodic motion is a latent direction. 0 = off. Deviation (not in ACTOR/the paper).
-    # Default 0: it trades robustness for diversity (class-specific, seeds 0-4, lr_decay 1: with 1 frame diversity
-    # 0.37/0.24/0.35 vs 0.08/0.07/0.06, final medium 0.99/0.99/0.86 vs 1.0/1.0/0.96; 1.5 and 3 frames: lower still).
+    # Default 0: it trades robustness for diversity (class-specific, seeds 0-4, S20 medium dance/fly/wave and
+    # diversity: off 1.0/1.0/1.0, 0.08/0.07/0.07; 1 frame 1.0/1.0/0.94, 0.36/0.24/0.36; 2 frames 0.95/0.99/0.83,
+    # 0.66/0.43/0.63).
     time_shift_frames: float = 0.0
     # SD of the random initial class bias (0 = zeros). Deviation: 1.0 - zero-initialised rows grow too slowly to
-    # separate the classes of a multi-class VAE, whose samples then average two classes' patterns (measured).
+    # separate the classes of a multi-class VAE, whose samples then average two classes' patterns (replay-continuous
+    # seed 0, dance after 20 fly demos: 0.08 with zeros, 0.98 with 1.0).
     class_bias_init: float = 1.0
     # Floor of the per-angle scale (normalised units; 0.02 = 3.6 degrees) so still joints keep a usable scale.
     min_scale: float = 0.02
@@ -153,17 +155,25 @@ class TrainConfig(_Serializable):
     lr: float = 1e-3
     # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
     # grow to O(1) weights within a few updates). None resolves to 10 (class-specific) or 3 (multi-class) in
-    # make_strategy. Measured (medium, mean | worst of seeds 0-4): class-specific wave S10 with 10: 0.97 | 0.93,
-    # with 6: 0.94 | 0.84, with 3: 0.83 | 0.68 (S20 1.0 / 1.0 / 0.96); replay-continuous final dance with 3: 0.96,
-    # with 6: 0.95, with 10: 0.88 (forgetting 0.12). Earlier: 1, 3, 10, 30, 50, 150 tried.
+    # make_strategy. Measured (medium, mean | worst of seeds 0-4, without ema_decay): class-specific wave S10
+    # with 10: 0.97 | 0.93, with 6: 0.94 | 0.84, with 3: 0.83 | 0.68 (S20 1.0 / 1.0 / 0.96); replay-continuous
+    # final dance with 3: 0.96, with 6: 0.95, with 10: 0.88 (forgetting 0.12). Earlier: 1, 3, 10, 30, 50, 150 tried.
     output_lr_scale: float | None = None
     # Learning-rate decay over a class's demonstrations: lr / (1 + k / lr_decay_demos) for the k-th (from 0)
     # demo of the class, so later demos refine an average instead of replacing it. 0 = constant lr. None resolves
     # to 1 (class-specific) or 2 (multi-class) in make_strategy. Deviation (not in the paper): with a constant lr
-    # the last demo dominates. Measured (medium, mean of seeds 0-4): class-specific S15/S20 with 1: dance 1.0/1.0,
-    # fly 1.0/1.0, wave 1.0/0.96 vs with 2: 0.92/1.0, 0.85/0.90, 0.86/0.98; replay-continuous final with 2:
-    # 0.96/0.99/0.99 (forgetting 0.04/0.01/0.01) vs with 1: 1.0/1.0/0.93 (forgetting 0/0/0.07), with 5: 1.0/0.80/0.84.
+    # the last demo dominates. Measured (medium, mean of seeds 0-4, without ema_decay): class-specific S15/S20
+    # with 1: dance 1.0/1.0, fly 1.0/1.0, wave 1.0/0.96 vs with 2: 0.92/1.0, 0.85/0.90, 0.86/0.98; replay-continuous
+    # final with 2: 0.96/0.99/0.99 (forgetting 0.04/0.01/0.01) vs with 1: 1.0/1.0/0.93 (forgetting 0/0/0.07), with 5:
+    # 1.0/0.80/0.84.
     lr_decay_demos: float | None = None
+    # Decay of an exponential moving average of the weights (Polyak averaging), which samples, reconstructs and
+    # becomes the replay snapshot; 0 = use the trained weights themselves. Deviation (not in the paper): 0.9 -
+    # one demo's updates swing every sample's oscillation SD across an interval edge (robustness 1.0 -> 0.0 from
+    # one demo to the next). Measured (medium, mean | worst of seeds 0-4) with 0.9 vs 0: class-specific S10
+    # wave 1.0 | 0.99 vs 0.97 | 0.93; replay-continuous final 1.0/1.0/0.99 vs 0.96/0.99/0.99, forgetting
+    # 0/0/0.01 vs 0.04/0.01/0.01; 0.97 learns too slowly (S5 dance 0.0).
+    ema_decay: float = 0.9
     # L2 weight decay of the optimiser.
     weight_decay: float = 0.0
     # Adam / AdaBelief moment decays; None: (0.0, 0.9) for adam, AdaBelief's own (0.9, 0.999) for adabelief
@@ -205,6 +215,7 @@ class TrainConfig(_Serializable):
                f"must be one of {OPTIMIZERS}")
         _finite(self, "lr", 0.0, 10.0, low_open=True)
         _finite(self, "weight_decay", 0.0, 1.0)
+        _finite(self, "ema_decay", 0.0, 0.9999)
         if self.output_lr_scale is not None:
             _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
         if self.lr_decay_demos is not None:

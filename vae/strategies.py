@@ -204,15 +204,15 @@ class Strategy:
             lengths = np.asarray(lengths, dtype=np.int64)
             if lengths.shape != (n,) or lengths.min() < 1 or lengths.max() > self.model_cfg.max_len:
                 raise ValueError(f"lengths: expected ({n},) values in 1..{self.model_cfg.max_len}, got {lengths}")
-            return generate(learner.model, row, lengths), lengths
+            return generate(learner.trainer.sampler, row, lengths), lengths
 
     def _posterior(self, sequences: list[np.ndarray], label: str):
         learner = self.learner_of(label)
         seqs = check_sequences(sequences, self.model_cfg.max_len)
         batch = self.batch(seqs, [learner.row(label)] * len(seqs))
-        learner.model.eval()
-        mu, logvar = learner.model.encode(batch["x"], batch["y"], batch["mask"])
-        recon = learner.model.decode(mu, batch["y"], batch["mask"])
+        model = learner.trainer.sampler.eval()
+        mu, logvar = model.encode(batch["x"], batch["y"], batch["mask"])
+        recon = model.decode(mu, batch["y"], batch["mask"])
         return learner, batch, {"mu": mu, "logvar": logvar, "recon": recon}
 
     def reconstruct(self, sequences: list[np.ndarray], label: str) -> tuple[np.ndarray, np.ndarray]:
@@ -225,7 +225,7 @@ class Strategy:
         """ELBO terms rc, kl, total on held-out sequences, decoding the posterior means (deterministic)."""
         with torch.no_grad():
             learner, batch, out = self._posterior(sequences, label)
-            terms = loss_terms(learner.model, out, batch, self.train_cfg)
+            terms = loss_terms(learner.trainer.sampler, out, batch, self.train_cfg)
         return {k: float(v) for k, v in terms.items()}
 
     # -- checkpoints -----------------------------------------------------------------------------------
@@ -276,7 +276,7 @@ class Replay(Strategy):
     def start_class(self, label: str) -> Learner:
         if self.learners:
             learner = self.learners[0]
-            self.snapshot = copy.deepcopy(learner.model).eval().requires_grad_(False)
+            self.snapshot = copy.deepcopy(learner.trainer.sampler).eval().requires_grad_(False)
             self.snapshot_labels = list(learner.labels)
             self.snapshot_lengths = [list(x) for x in learner.lengths]
         return super().start_class(label)

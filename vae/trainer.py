@@ -9,6 +9,7 @@ intra-op thread CPU results are bit-for-bit reproducible and batch-1 updates are
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
@@ -71,6 +72,8 @@ class OnlineTrainer:
     """One model, its optimiser and its random stream; ``present`` makes N updates on one batch.
 
     Optimiser groups: 0 the shared weights, 1 the output layer (lr * output_lr_scale), then one per class row.
+    With ``ema_decay`` > 0, ``average`` holds a moving average of the weights (and the model's statistics),
+    updated after every step and restarted from the weights when a class row is added.
     """
 
     def __init__(self, model: SequenceVAE, cfg: TrainConfig, seed: int) -> None:
@@ -86,7 +89,29 @@ class OnlineTrainer:
         groups += [{"params": self._class_group(i)} for i in range(model.n_classes)]
         self.optimizer = make_optimizer(groups, cfg)
         self.rng = RngState(seed)
-        self.params = list(model.parameters())  # cached: walking the module tree costs ~0.2 ms per update
+        self._track()
+
+    def _track(self) -> None:
+        """Cache the parameter list (walking the module tree costs ~0.2 ms per update) and (re)start the average."""
+        self.params = list(self.model.parameters())
+        self.average = copy.deepcopy(self.model).requires_grad_(False) if self.cfg.ema_decay > 0 else None
+        if self.average is not None:
+            self._average_params = list(self.average.parameters())
+            pairs = zip(self.average.named_buffers(), self.model.buffers(), strict=True)
+            self._buffer_pairs = [(mine, theirs) for (name, mine), theirs in pairs if name != "pe"]  # pe is constant
+
+    @property
+    def sampler(self) -> SequenceVAE:
+        """The weights that sample and reconstruct: the moving average if configured, else the model."""
+        return self.model if self.average is None else self.average
+
+    def _update_average(self) -> None:
+        if self.average is None:
+            return
+        with torch.no_grad():
+            torch._foreach_lerp_(self._average_params, self.params, 1.0 - self.cfg.ema_decay)
+            for mine, theirs in self._buffer_pairs:
+                mine.copy_(theirs)
 
     def _class_group(self, i: int) -> list[nn.Parameter]:
         m = self.model
@@ -96,7 +121,7 @@ class OnlineTrainer:
         """Grow the class table by one row (trained from now on); returns the new row's index."""
         with self.rng.active():
             self.optimizer.add_param_group({"params": self.model.add_class()})
-        self.params = list(self.model.parameters())
+        self._track()
         return self.model.n_classes - 1
 
     def _update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
@@ -110,6 +135,7 @@ class OnlineTrainer:
         if self.cfg.grad_clip > 0:
             nn.utils.clip_grad_norm_(self.params, self.cfg.grad_clip, foreach=True)
         self.optimizer.step()
+        self._update_average()
         return {k: float(v.detach()) for k, v in terms.items()}
 
     def present(self, build: Callable[[int], dict[str, torch.Tensor]], repetitions: int,
