@@ -3,9 +3,9 @@
 Thresholds sit just below what was measured (same seed => same numbers on CPU; the margin absorbs other
 CPUs / BLAS builds). Measured (seed 0, medium robustness at S5/S10/S15/S20):
 class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.15/1.00/1.00/1.00;
-naive: dance 0.99/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.23/1.00/1.00/1.00, final 0.00/0.00/1.00;
+naive: dance 0.99/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.24/1.00/1.00/1.00, final 0.00/0.00/1.00;
 replay-continuous: dance (first class, nothing to replay yet) exactly as naive; fly 1.00/1.00/1.00/1.00,
-wave 0.00/0.87/1.00/0.97, final 1.00/1.00/0.97, forgetting 0.00/0.00/0.03;
+wave 0.00/0.87/1.00/0.96, final 1.00/1.00/0.96, forgetting 0.00/0.00/0.04;
 replay-after: final 1.00/1.00/0.99, forgetting 0.00/0.00/0.01.
 """
 
@@ -81,8 +81,8 @@ def test_replay_continuous_keeps_every_class(data: Motions, naive: dict) -> None
     at = _at(report)
     assert at["fly"]["S10"] >= 0.95 and at["wave"]["S15"] >= 0.95  # measured 1.00, 1.00
     final = _final(report)
-    assert final["dance"] >= 0.95 and final["fly"] >= 0.95 and final["wave"] >= 0.9  # measured 1.00, 1.00, 0.97
-    assert max(report["summary"]["forgetting"].values()) <= 0.05  # measured 0.03 (naive: 1.00)
+    assert final["dance"] >= 0.95 and final["fly"] >= 0.95 and final["wave"] >= 0.9  # measured 1.00, 1.00, 0.96
+    assert max(report["summary"]["forgetting"].values()) <= 0.05  # measured 0.04 (naive: 1.00)
 
 
 def test_replay_after_ends_like_replay_continuous(data: Motions) -> None:

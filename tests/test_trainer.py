@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from collections.abc import Callable
 
@@ -12,7 +13,7 @@ from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
 from vae.config import ConfigError, TrainConfig
 from vae.data import make_batch
 from vae.model import SequenceVAE
-from vae.trainer import OnlineTrainer, RngState, TrainingDivergedError
+from vae.trainer import OnlineTrainer, RngState, TrainingDivergedError, loss_terms
 
 
 def _trainer(seed: int = 0, **train) -> OnlineTrainer:
@@ -127,3 +128,27 @@ def test_the_moving_average_follows_the_weights_and_samples() -> None:
     torch.testing.assert_close(trainer.average.stat_scale, trainer.model.stat_scale)
     plain = _trainer(ema_decay=0.0)
     assert plain.average is None and plain.sampler is plain.model
+
+
+def test_weights_and_gradients_live_in_one_buffer_and_clip_like_torch() -> None:
+    trainer = _trainer(grad_clip=1e-3)
+    params = list(trainer.model.parameters())
+    start, size = trainer._flat.data_ptr(), trainer._flat.numel() * trainer._flat.element_size()
+    assert all(start <= p.data_ptr() < start + size and p.grad.data_ptr() != p.data_ptr() for p in params)
+    assert sum(p.numel() for p in params) == trainer._flat.numel()
+    batch = make_batch(demos(4, 1), [0])
+    reference = copy.deepcopy(trainer.model).train()
+    for p in reference.parameters():
+        p.grad = None
+    state = trainer.rng.state.clone()
+    trainer.present(lambda r: batch, 1)
+    outer = torch.get_rng_state()
+    torch.set_rng_state(state)
+    out = reference(batch, trainer.cfg.k_samples)
+    torch.set_rng_state(outer)
+    loss_terms(reference, out, batch, trainer.cfg)["total"].backward()
+    torch.nn.utils.clip_grad_norm_(list(reference.parameters()), 1e-3)
+    expected = torch.cat([torch.zeros(p.numel()) if p.grad is None else p.grad.reshape(-1)
+                          for p in reference.parameters()])
+    assert expected.norm() == pytest.approx(1e-3, rel=1e-4)  # the clip was active
+    torch.testing.assert_close(trainer._grad, expected, atol=1e-9, rtol=1e-5)

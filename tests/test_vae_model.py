@@ -183,13 +183,14 @@ def _copy_block(dst, src, cross: bool) -> None:
 
 
 @pytest.mark.parametrize("norm_first", [True, False])
-def test_lean_layers_compute_what_torch_transformer_layers_compute(norm_first: bool) -> None:
+@pytest.mark.parametrize("memory_len", [1, 3])  # 1: the one-key cross-attention shortcut
+def test_lean_layers_compute_what_torch_transformer_layers_compute(norm_first: bool, memory_len: int) -> None:
     from torch import nn
 
     from vae.layers import Block
 
     torch.manual_seed(0)
-    x, memory = torch.randn(2, 9, 16), torch.randn(2, 3, 16)
+    x, memory = torch.randn(2, 9, 16), torch.randn(2, memory_len, 16)
     valid = torch.arange(9)[None, :] < torch.tensor([[9], [5]])
     args = {"d_model": 16, "heads": 4, "ff_size": 32, "dropout": 0.0, "activation": "gelu", "norm_first": norm_first}
     enc_ref = nn.TransformerEncoderLayer(16, 4, 32, 0.0, "gelu", batch_first=True, norm_first=norm_first).eval()
@@ -202,3 +203,19 @@ def test_lean_layers_compute_what_torch_transformer_layers_compute(norm_first: b
     _copy_block(dec, dec_ref, cross=True)
     expected = dec_ref(x, memory, tgt_key_padding_mask=~valid)
     torch.testing.assert_close(dec(x, valid, memory)[valid], expected[valid], atol=1e-5, rtol=1e-5)
+
+
+def test_forward_reuses_a_batch_constants_only_for_the_same_batch() -> None:
+    model = _model()
+    first, second = _batch((0, 1, 0)), _batch((1, 1, 0))
+    second["mask"][2, 25:] = False
+    second["x"][2, 25:] = 0.0
+    torch.manual_seed(1)
+    model(first, 2)  # fills the cache with the first batch
+    torch.manual_seed(2)
+    cached = model(second, 2)["recon"]
+    model._batch_cache = None
+    torch.manual_seed(2)
+    fresh = model(second, 2)["recon"]
+    torch.testing.assert_close(cached, fresh, atol=0.0, rtol=0.0)
+    assert (cached[:, 2, 25:] == 0).all()  # the second batch's own mask was used

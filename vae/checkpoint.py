@@ -66,9 +66,10 @@ def _fill(folder: Path, strategy: Any) -> None:
     optim: dict[str, torch.Tensor] = {"rng.init": strategy.init_rng.state}
     learners = []
     for i, learner in enumerate(strategy.learners):
-        weights.update({f"learner{i}.{k}": v.contiguous() for k, v in learner.model.state_dict().items()})
+        # clone: the trainer keeps the weights as views of one flat buffer, which safetensors refuses to share
+        weights.update({f"learner{i}.{k}": v.clone() for k, v in learner.model.state_dict().items()})
         if learner.trainer.average is not None:
-            weights.update({f"average{i}.{k}": v.contiguous() for k, v in learner.trainer.average.state_dict().items()})
+            weights.update({f"average{i}.{k}": v.clone() for k, v in learner.trainer.average.state_dict().items()})
         optim[f"rng.learner{i}"] = learner.trainer.rng.state
         learners.append({
             "labels": learner.labels,

@@ -32,6 +32,9 @@ class Attention(nn.Module):
             q, k, v = self.qkv(x).view(b, t, 3, h, d // h).permute(2, 0, 3, 1, 4)
         else:
             w, bias = self.qkv.weight, self.qkv.bias
+            if memory.shape[1] == 1 and valid is None and not (self.training and self.dropout > 0):
+                # softmax over one key is exactly 1: every query gets the value (q and k have zero gradient)
+                return self.out(F.linear(memory, w[2 * d:], bias[2 * d:])).expand(b, t, d)
             q = F.linear(x, w[:d], bias[:d]).view(b, t, h, d // h).transpose(1, 2)
             s = memory.shape[1]
             k, v = F.linear(memory, w[d:], bias[d:]).view(b, s, 2, h, d // h).permute(2, 0, 3, 1, 4)

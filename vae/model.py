@@ -73,6 +73,8 @@ class SequenceVAE(nn.Module):
         self.encoder_bias = nn.ParameterList()
         for _ in range(n_classes):
             self.add_class()
+        # (mask, y, k, constants) of the last batch `forward` saw: the repetitions of a presented batch reuse them.
+        self._batch_cache: tuple | None = None
 
     @property
     def n_classes(self) -> int:
@@ -124,11 +126,15 @@ class SequenceVAE(nn.Module):
             positions = positions + shift
         return sinusoidal_encoding(positions, self.cfg.d_model)
 
-    def encode(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Posterior mean and log-variance (B, latent) of the sequences x (B, T, F) with valid-frame mask."""
+    def encode(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor,
+               pe: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Posterior mean and log-variance (B, latent) of the sequences x (B, T, F) with valid-frame mask.
+
+        ``pe``: the frames' `positional` encodings, if already computed.
+        """
         if self.cfg.class_statistics:
             x = (x - self.input_mean) / self.input_scale * mask[..., None].to(x.dtype)
-        h = self.embed(x) + self.positional(mask)
+        h = self.embed(x) + (self.positional(mask) if pe is None else pe)
         if self.cfg.encoder_conditioned:
             h = h + self._rows(self.encoder_bias, y)[:, None]
         if self.cfg.pooling == "tokens":
@@ -142,12 +148,19 @@ class SequenceVAE(nn.Module):
         pooled = (h * w).sum(1) / w.sum(1).clamp_min(1.0)
         return self.to_mu(pooled), self.to_logvar(pooled)
 
-    def decode(self, z: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        """Sequences (B, T, F) for latents z (B, latent) and classes y; frames where ~mask are zero."""
+    def decode(self, z: torch.Tensor, y: torch.Tensor, mask: torch.Tensor,
+               pe: torch.Tensor | None = None) -> torch.Tensor:
+        """Sequences (B, T, F) for latents z (B, latent) and classes y; frames where ~mask are zero.
+
+        ``pe``: the frames' unshifted `positional` encodings, if already computed (unused with a time shift).
+        """
         memory = self.from_z(z).reshape(len(z), self.cfg.memory_tokens, -1) + self._rows(self.class_bias, y)[:, None]
         if self.cfg.memory_tokens > 1:
             memory = memory + self.memory_pos
-        queries = self.positional(mask, self.time_shift(z) if self.cfg.time_shift_frames > 0 else None)
+        if self.cfg.time_shift_frames > 0:
+            queries = self.positional(mask, self.time_shift(z))
+        else:
+            queries = self.positional(mask) if pe is None else pe
         h = self.decoder(queries, mask, memory)
         out = self.out(h)
         if self.cfg.centered_output:
@@ -164,11 +177,21 @@ class SequenceVAE(nn.Module):
 
         ``recon`` has shape (K, B, T, F).
         """
-        mu, logvar = self.encode(batch["x"], batch["y"], batch["mask"])
+        pe, y, mask, pe_k = self._constants(batch, k_samples)
+        mu, logvar = self.encode(batch["x"], batch["y"], batch["mask"], pe)
         b = mu.shape[0]
         eps = torch.randn((k_samples, *mu.shape), generator=generator, dtype=mu.dtype)
         z = (mu + eps * torch.exp(0.5 * logvar)).reshape(k_samples * b, -1)
-        y = batch["y"].repeat(k_samples)
-        mask = batch["mask"].repeat(k_samples, 1)
-        recon = self.decode(z, y, mask).reshape(k_samples, b, *batch["x"].shape[1:])
+        recon = self.decode(z, y, mask, pe_k).reshape(k_samples, b, *batch["x"].shape[1:])
         return {"mu": mu, "logvar": logvar, "recon": recon}
+
+    def _constants(self, batch: dict[str, torch.Tensor], k: int) -> tuple[torch.Tensor, ...]:
+        """Encoder encodings, K-repeated classes, mask and encodings of a batch; cached while the same batch
+        tensors come back (a presented batch's N repetitions), so they are computed once per batch."""
+        mask, y = batch["mask"], batch["y"]
+        cache = self._batch_cache
+        if cache is None or cache[0] is not mask or cache[1] is not y or cache[2] != k:
+            pe = self.positional(mask)
+            cache = (mask, y, k, (pe, y.repeat(k), mask.repeat(k, 1), pe.repeat(k, 1, 1)))
+            self._batch_cache = cache
+        return cache[3]

@@ -68,6 +68,26 @@ def make_optimizer(groups: list[dict], cfg: TrainConfig) -> torch.optim.Optimize
     return AdaBelief(groups, lr=cfg.lr, betas=cfg.betas or ADABELIEF_BETAS, weight_decay=cfg.weight_decay)
 
 
+def flatten_parameters(module: nn.Module, with_grad: bool) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """Move every parameter of ``module`` (and, ``with_grad``, a zeroed gradient) into one contiguous buffer.
+
+    The parameters become views of the returned flat weights (values kept), their ``.grad`` views of the flat
+    gradient, which backward then accumulates into in place: clipping, zeroing and the moving average are one op
+    each instead of one per tensor (~45 here).
+    """
+    params = list(module.parameters())
+    flat = torch.cat([p.detach().reshape(-1) for p in params])
+    grad = torch.zeros_like(flat) if with_grad else None
+    offset = 0
+    for p in params:
+        n = p.numel()
+        p.data = flat[offset:offset + n].view_as(p)
+        if grad is not None:
+            p.grad = grad[offset:offset + n].view_as(p)
+        offset += n
+    return flat, grad
+
+
 class OnlineTrainer:
     """One model, its optimiser and its random stream; ``present`` makes N updates on one batch.
 
@@ -92,11 +112,13 @@ class OnlineTrainer:
         self._track()
 
     def _track(self) -> None:
-        """Cache the parameter list (walking the module tree costs ~0.2 ms per update) and (re)start the average."""
-        self.params = list(self.model.parameters())
+        """Flatten the weights and gradients (`flatten_parameters`) and (re)start the average."""
+        self._flat, self._grad = flatten_parameters(self.model, with_grad=True)
         self.average = copy.deepcopy(self.model).requires_grad_(False) if self.cfg.ema_decay > 0 else None
         if self.average is not None:
-            self._average_params = list(self.average.parameters())
+            for p in self.average.parameters():
+                p.grad = None
+            self._average_flat, _ = flatten_parameters(self.average, with_grad=False)
             pairs = zip(self.average.named_buffers(), self.model.buffers(), strict=True)
             self._buffer_pairs = [(mine, theirs) for (name, mine), theirs in pairs if name != "pe"]  # pe is constant
 
@@ -109,7 +131,7 @@ class OnlineTrainer:
         if self.average is None:
             return
         with torch.no_grad():
-            torch._foreach_lerp_(self._average_params, self.params, 1.0 - self.cfg.ema_decay)
+            self._average_flat.lerp_(self._flat, 1.0 - self.cfg.ema_decay)
             for mine, theirs in self._buffer_pairs:
                 mine.copy_(theirs)
 
@@ -130,10 +152,10 @@ class OnlineTrainer:
         if not torch.isfinite(terms["total"]):
             rc, kl = terms["rc"].detach().item(), terms["kl"].detach().item()
             raise TrainingDivergedError(f"non-finite loss (rc={rc}, kl={kl}): lower TrainConfig.lr={self.cfg.lr}")
-        self.optimizer.zero_grad(set_to_none=True)
+        self._grad.zero_()
         terms["total"].backward()
-        if self.cfg.grad_clip > 0:
-            nn.utils.clip_grad_norm_(self.params, self.cfg.grad_clip, foreach=True)
+        if self.cfg.grad_clip > 0:  # as nn.utils.clip_grad_norm_, over the flat gradient
+            self._grad.mul_((self.cfg.grad_clip / (self._grad.norm() + 1e-6)).clamp(max=1.0))
         self.optimizer.step()
         self._update_average()
         return {k: float(v.detach()) for k, v in terms.items()}
