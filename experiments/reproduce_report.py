@@ -103,7 +103,7 @@ def _table1_section(table1: dict[str, Any], level: str, claims: list) -> list[st
     b1, b5 = (_mean(dance.get(b), "S20", "robustness", level) for b in ("1", "5"))
     if b1 is not None and b5 is not None:
         claims.append(("batch size 1 gives higher robustness than batch 5 at S20 (0.97 vs 0.79).",
-                       f"{b1:.2f} vs {b5:.2f}.", b1 > b5))
+                       f"{b1:.2f} vs {b5:.2f}.", round(b1, 2) > round(b5, 2)))  # judged at the precision shown
     b1_10 = _mean(dance.get("1"), "S10", "robustness", level)
     if b1_10 is not None:
         claims.append(("batch 1 reaches robustness 0.78 after 10 demonstrations.",
