@@ -71,10 +71,9 @@ class RecordedDemos:
     """Real demonstrations from an ICDL 2022 folder or a motion file with a train/test split."""
 
     def __init__(self, data: str | Path, classes: tuple[str, ...]) -> None:
-        from pepper_sim.importers import load_icdl2022
+        from pepper_sim.importers import load_motions
 
-        path = Path(data)
-        motions = load_icdl2022(path) if path.is_dir() else read_motions(path)
+        motions = load_motions(data)
         if not np.isin(classes, motions.labels).all():
             missing = [c for c in classes if c not in motions.classes]
             raise MotionFileError(f"{motions.source}: field 'labels': no class {missing[0]!r} "

@@ -18,8 +18,8 @@ from evaluation.forgetting import accuracy_matrix, forgetting
 from evaluation.intervals import Intervals
 from experiments.learner_eval import LearnerEvaluator, make_accept, sequences_of
 from pepper_sim.atomic_io import write_json
-from pepper_sim.importers import load_icdl2022
-from pepper_sim.motion_file import MotionFileError, Motions, read_motions
+from pepper_sim.importers import load_motions
+from pepper_sim.motion_file import MotionFileError, Motions
 from vae.config import ModelConfig, StrategyConfig, TrainConfig
 from vae.data import DemoStream
 from vae.strategies import Strategy, make_strategy
@@ -29,8 +29,7 @@ MILESTONES = (5, 10, 15, 20)  # the paper's S5, S10, S15, S20
 
 def load_dataset(path: str | os.PathLike[str]) -> Motions:
     """An ICDL 2022 folder or a motion file; it must have a ``split`` with train and test sequences."""
-    path = Path(path)
-    motions = load_icdl2022(path) if path.is_dir() else read_motions(path)
+    motions = load_motions(path)
     if motions.split is None:
         raise MotionFileError(f"{path}: field 'split' is absent (train/test split needed)")
     return motions

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pepper_sim.motion_file import MAX_FRAMES, SPLITS, Motions
+from pepper_sim.motion_file import MAX_FRAMES, SPLITS, Motions, read_motions
 from pepper_sim.pose_angles import COLUMNS, LAYOUTS, KeypointError, keypoints_to_columns
 from pepper_sim.safe_pickle import load_array_pickle
 
@@ -102,6 +102,12 @@ def load_icdl2022(root: str | os.PathLike[str]) -> Motions:
                for _, _, _, demo in entries]
     return motions_from_columns(columns, [e[1] for e in entries], fps=10.0,
                                 split=[SPLITS[e[0]] for e in entries], source=str(root))
+
+
+def load_motions(src: str | os.PathLike[str]) -> Motions:
+    """A folder is read as the ICDL 2022 layout, anything else as a motion file."""
+    path = Path(src)
+    return load_icdl2022(path) if path.is_dir() else read_motions(path)
 
 
 def _frame_keypoints(path: Path) -> tuple[np.ndarray, np.ndarray | None]:

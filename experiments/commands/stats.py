@@ -29,16 +29,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def load_source(src: str) -> Motions:
-    """A folder is read as the ICDL 2022 layout, anything else as a motion file."""
-    from pathlib import Path
-
-    from pepper_sim.importers import load_icdl2022
-    from pepper_sim.motion_file import read_motions
-
-    return load_icdl2022(src) if Path(src).is_dir() else read_motions(src)
-
-
 def fitting_set(motions: Motions) -> Motions:
     """The training split when the motions have one, else all of them."""
     return motions if motions.split is None else motions.where(split="train")
@@ -123,7 +113,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.plot is not None and args.plot.rsplit(".", 1)[-1].lower() not in FORMATS:
         raise PlotError(f"{args.plot}: field '--plot': suffix is not one of {list(FORMATS)}")
-    motions = load_source(args.src)
+    from pepper_sim.importers import load_motions
+
+    motions = load_motions(args.src)
     train = fitting_set(motions)
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
     stats = motion_stats(motions, intervals)
