@@ -7,7 +7,7 @@
 - actions per second over 300 actions: ``replay_many`` (threads) vs one ``replay`` after another;
 - render fps at 640x480: ``render_replay`` vs a bare ``mujoco.Renderer`` loop; goal overhead <= 10 %.
 
-Run: ``python benchmarks/bench_sim.py`` (about 30 s on 2 cores).
+Run: ``python benchmarks/bench_sim.py`` (about 10 s on 2 cores).
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def bench_replay(sim: PepperSimulator) -> dict:
     ours = best_of(lambda: sim.replay(targets, lead_in=False), 20)
     sim.reset()
     start = sim._state()
-    plan = sim._plan(targets, np.full(len(targets), 0.1), skip=0, fps=10.0)
+    plan = sim._plan_replay(targets, 10.0, lead_in=False)
     base = best_of(lambda: rollout.rollout(sim.model, sim._scratch, start[None], plan.ctrl[None]), 20)
     with_lead = sim.replay(targets)
     lead_wall = best_of(lambda: sim.replay(targets), 10)

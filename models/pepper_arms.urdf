@@ -91,44 +91,29 @@
     <child link="Tibia"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <!-- the skirt over the wheeled base, widening towards the floor -->
+  <!-- the skirt over the wheeled base, widening towards the floor; visual only: its top is 0.33 m above the floor,
+       and no arm geom reaches below 0.46 m (shoulders at 0.91 m) -->
   <link name="Tibia">
     <visual>
       <origin xyz="0 0 -0.05" rpy="0 0 0"/>
       <geometry><cylinder radius="0.115" length="0.1"/></geometry>
       <material name="white"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.115" length="0.1"/></geometry>
-    </collision>
     <visual>
       <origin xyz="0 0 -0.15" rpy="0 0 0"/>
       <geometry><cylinder radius="0.145" length="0.1"/></geometry>
       <material name="white"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.145" length="0.1"/></geometry>
-    </collision>
     <visual>
       <origin xyz="0 0 -0.242" rpy="0 0 0"/>
       <geometry><cylinder radius="0.18" length="0.084"/></geometry>
       <material name="white"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 -0.242" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.18" length="0.084"/></geometry>
-    </collision>
     <visual>
       <origin xyz="0 0 -0.309" rpy="0 0 0"/>
       <geometry><cylinder radius="0.22" length="0.05"/></geometry>
       <material name="grey"/>
     </visual>
-    <collision>
-      <origin xyz="0 0 -0.309" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.22" length="0.05"/></geometry>
-    </collision>
   </link>
   <joint name="base_footprint_joint" type="fixed">
     <parent link="Tibia"/>

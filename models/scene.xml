@@ -32,7 +32,8 @@
            diffuse="0.55 0.55 0.55"/>
     <light name="fill" pos="-1.0 1.5 2.5" dir="0.3 -0.4 -1" directional="true" castshadow="false"
            diffuse="0.2 0.2 0.2"/>
-    <geom name="floor" type="plane" size="8 8 0.05" material="floor"/>
+    <!-- visual only: Pepper is fixed to the world and no arm geom reaches below 0.46 m -->
+    <geom name="floor" type="plane" size="8 8 0.05" material="floor" contype="0" conaffinity="0"/>
     <camera name="front" pos="1.15 0 0.75" xyaxes="0 1 0 -0.0866 0 0.9962" fovy="65"/>
     <camera name="overview" pos="1.0 -3.2 1.3" xyaxes="1 0 0 0 0.154 0.988" fovy="50"/>
   </worldbody>

@@ -133,15 +133,25 @@ class SafetyFilter:
         dts = np.broadcast_to(np.asarray(dt, dtype=np.float64), (clamped.shape[0],))
         if not (np.isfinite(dts).all() and (dts > 0).all()):
             raise UnsafeCommandError(f"field 'dt': must be positive finite seconds, got {dt}")
-        previous = np.clip(self.check_finite(np.asarray(start)[None])[0], self.limits.low, self.limits.high)
-        commanded = np.empty_like(clamped)
-        ratio = np.empty_like(clamped)
-        for t, target in enumerate(clamped):
-            max_step = self.limits.velocity * dts[t]
-            step = target - previous
-            ratio[t] = np.abs(step) / max_step
-            previous = np.where(np.abs(step) <= max_step, target, previous + np.clip(step, -max_step, max_step))
-            commanded[t] = previous
+        first = np.clip(self.check_finite(np.asarray(start)[None])[0], self.limits.low, self.limits.high)
+        max_step = self.limits.velocity * dts[:, None]
+        steps = np.abs(np.diff(np.vstack([first, clamped]), axis=0))
+        ratio = steps / max_step
+        commanded = clamped.copy()
+        # Frames are sent as they are except from a too-long step until the limiter has caught up with
+        # the targets: only those frames take the sequential path.
+        too_long = np.flatnonzero((steps > max_step).any(axis=1)).tolist()
+        t = too_long[0] if too_long else len(clamped)
+        while t < len(clamped):
+            previous = first if t == 0 else commanded[t - 1]
+            step = clamped[t] - previous
+            ratio[t] = np.abs(step) / max_step[t]
+            within = np.abs(step) <= max_step[t]
+            commanded[t] = np.where(within, clamped[t], previous + np.minimum(np.maximum(step, -max_step[t]),
+                                                                               max_step[t]))
+            t += 1
+            if within.all():  # caught up: sent as it is until the next too-long step
+                t = next((k for k in too_long if k >= t), len(clamped))
         return FilteredCommand(
             commanded=commanded,
             clamped_frames=out_of_limits,

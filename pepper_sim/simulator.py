@@ -1,14 +1,16 @@
 """Pepper in MuJoCo: load the scene, command the arm joints through the safety layer, step, replay.
 
 A trajectory is a sequence of frame targets (T, 10) over ``ARM_JOINTS`` at ``fps`` frames per
-second. Frame k is reached at time (k + 1) / fps; between frames the position targets are
-interpolated linearly at every physics step (fixed timestep of the model), starting from the
-current command (``home`` after ``reset``). The whole segment runs in C through
-``mujoco.rollout``; the measured joints are sampled at the frame times.
+second. Frame k is reached at time (k + 1) / fps; between frames the reference is linear, starting
+from the current command (``home`` after ``reset``), and every physics step (fixed timestep of the
+model) sends it with velocity feed-forward: ctrl = r + (kv / kp) dr/dt, clipped to ctrlrange (the
+servo law of `pepper_sim.mjcf_servo`). The whole segment runs in C through ``mujoco.rollout``;
+the measured joints are sampled at the frame times.
 
-The model is monitored with sensors added at load time: one ``actuatorfrc`` per arm actuator
-(peak force / effort) and one ``contact`` sensor per pair "arm subtree vs a robot body outside
-both arms" and "left arm vs right arm" (self-collisions).
+The model is monitored with sensors added at load time: one ``jointactuatorfrc`` per arm joint
+(servo plus gravity compensation: peak force / effort), one ``framepos`` per arm site (the measured
+planar angles) and one ``contact`` sensor per pair "arm subtree vs a robot body outside both arms
+that has collision geoms" and "left arm vs right arm" (self-collisions).
 """
 
 from __future__ import annotations
@@ -21,12 +23,13 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pepper_sim.joints import ARM_JOINTS, scene_path
-from pepper_sim.retarget import joint_qpos_addresses, qpos_to_columns
+from pepper_sim.joints import ARM_JOINTS, SITES, scene_path
+from pepper_sim.retarget import joint_qpos_addresses, sites_to_planar
 from pepper_sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport
 
 HOME_KEY = "home"
-_FORCE_PREFIX, _CONTACT_PREFIX = "safety/force/", "safety/contact/"
+SITE_ORDER = (*SITES["L"], *SITES["R"])  # the order of `pepper_sim.retarget.sites_to_planar`
+_FORCE_PREFIX, _CONTACT_PREFIX, _SITE_PREFIX = "safety/force/", "safety/contact/", "measure/site/"
 
 
 @dataclass(frozen=True)
@@ -93,7 +96,8 @@ def _monitor_pairs(model: mujoco.MjModel) -> list[tuple[str, str, str, bool]]:
         robot_root = int(parent[robot_root])
     arms = _subtree(parent, arm_root["L"]) | _subtree(parent, arm_root["R"])
     body_names = {b: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(model.nbody)}
-    bodies = sorted(b for b in _subtree(parent, robot_root) - arms if np.any(model.geom_bodyid == b))
+    colliding = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
+    bodies = sorted(b for b in _subtree(parent, robot_root) - arms if np.any(colliding[model.geom_bodyid == b]))
     lname, rname = body_names[arm_root["L"]], body_names[arm_root["R"]]
     pairs = [(f"{lname}/{rname}", lname, rname, True)]
     for side_root in (lname, rname):
@@ -108,8 +112,11 @@ def _load(scene: str | Path | None) -> tuple[mujoco.MjModel, list[str]]:
     spec = mujoco.MjSpec.from_file(str(path))
     plain = spec.compile()
     for joint in ARM_JOINTS:
-        spec.add_sensor(name=_FORCE_PREFIX + joint, type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
-                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=joint)
+        spec.add_sensor(name=_FORCE_PREFIX + joint, type=mujoco.mjtSensor.mjSENS_JOINTACTFRC,
+                        objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=joint)
+    for site in SITE_ORDER:
+        spec.add_sensor(name=_SITE_PREFIX + site, type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site)
     pairs = _monitor_pairs(plain)
     for suffix, arm, other, subtree in pairs:
         spec.add_sensor(name=_CONTACT_PREFIX + suffix, type=mujoco.mjtSensor.mjSENS_CONTACT,
@@ -157,10 +164,15 @@ class PepperSimulator:
         self.home_key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, HOME_KEY)
         if self.home_key < 0:
             raise ValueError(f"model: keyframe {HOME_KEY!r} not found")
-        force = [m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, _FORCE_PREFIX + j)] for j in ARM_JOINTS]
-        contact = [m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, _CONTACT_PREFIX + p)]
-                   for p in self.contact_pairs]
-        self._force_adr, self._contact_adr = np.array(force), np.array(contact, dtype=int)
+        def adr(name: str) -> int:
+            return int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)])
+
+        self._force_adr = np.array([adr(_FORCE_PREFIX + j) for j in ARM_JOINTS])
+        self._contact_adr = np.array([adr(_CONTACT_PREFIX + p) for p in self.contact_pairs], dtype=int)
+        self._site_adr = np.array([adr(_SITE_PREFIX + site) + np.arange(3) for site in SITE_ORDER])
+        self._site_ids = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site) for site in SITE_ORDER])
+        # velocity feed-forward time kv / kp of each arm position servo (gainprm = kp, biasprm = (0, -kp, -kv))
+        self.feedforward_s = -m.actuator_biasprm[self.arm_actuators, 2] / m.actuator_gainprm[self.arm_actuators, 0]
         self._qpos_slice = slice(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME),
                                  mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS))
         self._state_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -168,6 +180,7 @@ class PepperSimulator:
         self._target = None
         self.renderers: dict[tuple[int, int], mujoco.Renderer] = {}  # offscreen renderers by size (pepper_sim.render)
         self.reset()
+        self._home = (self._state(), self.data.ctrl.copy())  # where every replay starts
 
     @property
     def timestep(self) -> float:
@@ -217,14 +230,16 @@ class PepperSimulator:
             raise ValueError(f"field 'n': must be a positive integer of steps, got {n!r}")
         return self.run(self._target[None], fps=1.0 / (n * self.timestep))
 
-    def lead_in(self, first_rad: np.ndarray) -> np.ndarray:
-        """(L, 10) frames at ``lead.rate`` easing from the current command to ``first_rad`` (clamped).
+    def lead_in(self, first_rad: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
+        """(L, 10) frames at ``lead.rate`` easing from ``start`` (default the current command) to ``first_rad``
+        (clamped).
 
         A cosine ease (starts and stops at rest) of at least ``lead.min_s``, at ``lead.speed`` of each
         velocity limit on average at most, then ``lead.hold_s`` of holding (see ``LeadIn``).
         """
         lim, lead = self.filter.limits, self.lead
-        start, goal = self.command_rad, self.filter.clamp(np.asarray(first_rad)[None])[0][0]
+        start = self.command_rad if start is None else np.asarray(start, dtype=np.float64)
+        goal = self.filter.clamp(np.asarray(first_rad)[None])[0][0]
         move_s = max(lead.min_s, float(np.max(np.abs(goal - start) / (lead.speed * lim.velocity))))
         n_move, n_hold = int(np.ceil(move_s * lead.rate)), int(np.ceil(lead.hold_s * lead.rate))
         ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
@@ -236,7 +251,7 @@ class PepperSimulator:
         Tracking errors and the frame arrays cover the T frames; forces and contacts of the lead-in
         count in the safety report too (it is part of executing the action).
         """
-        return self._execute(self._plan_replay(targets_rad, fps, lead_in))
+        return self._execute(self._plan_replay(targets_rad, fps, lead_in), self._home[0])
 
     def replay_many(self, trajectories: list[np.ndarray], fps: float = 10.0, lead_in: bool = True,
                     threads: int | None = None) -> list[ReplayResult]:
@@ -249,7 +264,7 @@ class PepperSimulator:
         plans = [self._plan_replay(t, fps, lead_in) for t in trajectories]
         longest = max(len(p.ctrl) for p in plans)
         ctrl = np.stack([np.vstack([p.ctrl, np.repeat(p.ctrl[-1:], longest - len(p.ctrl), axis=0)]) for p in plans])
-        start = self._state()
+        start = self._home[0]
         n_threads = max(1, min(len(plans), threads or os.cpu_count() or 1))
         datas = [mujoco.MjData(self.model) for _ in range(n_threads)]
         state, sensors = self._rollout(datas, np.repeat(start[None], len(plans), axis=0), ctrl)
@@ -262,29 +277,37 @@ class PepperSimulator:
         """Execute (T, 10) frame targets at ``fps`` from the current state; ``self.data`` ends at the last step."""
         _check_fps(fps)
         targets = self.filter.check_finite(targets_rad)
-        return self._execute(self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps))
+        plan = self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps, ctrl0=self.data.ctrl.copy())
+        return self._execute(plan, self._state())
 
     def _plan_replay(self, targets_rad: np.ndarray, fps: float, lead_in: bool) -> _Plan:
+        """The plan of ``replay``: from ``home`` (the lead-in starts at its command)."""
         _check_fps(fps)
         targets = self.filter.check_finite(targets_rad)
-        self.reset()
+        home_ctrl = self._home[1]
         if not lead_in:
-            return self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps)
-        lead = self.lead_in(targets[0])
+            return self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps, ctrl0=home_ctrl)
+        lead = self.lead_in(targets[0], start=home_ctrl[self.arm_actuators])
         dts = np.r_[np.full(len(lead), 1.0 / self.lead.rate), np.full(len(targets), 1.0 / fps)]
-        return self._plan(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps)
+        return self._plan(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps, ctrl0=home_ctrl)
 
-    def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float) -> _Plan:
-        """Filter frames ``targets`` (each ``dts`` after the previous) and interpolate them per physics step."""
-        h = self.timestep
-        cmd = self.filter.filter(targets, start=self.command_rad, dt=dts)
+    def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float, ctrl0: np.ndarray) -> _Plan:
+        """Filter frames ``targets`` (each ``dts`` after the previous) from the command ``ctrl0`` (nu,), and
+        turn them into per-step controls: the linear reference plus velocity feed-forward, in ctrlrange."""
+        h, arm = self.timestep, self.arm_actuators
+        start = ctrl0[arm]
+        cmd = self.filter.filter(targets, start=start, dt=dts)
         knots = np.r_[0.0, np.cumsum(dts)]
         n_steps = max(1, round(knots[-1] / h))
-        values = np.vstack([self.command_rad, cmd.commanded])
         t = np.minimum(h * np.arange(1, n_steps + 1), knots[-1])
-        ctrl = np.repeat(self.data.ctrl[None], n_steps, axis=0)
-        for j, a in enumerate(self.arm_actuators):
-            ctrl[:, a] = np.interp(t, knots, values[:, j])
+        segment = np.clip(np.searchsorted(knots, t, side="left") - 1, 0, len(dts) - 1)  # t in (knot k, knot k+1]
+        values = np.vstack([start, cmd.commanded])
+        slope = np.diff(values, axis=0) / dts[:, None]
+        weight = ((t - knots[segment]) / dts[segment])[:, None]
+        reference = values[segment] + weight * (values[segment + 1] - values[segment])
+        ctrl = np.repeat(ctrl0[None], n_steps, axis=0)
+        low, high = self.model.actuator_ctrlrange[arm].T
+        ctrl[:, arm] = np.clip(reference + self.feedforward_s * slope[segment], low, high)
         return _Plan(cmd=cmd, knots=knots, ctrl=ctrl, skip=skip, fps=float(fps))
 
     def _state(self) -> np.ndarray:
@@ -300,10 +323,9 @@ class PepperSimulator:
             raise SimulationError(f"physics unstable during replay (MuJoCo warnings {warnings})")
         return state, sensors
 
-    def _execute(self, plan: _Plan) -> ReplayResult:
-        """Run one plan from the current state; ``self.data`` ends at its last step."""
+    def _execute(self, plan: _Plan, start: np.ndarray) -> ReplayResult:
+        """Run one plan from the state ``start``; ``self.data`` ends at its last step."""
         m, d = self.model, self.data
-        start = self._state()
         state, sensors = self._rollout([self._scratch], start[None], plan.ctrl[None])
         mujoco.mj_setState(m, d, state[0, -1], self._state_spec)
         d.ctrl[:] = plan.ctrl[-1]
@@ -319,7 +341,7 @@ class PepperSimulator:
         commanded = plan.cmd.commanded[plan.skip:]
         measured = qpos[at_frame][:, self.arm_qpos]
         error = np.degrees(commanded - measured)
-        columns = qpos_to_columns(self.model, qpos[at_frame], self._scratch)
+        columns = sites_to_planar(self._sites(qpos[-1], sensors)[at_frame])
         return ReplayResult(
             fps=plan.fps, commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
             arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt((error**2).mean(axis=0)),
@@ -327,14 +349,24 @@ class PepperSimulator:
             qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
         )
 
+    def _sites(self, last_qpos: np.ndarray, sensors: np.ndarray) -> np.ndarray:
+        """(S + 1, 6, 3) arm sites at every ``qpos`` row: a step's sensors see the state it starts from, so
+        the rows are the S sensor readings, then the forward kinematics of the last state."""
+        self._scratch.qpos[:] = last_qpos
+        mujoco.mj_kinematics(self.model, self._scratch)
+        last = self._scratch.site_xpos[self._site_ids]
+        return np.concatenate([sensors[:, self._site_adr], last[None]])
+
     def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float) -> SafetyReport:
         """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included)."""
         names = self.filter.limits.joints
         force = np.abs(sensors[:, self._force_adr]) / self.filter.limits.effort
         step_end = self.timestep * np.arange(1, len(sensors) + 1)
         bin_of_step = np.ceil(step_end * fps - 1e-6).astype(int) - 1
+        contact = sensors[:, self._contact_adr] > 0
+        rows = np.flatnonzero(contact.any(axis=1))  # few or none: the bins are filled from those steps only
         touching = np.zeros((bin_of_step[-1] + 1, len(self._contact_adr)), dtype=bool)
-        np.logical_or.at(touching, bin_of_step, sensors[:, self._contact_adr] > 0)
+        np.logical_or.at(touching, bin_of_step[rows], contact[rows])
         return SafetyReport(
             clamped_frames={n: int(c) for n, c in zip(names, cmd.clamped_frames, strict=True)},
             velocity_limited_frames={n: int(c) for n, c in zip(names, cmd.velocity_limited_frames, strict=True)},

@@ -6,10 +6,13 @@ Mimic joints follow their master through an equality constraint when the master 
 joints and actuators carry the URDF names; each link becomes a body whose frame is the URDF link
 frame, so MuJoCo's body poses are the URDF's forward kinematics. The output has:
 
-- ``<compiler angle="radian" autolimits="true">``, physics at 500 Hz with the implicitfast integrator;
+- ``<compiler angle="radian" autolimits="true">``, physics at 100 Hz with the implicitfast integrator;
 - default classes ``visual`` (group 2, no contacts), ``collision`` (group 3) and one class per joint
-  size (`pepper_sim.mjcf_servo`) with armature, damping and the ``<position>`` servo gains;
-- one ``<position>`` actuator per kept joint, ctrlrange = joint range, forcerange = +-effort;
+  size (`pepper_sim.mjcf_servo`) with armature, damping, the ``<position>`` servo gains and
+  ``actuatorgravcomp``;
+- one ``<position>`` actuator per kept joint, ctrlrange = joint range, forcerange = +-effort, and the
+  joint's actuatorfrcrange = +-effort (servo plus gravity compensation); ``gravcomp="1"`` on every
+  body with mass that a kept joint moves;
 - custom numerics ``velocity_limit_<joint>`` (rad/s) for the URDF velocity limits MJCF lacks;
 - sites at Pepper's shoulders, elbows and wrists and the ``CameraTop`` camera, where those links exist;
 - contact excludes between bodies that meet at one joint centre (parent-child, and the grandparent
@@ -37,7 +40,7 @@ from pepper_sim.joints import CAMERA_LINKS, HOME, SITE_LINKS, VELOCITY_NUMERIC
 from pepper_sim.mjcf_geometry import GeomBuilder, inertia_tensor, pose
 from pepper_sim.mjcf_servo import ServoTuning
 
-TIMESTEP = 0.002  # s, physics step (500 Hz; 50 steps per 10 fps frame)
+TIMESTEP = 0.01  # s, physics step (100 Hz, NAOqi's motor-loop cycle; 10 steps per 10 fps frame)
 CAMERA_FOVY = 44.3  # deg, vertical field of view of Pepper's top camera (OV5640)
 SITE_RADIUS = 0.012  # m
 GROUND_LINK = "base_footprint"
@@ -145,6 +148,7 @@ def _defaults(spec: mujoco.MjSpec, classes: list[str], tuning: ServoTuning) -> d
         d = spec.add_default(name, main)
         d.joint.armature = gains.armature
         d.joint.damping = [gains.damping, 0.0, 0.0]
+        d.joint.actgravcomp = tuning.gravity_compensation
         d.actuator.set_to_position(kp=gains.kp, kv=gains.kv)
         out[name] = d
     return out
@@ -171,6 +175,8 @@ def _add_joint(body: mujoco.MjsBody, joint, defaults: dict, tuning: ServoTuning,
     kind = mujoco.mjtJoint.mjJNT_SLIDE if joint.type == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
     mj = body.add_joint(name=joint.name, type=kind, axis=(axis / norm).tolist(),
                         default=defaults[tuning.size_class(_effort(joint))])
+    if _effort(joint) > 0:
+        mj.actfrcrange = [-_effort(joint), _effort(joint)]
     if joint.type == "continuous":
         return None
     if joint.limit is None or joint.limit.lower is None or joint.limit.upper is None:
@@ -193,7 +199,7 @@ def _build_bodies(spec: mujoco.MjSpec, robot, tree: _Tree, kept: set[str], defau
     ranges: dict[str, tuple | None] = {}
     order: list[str] = []
 
-    def build(parent: mujoco.MjsBody, link_name: str, world_pose: np.ndarray | None) -> None:
+    def build(parent: mujoco.MjsBody, link_name: str, world_pose: np.ndarray | None, moving: bool) -> None:
         joint = tree.parent_joint.get(link_name)
         # A joint not kept is frozen at 0: its child sits at the joint origin.
         pos, quat = pose(world_pose if joint is None else _origin(joint))
@@ -201,8 +207,11 @@ def _build_bodies(spec: mujoco.MjSpec, robot, tree: _Tree, kept: set[str], defau
         if joint is not None and joint.name in kept:
             ranges[joint.name] = _add_joint(body, joint, defaults, tuning, src)
             order.append(joint.name)
+            moving = True
         link = links[link_name]
         _inertia(body, link.inertial)
+        if moving and tuning.gravity_compensation and body.mass > 0:  # massless frames would only cost time
+            body.gravcomp = 1.0
         for v in link.visuals:
             geoms.add(body, v, link.inertial, defaults["visual"], visual=True)
         for c in link.collisions:
@@ -215,9 +224,9 @@ def _build_bodies(spec: mujoco.MjSpec, robot, tree: _Tree, kept: set[str], defau
             cam.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
             cam.alt.xyaxes = [0, -1, 0, 0, 0, 1]  # looks along the link's +x, image up = link +z
         for child in tree.children[link_name]:
-            build(body, child.child, None)
+            build(body, child.child, None, moving)
 
-    build(spec.worldbody, tree.root, _ground_pose(tree))
+    build(spec.worldbody, tree.root, _ground_pose(tree), False)
     return ranges, order
 
 

@@ -117,6 +117,10 @@ def test_home_keyframe_is_inside_every_range_with_the_arms_clear_of_the_body(sce
     assert gap > 0.04, f"arms hang {gap:.3f} m from the body"
 
 
+def _steps(model: mujoco.MjModel, seconds: float) -> int:
+    return round(seconds / model.opt.timestep)
+
+
 def test_servos_hold_home_and_settle_without_oscillation(scene):
     """Held at home the arms stay within 0.1 deg; released 5 deg off, each joint returns without ringing:
     under 15 % overshoot, then within 0.05 deg for good after 0.3 s."""
@@ -124,7 +128,7 @@ def test_servos_hold_home_and_settle_without_oscillation(scene):
     qadr, _ = _ids(scene)
     home = home_vector()
     mujoco.mj_resetDataKeyframe(scene, data, scene.key("home").id)
-    for _ in range(1000):
+    for _ in range(_steps(scene, 2.0)):
         mujoco.mj_step(scene, data)
     assert np.degrees(np.abs(data.qpos[qadr] - home)).max() < 0.1
     assert np.abs(data.qvel).max() < 1e-3
@@ -134,7 +138,7 @@ def test_servos_hold_home_and_settle_without_oscillation(scene):
         start = np.clip(home + sign * np.radians(5.0), lim["lower"], lim["upper"])
         data.qpos[qadr] = start
         error = []
-        for _ in range(1000):
+        for _ in range(_steps(scene, 2.0)):
             mujoco.mj_step(scene, data)
             error.append(data.qpos[qadr] - home)
         error = np.degrees(np.array(error))
@@ -142,8 +146,46 @@ def test_servos_hold_home_and_settle_without_oscillation(scene):
         final = error[-1]
         overshoot = np.max(-np.sign(step) * (error - final), axis=0)
         assert (overshoot <= 0.15 * np.abs(step) + 0.01).all(), dict(zip(ARM_JOINTS, overshoot.round(2), strict=True))
-        assert np.abs(error[150:] - final).max() < 0.05  # settled for good within 0.3 s
+        assert np.abs(error[_steps(scene, 0.3):] - final).max() < 0.05  # settled for good within 0.3 s
         assert np.abs(final).max() < 0.1  # gravity sag of the servos
+
+
+def test_the_motors_carry_a_stretched_arm(scene):
+    """Arm stretched forwards: the servo holds it on target (no sag) while the motor's joint torque is the
+    arm's weight, within the effort; the position servo itself adds nothing (gravity compensation)."""
+    data = mujoco.MjData(scene)
+    mujoco.mj_resetDataKeyframe(scene, data, scene.key("home").id)
+    pitch = scene.joint("LShoulderPitch")
+    data.qpos[pitch.qposadr[0]] = 0.0
+    data.ctrl[scene.actuator("LShoulderPitch").id] = 0.0
+    for _ in range(_steps(scene, 1.0)):
+        mujoco.mj_step(scene, data)
+    dof = pitch.dofadr[0]
+    assert abs(np.degrees(data.qpos[pitch.qposadr[0]])) < 0.01
+    weight = data.qfrc_bias[dof]  # at rest: gravity only
+    assert 1.0 < abs(weight) < scene.jnt_actfrcrange[pitch.id, 1]
+    assert data.qfrc_actuator[dof] == pytest.approx(weight, abs=1e-3)
+    assert abs(data.actuator_force[scene.actuator("LShoulderPitch").id]) < 1e-3
+
+
+def test_saturated_servos_do_not_lock_into_a_limit_cycle(scene):
+    """Thrown from 40 random states (up to 29 deg and 3 rad/s off home: the motors saturate), every joint is
+    back at home and at rest after 1.5 s. A servo whose damping is too stiff for the step would keep
+    flipping between +-effort from one step to the next instead."""
+    data = mujoco.MjData(scene)
+    qadr, _ = _ids(scene)
+    dofs = np.array([scene.joint(n).dofadr[0] for n in ARM_JOINTS])
+    home = home_vector()
+    lim = limit_arrays()
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        mujoco.mj_resetDataKeyframe(scene, data, scene.key("home").id)
+        data.qpos[qadr] = np.clip(home + rng.uniform(-0.5, 0.5, len(qadr)), lim["lower"], lim["upper"])
+        data.qvel[dofs] = rng.uniform(-3.0, 3.0, len(dofs))
+        for _ in range(_steps(scene, 1.5)):
+            mujoco.mj_step(scene, data)
+        assert np.degrees(np.abs(data.qpos[qadr] - home)).max() < 0.05
+        assert np.abs(data.qvel).max() < 1e-3
 
 
 def test_self_collisions_are_detected_and_adjacent_links_are_not(scene):

@@ -169,6 +169,21 @@ def test_batched_replay_gives_the_same_numbers_as_one_by_one(sim: PepperSimulato
         assert single.safety == batched.safety
 
 
+def test_a_ramp_is_followed_without_lag(sim: PepperSimulator) -> None:
+    """Velocity feed-forward: a shoulder roll opening at 1 rad/s is on its reference at every frame of the
+    ramp; with the feed-forward off, the servo (which then damps the velocity itself) trails it by 2.5 deg."""
+    j = IDX["LShoulderRoll"]
+    targets = np.repeat(sim.home_rad[None], 20, axis=0)
+    targets[:, j] += np.minimum(np.arange(1, 21) * 0.1, 1.0)  # 1 rad/s for 1 s, then hold
+    result = sim.replay(targets, fps=10.0)
+    error = np.abs(np.degrees(result.measured_rad - result.commanded_rad))[:, j]
+    assert error[2:10].max() < 0.5, error.round(2)
+    assert result.safety.safe and not any(result.safety.velocity_limited_frames.values())
+    lag = (-sim.model.actuator_biasprm[sim.arm_actuators[j], 2] + sim.model.dof_damping[sim.arm_dofs[j]]) / (
+        sim.model.actuator_gainprm[sim.arm_actuators[j], 0])
+    assert np.degrees(lag) > 2.0  # the lag the feed-forward removes is real
+
+
 def test_frames_are_reached_at_their_times(sim: PepperSimulator) -> None:
     targets = np.repeat(sim.home_rad[None], 7, axis=0)
     result = sim.replay(targets, fps=10.0)
@@ -184,8 +199,8 @@ def test_set_targets_by_name_then_step(sim: PepperSimulator) -> None:
     sim.reset()
     goal = sim.home_rad[IDX["RShoulderPitch"]] - 0.5  # arm half raised forwards
     sim.set_targets({"RShoulderPitch": goal})
-    sim.step(250)  # the command ramps to the goal over 0.5 s ...
-    sim.step(100)  # ... and the servo settles in 0.2 s
+    sim.step(round(0.5 / sim.timestep))  # the command ramps to the goal over 0.5 s ...
+    sim.step(round(0.2 / sim.timestep))  # ... and the servo settles in 0.2 s
     assert sim.joint_rad[IDX["RShoulderPitch"]] == pytest.approx(goal, abs=np.radians(1.0))
     others = [i for i in range(10) if i != IDX["RShoulderPitch"]]
     np.testing.assert_allclose(sim.joint_rad[others], sim.home_rad[others], atol=np.radians(1.0))

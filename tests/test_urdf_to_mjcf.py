@@ -262,6 +262,23 @@ def test_servo_tuning_sets_the_classes_and_is_validated(tiny_urdf: Path):
         ServoTuning(medium_min_effort=5.0, large_min_effort=4.0)
 
 
+def test_gravity_compensation_goes_through_the_motors(tiny_urdf: Path):
+    """Bodies with mass that a kept joint moves carry gravcomp, joints route it through their actuator and clip
+    the sum to +-effort (actuatorfrcrange); frozen bodies carry none. Off, neither is written."""
+    model = mujoco.MjModel.from_xml_string(_convert(tiny_urdf, joints=["spin"]))
+    moving = [b for b in range(model.nbody) if model.body_weldid[b] != 0 and model.body_mass[b] > 0]
+    assert len(moving) == 3 and all(model.body_gravcomp[b] == 1.0 for b in moving)  # rotor, tip, twin_tip
+    assert all(model.body_gravcomp[b] == 0.0 for b in range(model.nbody) if b not in moving)
+    spin = model.joint("spin")
+    assert model.jnt_actgravcomp[spin.id] == 1
+    assert model.jnt_actfrclimited[spin.id] and model.jnt_actfrcrange[spin.id].tolist() == (
+        [-model.actuator("spin").forcerange[1], model.actuator("spin").forcerange[1]])
+    off = mujoco.MjModel.from_xml_string(_convert(tiny_urdf, tuning=ServoTuning(gravity_compensation=False)))
+    assert not off.body_gravcomp.any() and not off.jnt_actgravcomp.any()
+    with pytest.raises(ValueError, match="gravity_compensation"):
+        ServoTuning(gravity_compensation=1)
+
+
 def test_build_model_command(tiny_urdf: Path, tmp_path: Path, capsys):
     """`pepper-imitate build-model` writes the conversion; a bad --joints exits 2 with the error."""
     out = tmp_path / "out" / "tiny.xml"
