@@ -95,6 +95,19 @@ def hand_open(hand: np.ndarray) -> np.ndarray:
     return needed & (tips > HAND_OPEN_RATIO * knuckles)
 
 
+def arm_columns(xy: np.ndarray) -> np.ndarray:
+    """(T, K >= 8, 2) image points, every one of ``USED_KEYPOINTS`` present -> (T, 8) columns, hands 0."""
+    p = {i: xy[:, i] for i in USED_KEYPOINTS}
+    out = np.zeros((xy.shape[0], 8), dtype=np.float64)
+    out[:, 0] = interior_angle(p[NECK], p[R_SHOULDER], p[R_ELBOW]) - 90.0
+    out[:, 2] = -(interior_angle(p[NECK], p[L_SHOULDER], p[L_ELBOW]) - 90.0)
+    out[:, 1] = -(180.0 - interior_angle(p[R_SHOULDER], p[R_ELBOW], p[R_WRIST]))
+    out[:, 3] = 180.0 - interior_angle(p[L_SHOULDER], p[L_ELBOW], p[L_WRIST])
+    out[:, 4] = np.where(p[R_WRIST][:, 1] <= p[R_ELBOW][:, 1], 100.0, 0.0)
+    out[:, 5] = np.where(p[L_WRIST][:, 1] <= p[L_ELBOW][:, 1], 100.0, 0.0)
+    return out
+
+
 def keypoints_to_columns(keypoints: np.ndarray, layout: str = "coco18",
                          hands: np.ndarray | None = None) -> np.ndarray:
     """(T, K, 3) keypoints (x, y, confidence) -> (T, 8) dataset columns (see the module docstring).
@@ -104,14 +117,7 @@ def keypoints_to_columns(keypoints: np.ndarray, layout: str = "coco18",
     """
     kp = _check(keypoints, layout)
     xy, _ = fill_missing(kp[..., :2], kp[..., 2], names=KEYPOINT_NAMES, indices=USED_KEYPOINTS)
-    p = {i: xy[:, i] for i in USED_KEYPOINTS}
-    out = np.zeros((kp.shape[0], 8), dtype=np.float64)
-    out[:, 0] = interior_angle(p[NECK], p[R_SHOULDER], p[R_ELBOW]) - 90.0
-    out[:, 2] = -(interior_angle(p[NECK], p[L_SHOULDER], p[L_ELBOW]) - 90.0)
-    out[:, 1] = -(180.0 - interior_angle(p[R_SHOULDER], p[R_ELBOW], p[R_WRIST]))
-    out[:, 3] = 180.0 - interior_angle(p[L_SHOULDER], p[L_ELBOW], p[L_WRIST])
-    out[:, 4] = np.where(p[R_WRIST][:, 1] <= p[R_ELBOW][:, 1], 100.0, 0.0)
-    out[:, 5] = np.where(p[L_WRIST][:, 1] <= p[L_ELBOW][:, 1], 100.0, 0.0)
+    out = arm_columns(xy)
     if hands is not None:
         hands = np.asarray(hands)
         if hands.ndim != 4 or hands.shape[:2] != (kp.shape[0], 2):

@@ -31,7 +31,7 @@ angles; a person's "upper arm below horizontal, forearm up" comes out as the mir
 **Inverse (joints -> planar).** Forward kinematics in MuJoCo, the shoulder, elbow and wrist sites
 projected onto the frontal plane, the neck taken as the midpoint of the shoulders (OpenPose's
 neck keypoint lies between the shoulders), then the dataset README's formulas
-(``pepper_sim.pose_angles.keypoints_to_columns``).
+(``pepper_sim.pose_angles.arm_columns``, the core of ``keypoints_to_columns``).
 
 **What the robot can show.** Because of the 15 mm elbow offset an arm never looks perfectly
 straight or perfectly vertical: ``planar_range_deg()`` gives the box of planar angles whose
@@ -49,7 +49,7 @@ import numpy as np
 
 from pepper_sim.joints import ARM_JOINTS, SITES, robot_path
 from pepper_sim.motion_file import MotionFileError, Motions
-from pepper_sim.pose_angles import keypoints_to_columns
+from pepper_sim.pose_angles import arm_columns
 
 DELTA = float(np.arctan2(0.015, 0.1812))  # rad: projected offset of the elbow beside the upper-arm axis
 TILT = 0.157079  # rad: fixed pitch of the elbow frame (origin rpy 0 -0.157079 0)
@@ -134,13 +134,16 @@ def sites_to_planar(sites: np.ndarray) -> np.ndarray:
     sites = np.asarray(sites, dtype=np.float64)
     if sites.ndim != 3 or sites.shape[1:] != (6, 3):
         raise RetargetError(f"field 'sites': shape must be (T, 6, 3), got {sites.shape}")
+    if not np.isfinite(sites).all():
+        raise RetargetError("field 'sites': non-finite position")
     # Frontal-plane image: x = world y, y = -world z (image y grows downwards).
     image = np.stack([sites[..., 1], -sites[..., 2]], axis=-1)
-    keypoints = np.ones((sites.shape[0], 18, 3))
-    keypoints[:, 1, :2] = 0.5 * (image[:, 0] + image[:, 3])  # neck between the shoulders
-    keypoints[:, 2:5, :2] = image[:, 0:3]  # robot-left arm plays the person's right (mirror)
-    keypoints[:, 5:8, :2] = image[:, 3:6]
-    return keypoints_to_columns(keypoints, layout="coco18")
+    points = np.empty((sites.shape[0], 8, 2))
+    points[:, 0] = 0.0  # nose: unused
+    points[:, 1] = 0.5 * (image[:, 0] + image[:, 3])  # neck between the shoulders
+    points[:, 2:5] = image[:, 0:3]  # robot-left arm plays the person's right (mirror)
+    points[:, 5:8] = image[:, 3:6]
+    return arm_columns(points)
 
 
 @lru_cache(maxsize=1)
