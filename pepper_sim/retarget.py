@@ -138,8 +138,7 @@ def sites_to_planar(sites: np.ndarray) -> np.ndarray:
         raise RetargetError("field 'sites': non-finite position")
     # Frontal-plane image: x = world y, y = -world z (image y grows downwards).
     image = np.stack([sites[..., 1], -sites[..., 2]], axis=-1)
-    points = np.empty((sites.shape[0], 8, 2))
-    points[:, 0] = 0.0  # nose: unused
+    points = np.zeros((sites.shape[0], 8, 2))  # index 0 (nose) is unused
     points[:, 1] = 0.5 * (image[:, 0] + image[:, 3])  # neck between the shoulders
     points[:, 2:5] = image[:, 0:3]  # robot-left arm plays the person's right (mirror)
     points[:, 5:8] = image[:, 3:6]

@@ -303,8 +303,7 @@ class PepperSimulator:
         segment = np.clip(np.searchsorted(knots, t, side="left") - 1, 0, len(dts) - 1)  # t in (knot k, knot k+1]
         values = np.vstack([start, cmd.commanded])
         slope = np.diff(values, axis=0) / dts[:, None]
-        weight = ((t - knots[segment]) / dts[segment])[:, None]
-        reference = values[segment] + weight * (values[segment + 1] - values[segment])
+        reference = values[segment] + (t - knots[segment])[:, None] * slope[segment]
         ctrl = np.repeat(ctrl0[None], n_steps, axis=0)
         low, high = self.model.actuator_ctrlrange[arm].T
         ctrl[:, arm] = np.clip(reference + self.feedforward_s * slope[segment], low, high)
