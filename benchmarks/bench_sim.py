@@ -2,8 +2,10 @@
 
 - physics steps/s of the scene as the simulator runs it (``mujoco.rollout``, monitoring sensors)
   vs a bare Python ``mj_step`` loop on the same scene;
+- retargeting a 3 s, 10 fps motion (planar angles -> joints) on one core: the 3D method vs the planar
+  closed form; goal <= 2 ms;
 - real-time factor of replaying a 3 s action (safety filter, rollout, report, inverse retargeting)
-  vs the bare rollout of the same controls; goal >= 1000;
+  vs the bare rollout of the same controls, and with the retargeting included (3D vs planar); goal >= 1000;
 - actions per second over 300 actions: ``replay_many`` (threads) vs one ``replay`` after another;
 - render fps at 640x480: ``render_replay`` vs a bare ``mujoco.Renderer`` loop; goal overhead <= 10 %.
 
@@ -39,12 +41,19 @@ def best_of(fn, repeats: int) -> float:
     return min(times)
 
 
-def action(seconds: float = 3.0, fps: float = 10.0, phase: float = 0.0) -> np.ndarray:
-    """An in-limit 3 s wave-like action (T, 10)."""
+FLAGS = np.array([True, False])  # a wave: left arm up
+
+
+def planar_action(seconds: float = 3.0, fps: float = 10.0, phase: float = 0.0) -> np.ndarray:
+    """A 3 s wave-like motion (T, 4) planar degrees; the left elbow folds to 140 deg, past the planar reach."""
     t = np.arange(int(seconds * fps)) / fps
     wave = np.sin(2 * np.pi * (t + phase))
-    planar = np.stack([60 + 15 * wave, -50 + 25 * wave, -20 - 5 * wave, 20 + 5 * wave], axis=1)
-    return planar_to_joints(planar, np.array([True, False]))
+    return np.stack([60 + 15 * wave, -90 + 50 * wave, -20 - 5 * wave, 20 + 5 * wave], axis=1)
+
+
+def action(seconds: float = 3.0, fps: float = 10.0, phase: float = 0.0) -> np.ndarray:
+    """The wave-like action (T, 10), 3D retargeting."""
+    return planar_to_joints(planar_action(seconds, fps, phase), FLAGS, fps=fps)
 
 
 def bench_physics(sim: PepperSimulator, steps: int = 3000) -> dict:
@@ -65,10 +74,22 @@ def bench_physics(sim: PepperSimulator, steps: int = 3000) -> dict:
             "ratio": base / ours}
 
 
+def bench_retarget(repeats: int = 200) -> dict:
+    planar = planar_action()
+    planar_to_joints(planar, FLAGS)  # the model geometry is read once per process
+    ours = best_of(lambda: planar_to_joints(planar, FLAGS, method="3d"), repeats)
+    base = best_of(lambda: planar_to_joints(planar, FLAGS, method="planar"), repeats)
+    return {"frames": len(planar), "retarget_3d_ms": 1e3 * ours, "retarget_planar_ms": 1e3 * base,
+            "goal_3d_ms": 2.0}
+
+
 def bench_replay(sim: PepperSimulator) -> dict:
     targets = action()
+    planar = planar_action()
     seconds = len(targets) / 10.0
     ours = best_of(lambda: sim.replay(targets, lead_in=False), 20)
+    with_3d = best_of(lambda: sim.replay(planar_to_joints(planar, FLAGS, method="3d"), lead_in=False), 20)
+    with_planar = best_of(lambda: sim.replay(planar_to_joints(planar, FLAGS, method="planar"), lead_in=False), 20)
     sim.reset()
     start = sim._state()
     plan = sim._plan_replay(targets, 10.0, lead_in=False)
@@ -76,6 +97,8 @@ def bench_replay(sim: PepperSimulator) -> dict:
     with_lead = sim.replay(targets)
     lead_wall = best_of(lambda: sim.replay(targets), 10)
     return {"action_s": seconds, "real_time_factor": seconds / ours, "bare_rollout_real_time_factor": seconds / base,
+            "with_3d_retargeting_real_time_factor": seconds / with_3d,
+            "with_planar_retargeting_real_time_factor": seconds / with_planar,
             "with_lead_in_real_time_factor": with_lead.duration / lead_wall, "goal_real_time_factor": 1000}
 
 
@@ -113,6 +136,7 @@ def main() -> None:
     sim = PepperSimulator()
     report = {
         "physics": bench_physics(sim),
+        "retarget_3s_motion": bench_retarget(),
         "replay_3s_action": bench_replay(sim),
         "actions_300": bench_many(sim),
         "render_640x480": bench_render(sim),

@@ -4,7 +4,7 @@
   (ff 2048, K = 10, l1, lr 1e-4) timed in the same run as the baseline;
 - ``sample_judge_ms``: 100 prior samples for each of 3 classes generated and judged at 3 levels;
 - ``run_s``: a whole class-specific 3-class run (60 demos) with evaluation after every demonstration.
-Targets (issue 4): <= 3 ms, <= 30 ms, <= 10 s. Times are the best of a few repeats (robust to a busy machine).
+Targets: <= 3 ms (budget 4 ms), <= 30 ms, <= 10 s. Times are the best of a few repeats (robust to a busy machine).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from vae.config import ModelConfig, TrainConfig
 from vae.strategies import make_strategy
 
 PAPER_MODEL = ModelConfig(ff_size=2048, class_statistics=False, centered_output=False, norm_first=False,
-                          time_encoding="absolute")
+                          time_encoding="absolute", phase_frames=0.0, decoder_self_attention=True)
 PAPER_TRAIN = TrainConfig(lr=1e-4, k_samples=10, recon="l1", repetitions=5, betas=(0.9, 0.999), output_lr_scale=1.0,
                           lr_decay_demos=0.0, feature_weight=0.0, standardized_loss=False)
 

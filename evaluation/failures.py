@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from evaluation.coverage import describe_collapse
 from evaluation.features import FEATURES, sequence_features
 from evaluation.intervals import Intervals, level_fraction
 from pepper_sim.motion_file import PLANAR_COLUMNS
@@ -42,8 +43,20 @@ def failure_breakdown(intervals: Intervals, label: str, angles_deg: np.ndarray, 
     }
 
 
-def describe_failures(breakdown: dict[str, Any], top: int = 3) -> str:
-    """One line for a person: the ``top`` most frequent failures, e.g. "fly: left elbow SD too low in 40 %"."""
+def describe_failures(breakdown: dict[str, Any], top: int = 3, top_share: float | None = None) -> str:
+    """One line for a person: the ``top`` most frequent failures, e.g. "fly: left elbow SD too low in 40 %", and
+    with ``top_share`` (`evaluation.coverage.spread`) a collapse: "fly: samples collapse onto one demo (93 %)"."""
+    line = _failure_line(breakdown, top)
+    collapse = None if top_share is None else describe_collapse(top_share)
+    if collapse is None:
+        return line
+    label = breakdown["label"]
+    if line.startswith(f"{label}: all "):
+        return f"{label}: {collapse}"
+    return f"{line}; {collapse}"
+
+
+def _failure_line(breakdown: dict[str, Any], top: int) -> str:
     label, level = breakdown["label"], breakdown["level"]
     items = [(frac, joint, feat, side)
              for joint, per_feat in breakdown["failures"].items()

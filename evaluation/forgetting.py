@@ -9,6 +9,9 @@ Curve-row format (produced by the teaching loop and the learner runs, consumed h
 - ``robustness`` {label: {"difficult", "medium", "easy"}: float in [0, 1]}: Sample Accuracy of
   N = 100 prior samples per evaluated class (a label may be absent while it is not yet learned);
 - ``diversity`` {label: float}: see `evaluation.diversity` (optional);
+- ``coverage`` {label: int}, ``top_share`` {label: float}, ``novelty`` {label: float}: distinct nearest
+  training demos of the samples, the largest share one takes, median distance to the nearest in degrees
+  (see `evaluation.coverage`; optional);
 - ``class_success`` {label: float}: Sample Accuracy of the test reconstructions (optional);
 - ``test_loss`` {label: float}: loss on the class's test demonstrations (optional);
 - ``train_rc``, ``train_kl`` (float): reconstruction and KL loss of the last update (optional).
@@ -27,7 +30,7 @@ import numpy as np
 from evaluation.intervals import LEVELS
 
 REQUIRED_KEYS = ("class", "demos_seen", "step", "robustness")
-PER_CLASS_KEYS = ("diversity", "class_success", "test_loss")  # optional {label: float}
+PER_CLASS_KEYS = ("diversity", "coverage", "top_share", "novelty", "class_success", "test_loss")  # {label: float}
 SCALAR_KEYS = ("train_rc", "train_kl")  # optional floats
 
 

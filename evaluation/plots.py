@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
 from evaluation.features import FEATURES, sequence_features
 from evaluation.forgetting import validate_rows
@@ -80,9 +81,11 @@ def learning_curves_figure(curve_rows: Sequence[Mapping[str, Any]], title: str |
         bottom.set_xlabel("demonstrations presented")
     axes[0, 0].set_ylabel("robustness")
     axes[1, 0].set_ylabel("test loss")
-    axes[0, -1].legend(loc="lower right", fontsize="small")
-    if title:
-        fig.suptitle(title)
+    handles, labels = axes[0, -1].get_legend_handles_labels()
+    handles += [Patch(color="0.9"), Patch(color="0.97")]
+    labels += ["this class taught", "another class taught"]
+    axes[0, -1].legend(handles, labels, loc="lower right", fontsize="small")
+    fig.suptitle(title or "Learning curves: robustness of each class and its test loss, per demonstration presented")
     return fig
 
 
@@ -120,7 +123,7 @@ def accuracy_matrix_figure(matrix: np.ndarray, classes: Sequence[str], level: st
     ax.set_xlabel("after finishing class")
     ax.set_ylabel("robustness of class")
     ax.set_title(f"accuracy matrix ({level})")
-    fig.colorbar(image, ax=ax)
+    fig.colorbar(image, ax=ax, label=f"{level} robustness")
     return fig
 
 
@@ -146,4 +149,5 @@ def feature_histograms_figure(motions: Motions, bins: int = 10) -> Figure:
     axes[0, 0].set_ylabel("sequences")
     axes[1, 0].set_ylabel("sequences")
     axes[0, -1].legend(fontsize="small")
+    fig.suptitle("Per-sequence joint features by class (mean and SD of each planar angle)")
     return fig

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
+import logging
 import pkgutil
 import sys
+import traceback
 
 from experiments import commands
 
@@ -16,6 +19,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="pepper-imitate",
         description="Feedback-driven incremental imitation learning for a simulated Pepper.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    verbosity = parser.add_mutually_exclusive_group()
+    verbosity.add_argument("-v", "--verbose", action="store_true", help="log debug messages too")
+    verbosity.add_argument("-q", "--quiet-log", action="store_true", help="log warnings and errors only")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
@@ -23,15 +30,55 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Expected failures: bad input (every project error is a ValueError), I/O such as a full disk, too large an input.
+EXPECTED_ERRORS = (ValueError, OSError, MemoryError)
+
+
+def error_line(exc: BaseException) -> str:
+    """One line for an expected failure: the message (which names file, field and value) without line breaks."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    if isinstance(exc, MemoryError):
+        return f"out of memory ({text}): the input or the configured sizes are too large"
+    if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in text:
+        return f"{exc.filename}: {text}"
+    return text
+
+
+def _version() -> str:
+    try:
+        return importlib.metadata.version("pepper-imitation")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def configure_logging(verbose: bool = False, quiet: bool = False) -> None:
+    """Log records go to stderr with a time stamp; results stay on stdout."""
+    # basicConfig adds a handler only where none is installed (a host program's or pytest's stay in place)
+    logging.basicConfig(format="%(asctime)s %(levelname)s %(name)s: %(message)s", datefmt="%H:%M:%S")
+    logging.getLogger().setLevel(logging.DEBUG if verbose else logging.WARNING if quiet else logging.INFO)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Parse arguments and run the chosen subcommand; errors of bad input exit with status 2."""
+    """Parse arguments and run the chosen subcommand.
+
+    Expected failures print one line and exit 2; anything else is a bug and keeps its traceback, with a hint.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
+    configure_logging(args.verbose, args.quiet_log)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"pepper-imitate {args.command}: error: {exc}", file=sys.stderr)
+    except EXPECTED_ERRORS as exc:
+        print(f"pepper-imitate {args.command}: error: {error_line(exc)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"pepper-imitate {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception:
+        traceback.print_exc()
+        print(f"pepper-imitate {args.command}: internal error (a bug, not bad input): please report it with the "
+              "command line and the traceback above", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from pepper_sim.bounded_read import read_bounded_text
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 
 SECTIONS = {"model": ModelConfig, "train": TrainConfig, "strategy": StrategyConfig}
@@ -55,7 +56,7 @@ def load_learner_config(path: str | os.PathLike[str]) -> dict[str, Any]:
     if not path.is_file():
         raise FileNotFoundError(f"{path}: config file not found")
     try:
-        doc = yaml.load(path.read_text(), Loader=_Loader)
-    except yaml.YAMLError as exc:
+        doc = yaml.load(read_bounded_text(path, what="config file"), Loader=_Loader)
+    except (yaml.YAMLError, RecursionError) as exc:
         raise ConfigError(f"{path}: not valid YAML ({exc})") from None
     return learner_configs(doc, str(path))

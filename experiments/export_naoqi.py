@@ -3,16 +3,22 @@
 The action is sampled from a teaching run's final checkpoint, retargeted and executed on the
 simulated Pepper; what is exported is exactly what passed the safety layer there (positions clamped
 into the joint ranges, steps limited to the URDF velocities at the motion's frame rate), one key
-frame per motion frame. The first key frame is reached ``lead_in_s`` seconds after the call (by default the simulator's
-own lead-in from the home posture), so the arms travel gently to the action's start.
+frame per motion frame. The first key frame is reached ``lead_in_s`` seconds after the call, from the home posture (arms
+hanging): by default the simulator's own lead-in (a cosine ease at a quarter of each velocity limit on
+average, at least 0.3 s, plus 0.3 s of holding), and never faster than the velocity limits allow.
 """
 
 from __future__ import annotations
 
+import json
+import logging
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+log = logging.getLogger(__name__)
+LEAD_IN_PEAK = np.pi / 2  # peak / average speed of a cosine ease
 
 
 class ExportError(ValueError):
@@ -38,40 +44,88 @@ def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...],
     }
 
 
-def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
-                  lead_in_s: float | None = None) -> dict[str, Any]:
-    """Sample ``n`` actions of ``label`` from the run's final checkpoint, execute them back to back in the
-    simulator through the safety layer, and return the angleInterpolation arguments plus provenance.
+def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: float) -> tuple[float, dict[str, Any]]:
+    """The time to reach the first key frame from ``home``, checked against the velocity limits.
 
-    ``lead_in_s`` None: the first key frame comes when it came in the simulator, after its gentle lead-in
-    move from the home posture (arms hanging) to the action's first pose.
+    ALMotion eases into a key frame smoothly; a cosine ease peaks at pi/2 times its average speed, so the
+    shortest safe lead-in is ``pi/2 * max |first - home| / velocity limit``. None takes ``default_s`` (the
+    simulator's gentler lead-in); a shorter request is stretched to the shortest safe one, with a warning.
+    Returns the seconds and the file's ``safety.lead_in`` entry.
     """
-    from experiments.teach import read_run_config
+    from pepper_sim.joints import home_vector, limit_arrays
+
+    # seconds at which the ease would peak exactly at the velocity limit of its busiest joint
+    need = float(np.max(LEAD_IN_PEAK * np.abs(np.asarray(first_rad) - home_vector()) / limit_arrays()["velocity"]))
+    shortest = float(np.ceil(need * 100.0) / 100.0)  # whole hundredths, rounded up
+    if requested_s is not None and not (np.isfinite(requested_s) and requested_s > 0):
+        raise ExportError(f"field 'lead_in_s': {requested_s!r} must be a positive number of seconds")
+    seconds = max(default_s, shortest) if requested_s is None else float(requested_s)
+    stretched = seconds < shortest
+    if stretched:
+        log.warning("--lead-in %.2f s would need %.1fx the velocity limit from home: stretched to %.2f s", seconds,
+                    shortest / seconds, shortest)
+        seconds = shortest
+    return seconds, {"from": "home", "s": seconds, "requested_s": requested_s, "stretched": stretched,
+                     "shortest_s": shortest, "peak_velocity_ratio": round(need / seconds, 4)}
+
+
+def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.ndarray], float, str]:
+    """What an export needs of any run folder (teach, train or grid trial): the learner checkpoint, each class's
+    arm-up flags and the frame rate of its judge or data, and the retargeting (the run's own unless given)."""
+    from experiments.teach import CONFIG_FILE, read_run_config
     from experiments.teach_eval import Judge
     from experiments.teach_sources import make_source
     from experiments.teach_state import LEARNER_DIR, latest_step_dir
+    from experiments.train_run import load_dataset
+    from pepper_sim.bounded_read import read_bounded_text
+    from pepper_sim.retarget import arm_up_from_majority
+
+    if (run_dir / CONFIG_FILE).is_file():
+        cfg = read_run_config(run_dir)
+        method = cfg.retarget if method is None else method
+        source = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)
+        judge = Judge.from_motions(source.judge_motions(), source.describe(), method)
+        return latest_step_dir(run_dir) / LEARNER_DIR, judge.arm_up, judge.fps, method
+    report_path = run_dir / "report.json"
+    if not (report_path.is_file() and (run_dir / "checkpoint").is_dir()):
+        raise ExportError(f"{run_dir}: not a run folder (no {CONFIG_FILE}, nor report.json and checkpoint/)")
+    try:
+        data_path = json.loads(read_bounded_text(report_path, what="report"))["data"]
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise ExportError(f"{report_path}: field 'data': unreadable ({exc})") from None
+    train = load_dataset(data_path).where(split="train")
+    return run_dir / "checkpoint", arm_up_from_majority(train), train.fps, "3d" if method is None else method
+
+
+def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
+                  lead_in_s: float | None = None, method: str | None = None) -> dict[str, Any]:
+    """Sample ``n`` actions of ``label`` from a run's final checkpoint (teach, train or grid trial run), retarget
+    them by ``method`` (None: the run's own, 3D by default), execute them back to back in the simulator through
+    the safety layer, and return the angleInterpolation arguments plus provenance.
+
+    ``lead_in_s`` None: the simulator's gentle lead-in from the home posture (see `plan_lead_in`).
+    """
     from pepper_sim.execute import execute_planar
     from pepper_sim.joints import ARM_JOINTS
+    from pepper_sim.retarget import METHODS
     from vae.data import denormalize
     from vae.strategies import Strategy
 
     run_dir = Path(run_dir)
-    cfg = read_run_config(run_dir)
+    if method is not None and method not in METHODS:
+        raise ExportError(f"field 'retarget': {method!r} is not one of {list(METHODS)}")
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ExportError(f"field 'n': {n!r} must be an integer >= 1")
-    step_dir = latest_step_dir(run_dir)
-    learner = Strategy.load(step_dir / LEARNER_DIR)
+    checkpoint, arm_up, fps, method = run_context(run_dir, method)
+    learner = Strategy.load(checkpoint)
     if label not in learner.classes:
-        raise ExportError(f"{step_dir}: field 'label': {label!r} has not been taught (classes {learner.classes})")
-    source = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)
-    judge = Judge.from_motions(source.judge_motions(), source.describe())
+        raise ExportError(f"{checkpoint}: field 'label': {label!r} has not been taught (classes {learner.classes})")
     x, lengths = learner.sample(label, n, seed)
     deg = denormalize(x)
     planar = np.concatenate([deg[i, :k] for i, k in enumerate(lengths.tolist())])
-    result = execute_planar(planar, judge.arm_up[label], fps=judge.fps)
-    lead_in_s = result.lead_in_s if lead_in_s is None else lead_in_s
-    doc = angle_interpolation_args(result.commanded_rad, tuple(ARM_JOINTS), judge.fps, lead_in_s)
-    doc.update(label=label, samples=n, seed=seed, fps=judge.fps, lead_in_s=lead_in_s, run=str(run_dir),
-               checkpoint=step_dir.name, safety=result.safety.to_dict())
+    result = execute_planar(planar, arm_up.get(label), fps=fps, method=method)
+    lead_in_s, lead_in = plan_lead_in(result.commanded_rad[0], lead_in_s, result.lead_in_s)
+    doc = angle_interpolation_args(result.commanded_rad, tuple(ARM_JOINTS), fps, lead_in_s)
+    doc.update(label=label, samples=n, seed=seed, fps=fps, lead_in_s=lead_in_s, retarget=method, run=str(run_dir),
+               checkpoint=str(checkpoint.relative_to(run_dir)), safety={**result.safety.to_dict(), "lead_in": lead_in})
     return doc
-

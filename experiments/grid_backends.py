@@ -18,6 +18,8 @@ from typing import Any
 from experiments.grid_trial import run_trial
 
 BACKENDS = ("local", "ray")
+# A Ray trial whose worker or node dies is restarted this many times (from scratch: a trial is deterministic).
+RAY_TRIAL_RETRIES = 3
 OnDone = Callable[[dict[str, Any]], None]
 
 
@@ -97,7 +99,8 @@ def run_ray(
             param_space={"trial": tune.grid_search(payloads)},
             tune_config=tune.TuneConfig(max_concurrent_trials=workers),
             run_config=tune.RunConfig(storage_path=str(storage.resolve()), name="grid", verbose=0,
-                                      callbacks=[_Collect()]),
+                                      callbacks=[_Collect()],
+                                      failure_config=tune.FailureConfig(max_failures=RAY_TRIAL_RETRIES)),
         )
         for res in tuner.fit():
             if res.error is not None:

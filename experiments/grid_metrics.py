@@ -1,9 +1,9 @@
 """A train run's learning curve -> the figures a grid trial is judged by (S5/S10/S15/S20, final, forgetting).
 
 Curve rows are owner C's format (see `evaluation.forgetting`): one per presented demonstration, with
-``class``, ``demos_seen``, ``robustness`` {label: {difficult, medium, easy}}, ``diversity``,
-``class_success`` and ``test_loss`` {label: float}. "S_k of class c" is the state after the k-th
-demonstration of c: the last row of c with ``demos_seen <= k`` (None when c never got k demonstrations).
+``class``, ``demos_seen``, ``robustness`` {label: {difficult, medium, easy}}, ``diversity``, ``coverage``,
+``top_share``, ``novelty``, ``class_success`` and ``test_loss`` {label: float}. "S_k of class c" is the state after
+the k-th demonstration of c: the last row of c with ``demos_seen <= k`` (None when c never got k demonstrations).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from evaluation.forgetting import forgetting
 from evaluation.intervals import LEVELS
 
 CHECKPOINTS = (5, 10, 15, 20)
+SAMPLE_FIGURES = ("diversity", "coverage", "top_share", "novelty")  # how the samples spread (evaluation.coverage)
 
 
 def row_at(curve: list[dict[str, Any]], label: str, k: int) -> dict[str, Any] | None:
@@ -27,7 +28,8 @@ def row_at(curve: list[dict[str, Any]], label: str, k: int) -> dict[str, Any] | 
 
 
 def class_figures(curve: list[dict[str, Any]], label: str) -> dict[str, Any]:
-    """Per-class figures: robustness (3 levels), class success, diversity, test loss at each S_k and at the end."""
+    """Per-class figures: robustness (3 levels), class success, diversity, coverage, top share, novelty, test loss at
+    each S_k and at the end."""
     out: dict[str, Any] = {}
     for k in CHECKPOINTS:
         row = row_at(curve, label, k)
@@ -50,7 +52,8 @@ def summarize_curve(curve: list[dict[str, Any]], classes: list[str], level: str)
     for lv in LEVELS:
         table[f"final_robustness_{lv}"] = _mean([_get(per_class[c]["final"], "robustness", lv) for c in classes])
     table["final_class_success"] = _mean([_get(per_class[c]["final"], "class_success") for c in classes])
-    table["final_diversity"] = _mean([_get(per_class[c]["final"], "diversity") for c in classes])
+    for name in SAMPLE_FIGURES:
+        table[f"final_{name}"] = _mean([_get(per_class[c]["final"], name) for c in classes])
     table["final_test_loss"] = _mean([_get(per_class[c]["final"], "test_loss") for c in classes])
     table["forgetting"] = _mean(list(forgetting(curve, classes, level).values()))
     return {"per_class": per_class, "table": table}
@@ -61,7 +64,7 @@ def _figures(row: dict[str, Any], label: str) -> dict[str, Any]:
     return {
         "robustness": None if rob is None else {lv: float(rob[lv]) for lv in LEVELS},
         "class_success": _opt(row.get("class_success", {}).get(label)),
-        "diversity": _opt(row.get("diversity", {}).get(label)),
+        **{name: _opt(row.get(name, {}).get(label)) for name in SAMPLE_FIGURES},
         "test_loss": _opt(row.get("test_loss", {}).get(label)),
     }
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +33,8 @@ import yaml
 
 from evaluation.intervals import LEVELS
 from experiments.config_io import _Loader as YamlLoader  # the learner YAML's loader: reads 1e-3 as a float
+from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.labels import LABEL_RULE, is_label
 from pepper_sim.shared_data import icdl2022_dir
 from vae.config import STRATEGIES, ModelConfig, StrategyConfig, TrainConfig
 from vae.strategies import (
@@ -45,6 +48,7 @@ from vae.strategies import (
 # (`experiments.config_io`); here `strategy` names the strategy itself.
 SECTIONS = {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}
 TOP_KEYS = ("strategy", "classes", "demos")
+MAX_TRIALS = 100_000  # the paper's full grid is 10368
 DEFAULT_CLASSES = ("dance", "fly", "wave")
 
 
@@ -102,8 +106,14 @@ class GridSpec:
                     raise GridSpecError(f"{where}.{key}: {values!r} must be a non-empty list of values")
                 _split_key(key, where)
 
+    def size(self) -> int:
+        """How many (config, seed) points the grid spells out, counted without expanding it."""
+        return len(self.seeds) * sum(math.prod(len(v) for v in axes.values()) for axes in self.grid or ({},))
+
     def trials(self) -> list[Trial]:
         """Every (config, seed) of the grid once, in spec order; configs are built and validated here."""
+        if self.size() > MAX_TRIALS:
+            raise GridSpecError(f"{self.source}: field 'grid': {self.size()} trials exceed the maximum of {MAX_TRIALS}")
         seen: dict[str, Trial] = {}
         for i, axes in enumerate(self.grid or ({},)):
             keys = list(axes)
@@ -147,10 +157,8 @@ def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | 
 def read_yaml_mapping(path: Path, what: str, known: tuple[str, ...]) -> dict[str, Any]:
     """A YAML file's top-level mapping (1e-3 read as a float); missing file, bad YAML or unknown keys raise."""
     try:
-        raw = yaml.load(path.read_text(), Loader=YamlLoader)
-    except (FileNotFoundError, IsADirectoryError):
-        raise FileNotFoundError(f"{path}: {what} not found (or not a file)") from None
-    except yaml.YAMLError as exc:
+        raw = yaml.load(read_bounded_text(path, what=what), Loader=YamlLoader)
+    except (yaml.YAMLError, RecursionError) as exc:
         raise GridSpecError(f"{path}: not valid YAML ({exc})") from None
     if not isinstance(raw, dict):
         raise GridSpecError(f"{path}: top level must be a mapping, got {type(raw).__name__}")
@@ -182,8 +190,9 @@ def resolve_params(settings: dict[str, Any], seed: int, where: str) -> dict[str,
     if strategy not in STRATEGIES:
         raise GridSpecError(f"{where}: field 'strategy': {strategy!r} is not one of {STRATEGIES}")
     classes = settings.get("classes", list(DEFAULT_CLASSES))
-    if not isinstance(classes, list) or not classes or not all(isinstance(c, str) and c for c in classes):
-        raise GridSpecError(f"{where}: field 'classes': {classes!r} must be a non-empty list of labels")
+    if not isinstance(classes, list) or not classes or not all(is_label(c) for c in classes):
+        raise GridSpecError(f"{where}: field 'classes': {classes!r} must be a non-empty list of labels "
+                            f"(ASCII {LABEL_RULE})")
     demos = settings.get("demos")
     if demos is not None and (not isinstance(demos, int) or isinstance(demos, bool) or demos < 1):
         raise GridSpecError(f"{where}: field 'demos': {demos!r} must be null or an integer >= 1")

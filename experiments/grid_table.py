@@ -17,7 +17,7 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from experiments.grid_metrics import CHECKPOINTS
+from experiments.grid_metrics import CHECKPOINTS, SAMPLE_FIGURES
 from experiments.grid_spec import SECTIONS, Trial
 from pepper_sim.atomic_io import write_json, write_text
 
@@ -144,7 +144,8 @@ def format_best(best: dict[str, Any], level: str) -> str:
 def _figure_keys() -> list[str]:
     keys = [f"{name}_S{k}" for name in ("robustness", "class_success", "diversity") for k in CHECKPOINTS]
     keys += [f"final_robustness_{lv}" for lv in ("difficult", "medium", "easy")]
-    return [*keys, "final_class_success", "final_diversity", "final_test_loss", "forgetting", "time_s"]
+    return [*keys, "final_class_success", *(f"final_{name}" for name in SAMPLE_FIGURES), "final_test_loss",
+            "forgetting", "time_s"]
 
 
 def _is_figure(key: str) -> bool:

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from pepper_sim.atomic_io import sweep_temporaries
 from pepper_sim.motion_file import Motions
 
 
@@ -24,6 +25,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     from vae.config import ModelConfig, StrategyConfig, TrainConfig
 
     torch.set_num_threads(1)
+    sweep_temporaries(payload["run_dir"])  # what a killed earlier attempt of this trial left
     params = payload["params"]
     t0 = time.perf_counter()
     data = first_demos(load_dataset(payload["data"]), params["demos"])

@@ -7,6 +7,8 @@ aggregated per experiment and axis value, and written under the output folder:
 
 - ``reproduction.json``: every aggregated figure and curve (mean and population SD over seeds);
 - ``table1.md``; ``fig4.png``, ``fig5.png``, ``fig6.png``;
+- ``tradeoff.png``: robustness (medium) against diversity over sampling temperatures for class-specific and
+  replay-continuous, with the real test demonstrations as a point (`experiments.reproduce_tradeoff`);
 - ``paper_comparison.md``: our numbers beside the paper's, and the differences that stay;
 - ``trials/``, ``results.csv``, ``results.json``: the underlying grid.
 """
@@ -118,8 +120,9 @@ def reproduce(
     log: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run every experiment of `config` over `seeds` seeds on `data`; write the tables, figures and comparison."""
-    from experiments.reproduce_plots import plot_fig4, plot_fig5, plot_fig6
-    from experiments.reproduce_report import write_paper_comparison, write_table1
+    from evaluation.report_page import ReportPage, write_report_page
+    from experiments.reproduce_plots import plot_fig4, plot_fig5, plot_fig6, plot_tradeoff
+    from experiments.reproduce_report import table1_lines, write_paper_comparison, write_table1
 
     if seeds < 1:
         raise ValueError(f"seeds: {seeds} must be >= 1")
@@ -142,6 +145,14 @@ def reproduce(
         "wall_s": round(time.perf_counter() - t0, 3),
         "experiments": experiments,
     }
+    runs = tradeoff_runs(per_exp, outcome.results)
+    if runs:
+        from experiments.grid_trial import first_demos
+        from experiments.reproduce_tradeoff import tradeoff
+        from experiments.train_run import load_dataset
+
+        summary["tradeoff"] = tradeoff(runs, first_demos(load_dataset(data), config.demos))
+        plot_tradeoff(out / "tradeoff.png", summary["tradeoff"])
     write_json(out / "reproduction.json", summary)
     if "table1" in experiments:
         write_table1(out / "table1.md", experiments["table1"], config.level)
@@ -151,8 +162,26 @@ def reproduce(
         plot_fig5(out / "fig5.png", experiments["fig5"])
     if "fig6" in experiments:
         plot_fig6(out / "fig6.png", experiments["fig6"], config.level)
-    write_paper_comparison(out / "paper_comparison.md", summary)
+    differences = write_paper_comparison(out / "paper_comparison.md", summary)
+    figures = [(name, f"{name}.png") for name in ("fig4", "fig5", "fig6", "tradeoff")
+               if (out / f"{name}.png").is_file()]
+    write_report_page(out, ReportPage(
+        title=f"Reproduction {out.name}: {summary['seeds']} seed(s), {summary['trials']} trials",
+        notes=f"Data {summary['data']}; robustness level {summary['level']}; mean ± SD over seeds, the paper's value "
+              "in brackets; paper_comparison.md checks each claim of the paper's text.",
+        tables=[("Table I", "\n".join(table1_lines(experiments["table1"], config.level, with_paper=True)))]
+        if "table1" in experiments else [],
+        images=figures, hints=differences,
+        settings={k: summary[k] for k in ("data", "seeds", "level", "demos", "trials", "wall_s")}))
     return summary
+
+
+def tradeoff_runs(per_exp: dict[str, list[Trial]],
+                  results: dict[str, dict[str, Any]]) -> dict[str, list[tuple[Trial, dict[str, Any]]]]:
+    """The trials the trade-off curve samples: Fig. 5's class-specific VAEs and Fig. 6's replay-continuous runs."""
+    runs = {"class-specific": [t for t in per_exp.get("fig5", []) if t.params["strategy"] == "class-specific"],
+            "replay-continuous": [t for t in per_exp.get("fig6", []) if t.params["strategy"] == "replay-continuous"]}
+    return {name: [(t, results[t.trial_id]) for t in trials] for name, trials in runs.items() if trials}
 
 
 def aggregate_experiment(exp: Experiment, trials: list[Trial], results: dict[str, dict[str, Any]]) -> dict[str, Any]:

@@ -53,6 +53,23 @@ def plot_fig6(path: Path, fig6: dict[str, Any], level: str) -> Path:
     return _save(fig, path)
 
 
+def plot_tradeoff(path: Path, tradeoff: dict[str, Any]) -> Path:
+    """Robustness against diversity over the sampling temperatures, per strategy, and the real test demos' point."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.8, 4.4))
+    for name, curve in tradeoff["strategies"].items():
+        ax.plot(curve["diversity"], curve["robustness"], marker="o", label=name)
+        for t, x, y in zip(tradeoff["temperatures"], curve["diversity"], curve["robustness"], strict=True):
+            ax.annotate(f"T={t:g}", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    real = tradeoff["real"]
+    ax.plot([real["diversity"]], [real["robustness"]], marker="*", markersize=14, linestyle="none", color="black",
+            label="real test demos")
+    ax.set_xlim(left=0)
+    _style(ax, "robustness vs diversity over temperatures", "diversity (1 = as varied as the real demos)",
+           f"robustness ({tradeoff['level']})", ylim=(0, 1.02))
+    return _save(fig, path)
+
+
 def _pyplot() -> Any:
     import matplotlib
 

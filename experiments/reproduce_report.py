@@ -65,8 +65,8 @@ def table1_lines(table1: dict[str, Any], level: str, *, with_paper: bool) -> lis
     return lines
 
 
-def write_paper_comparison(path: Path, summary: dict[str, Any]) -> Path:
-    """paper_comparison.md: every section that was reproduced, then the differences that stay."""
+def write_paper_comparison(path: Path, summary: dict[str, Any]) -> list[str]:
+    """paper_comparison.md: every section that was reproduced, then the differences that stay (returned)."""
     exps = summary["experiments"]
     level = summary["level"]
     claims: list[tuple[str, str, bool]] = []
@@ -90,9 +90,11 @@ def write_paper_comparison(path: Path, summary: dict[str, Any]) -> Path:
         parts += _fig6_section(exps["fig6"], exps.get("fig5"), level, claims)
     differ = [(paper, ours) for paper, ours, holds in claims if not holds]
     parts += ["", "## Differences that stay", ""]
-    parts += [f"- Paper: {paper} Ours: {ours}" for paper, ours in differ] or ["- Every checked claim holds."]
+    stay = [f"Paper: {paper} Ours: {ours}" for paper, ours in differ]
+    parts += [f"- {line}" for line in stay] or ["- Every checked claim holds."]
     parts += ["", "Differences of method:", ""] + [f"- {note}" for note in METHOD_NOTES]
-    return write_text(path, "\n".join(parts) + "\n")
+    write_text(path, "\n".join(parts) + "\n")
+    return stay
 
 
 def _table1_section(table1: dict[str, Any], level: str, claims: list) -> list[str]:

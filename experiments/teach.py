@@ -12,6 +12,7 @@ writes (only the ``timing`` section differs).
 from __future__ import annotations
 
 import json
+import logging
 import sys
 import time
 from collections.abc import Iterator
@@ -22,6 +23,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from experiments.progress import ProgressLog
 from experiments.teach_config import TeachConfig
 from experiments.teach_eval import Judge, evaluate_step, progress_line
 from experiments.teach_sources import EVAL_TAG, DemoSource, derive_seed, make_source
@@ -30,15 +32,21 @@ from experiments.teach_state import (
     LEARNER_DIR,
     ResumeError,
     TeachState,
+    has_checkpoint,
     latest_step_dir,
     load_state,
+    run_lock,
     save_checkpoint,
+    sweep_run_folder,
 )
 from pepper_sim.atomic_io import write_json
 from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
 CONFIG_FILE = "teach_config.json"
+REHEARSAL_SLACK = 0.03  # a finished class is rehearsed once its medium robustness is this far below its best so far
+REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
+log = logging.getLogger(__name__)
 
 
 def default_run_dir() -> Path:
@@ -74,11 +82,13 @@ class TeachSession:
         self.stages: dict[str, float] = {}  # wall-clock seconds per stage of this session (report's timing)
         self.source = source or make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos,
                                             cfg.heldout_demos, run_dir)
+        log.info("judge: %s", self.source.describe())
         with self.timed("judge"):
-            self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe())
+            self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe(), cfg.retarget)
         self.evaluator = self.judge.evaluator(cfg.n_samples, derive_seed(cfg.seed, EVAL_TAG))
-        accept = make_accept(self.judge.intervals)
-        self.learner = build_learner(cfg, accept) if learner is None else Strategy.load(learner, accept)
+        self.learner = build_learner(cfg, None) if learner is None else Strategy.load(learner)
+        # the replay filter: the judge's intervals at the learner's own accept level
+        self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)
         self.sim = PepperSimulator()
 
     @contextmanager
@@ -96,18 +106,28 @@ class TeachSession:
 
         cfg, state = self.cfg, self.state
         total = sum(f["demos"] for f in state.finished) + (len(cfg.classes) - len(state.finished)) * cfg.max_demos
-        # The bar only on a terminal; the progress lines go to stdout either way.
-        with tqdm(total=total, initial=len(state.curve), disable=not (progress and sys.stderr.isatty()),
-                  unit="demo", leave=False, dynamic_ncols=True) as bar:
+        log.info("teach %s: classes %s, strategy %s, target %.2f medium for %d in a row, at most %d demos per class, "
+                 "%d samples (%d executed, %s retargeting), seed %d%s", self.run_dir, ",".join(cfg.classes),
+                 cfg.strategy, cfg.target, cfg.consecutive, cfg.max_demos, cfg.n_samples, cfg.n_executed,
+                 cfg.retarget, cfg.seed, "" if self.resumed_at is None else f", resumed at step {self.resumed_at}")
+        # A bar on a terminal; elsewhere a log line every few seconds with an estimate of the time left.
+        tty = progress and sys.stderr.isatty()
+        ticker = ProgressLog(len(state.curve), "demonstrations (at most)") if progress and not tty else None
+        with tqdm(total=total, initial=len(state.curve), disable=not tty, unit="demo", leave=True,
+                  dynamic_ncols=True) as bar:
             while state.class_index < len(cfg.classes):
                 label = cfg.classes[state.class_index]
                 row = self._present(label)
                 bar.update(1)
-                if progress:
+                if tty:
                     tqdm.write(progress_line(row, cfg.target))
+                elif progress:
+                    log.info("%s", progress_line(row, cfg.target))
                 if row["class_done"]:
                     bar.total -= cfg.max_demos - row["demos_seen"]
                     bar.refresh()
+                if ticker is not None:
+                    ticker.update(len(state.curve), bar.total)
         return write_outputs(self)
 
     def _present(self, label: str) -> dict[str, Any]:
@@ -120,6 +140,11 @@ class TeachSession:
         state.step += 1
         state.demos_seen += 1
         row = evaluate_step(self, label, losses)
+        rehearsed = self._rehearse(row, [normalize(demo.sequence(0))], label)
+        if rehearsed:
+            before = {lab: row["robustness"][lab]["medium"] for lab in rehearsed}
+            row = evaluate_step(self, label, losses)
+        row["rehearsed"] = {lab: {"updates": n, "medium_before": before[lab]} for lab, n in rehearsed.items()}
         medium = row["robustness"][label]["medium"]
         state.streak = state.streak + 1 if medium >= cfg.target else 0
         available = self.source.count(label)
@@ -142,16 +167,44 @@ class TeachSession:
         return row
 
 
+    def _rehearse(self, row: dict[str, Any], sequences: list[Any], label: str) -> dict[str, int]:
+        """The loop's feedback on finished classes: while one's medium robustness is more than REHEARSAL_SLACK below
+        its best so far, rehearse it beside the demonstration of ``label`` just presented (REHEARSAL_CHUNK updates,
+        re-judged after each chunk), up to REHEARSAL_BUDGET updates per class; returns the updates spent per class."""
+        best = {f["class"]: max([r["robustness"][f["class"]]["medium"] for r in self.state.curve
+                                 if f["class"] in r["robustness"]] + [row["robustness"][f["class"]]["medium"]])
+                for f in self.state.finished}
+        robustness, spent = row["robustness"], {}
+        for _ in range(REHEARSAL_BUDGET // REHEARSAL_CHUNK):
+            slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - REHEARSAL_SLACK]
+            with self.timed("update"):
+                made = {lab: self.learner.rehearse(lab, REHEARSAL_CHUNK, sequences, label) for lab in slipping}
+            if not any(made.values()):
+                break
+            for lab, n in made.items():
+                spent[lab] = spent.get(lab, 0) + n
+            with self.timed("judge_commands"):
+                robustness = self.evaluator(self.learner)["robustness"]
+        return {lab: n for lab, n in spent.items() if n}
+
+
 def run_teach(cfg: TeachConfig, run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
-    """Start a new run in ``run_dir`` (must not hold one already) and teach the whole curriculum."""
+    """Start a new run in ``run_dir`` (must not hold one already) and teach the whole curriculum.
+
+    Everything is validated before the folder is claimed, so bad settings leave nothing behind.
+    """
     run_dir = Path(run_dir)
     if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
         raise ResumeError(f"{run_dir}: already holds a teaching run; continue it with --resume {run_dir} "
                           "or choose another --out")
-    # Bad data fails here, before the run folder is claimed.
+    if cfg.learner_config is not None:
+        from experiments.config_io import load_learner_config
+
+        load_learner_config(cfg.learner_config)
     source = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)
-    write_json(run_dir / CONFIG_FILE, cfg.to_dict())
-    return TeachSession(cfg, run_dir, TeachState(), None, source).teach(progress)
+    with run_lock(run_dir):
+        write_json(run_dir / CONFIG_FILE, cfg.to_dict())
+        return TeachSession(cfg, run_dir, TeachState(), None, source).teach(progress)
 
 
 def read_run_config(run_dir: Path) -> TeachConfig:
@@ -169,7 +222,9 @@ def resume_teach(run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
     """Continue an interrupted run from its latest checkpoint with the settings it was started with."""
     run_dir = Path(run_dir)
     cfg = read_run_config(run_dir)
-    if not (run_dir / CHECKPOINT_DIR).exists():
-        return TeachSession(cfg, run_dir, TeachState(), None).teach(progress)
-    step_dir = latest_step_dir(run_dir)
-    return TeachSession(cfg, run_dir, load_state(step_dir), step_dir / LEARNER_DIR).teach(progress)
+    with run_lock(run_dir):
+        sweep_run_folder(run_dir)
+        if not has_checkpoint(run_dir):  # killed before its first complete checkpoint: start over
+            return TeachSession(cfg, run_dir, TeachState(), None).teach(progress)
+        step_dir = latest_step_dir(run_dir)
+        return TeachSession(cfg, run_dir, load_state(step_dir), step_dir / LEARNER_DIR).teach(progress)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from pepper_sim.labels import LABEL_RULE, is_label
+from pepper_sim.retarget import METHODS as RETARGET_METHODS
 from vae.config import STRATEGIES
 
 
@@ -40,7 +42,7 @@ class TeachConfig:
     heldout_demos: int = 10
     # Optional learner YAML (model/train/strategy sections, read by experiments.config_io).
     learner_config: str | None = None
-    # Write RUN/videos/<label>.mp4 (demonstrator | robot) at the end.
+    # Write RUN/videos/<label>.mp4 (demonstration | robot reconstruction | robot sample) at the end.
     videos: bool = True
     # Size of each video panel in pixels (the video is twice as wide).
     video_width: int = 320
@@ -48,11 +50,14 @@ class TeachConfig:
     video_height: int = 240
     # Torch intra-op threads (1 keeps runs bit-for-bit reproducible and leaves cores to the simulator).
     threads: int = 1
+    # Retargeting of the performed samples: "3d" (the picture in 3D) or "planar" (arms in the frontal plane).
+    retarget: str = "3d"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "classes", tuple(self.classes))
-        if not self.classes or any(not isinstance(c, str) or not c for c in self.classes):
-            raise TeachConfigError(f"field 'classes': need one or more non-empty labels, got {self.classes!r}")
+        if not self.classes or not all(is_label(c) for c in self.classes):
+            raise TeachConfigError(f"field 'classes': need one or more labels (ASCII {LABEL_RULE}), got "
+                                   f"{self.classes!r}")
         if len(set(self.classes)) != len(self.classes):
             raise TeachConfigError(f"field 'classes': labels repeat in {self.classes!r}")
         if self.strategy not in STRATEGIES:
@@ -65,6 +70,8 @@ class TeachConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise TeachConfigError(f"field {name!r}: {value!r} must be an integer >= {low}")
+        if self.retarget not in RETARGET_METHODS:
+            raise TeachConfigError(f"field 'retarget': {self.retarget!r} is not one of {RETARGET_METHODS}")
         if self.n_executed > self.n_samples:
             raise TeachConfigError(f"field 'n_executed': {self.n_executed} exceeds n_samples={self.n_samples}")
         if self.consecutive > self.max_demos:

@@ -6,10 +6,10 @@ the same seeded samples again, replays the first K through the safety layer on t
 and scores the trajectories it measured (mapped back to planar angles), and explains what fails.
 
 The executed motion is judged twice: against the same intervals as the commands (what the person
-did; people fold their elbows to 180 deg, Pepper stops at 89.5, so classes with deep folds cannot
-pass), and against ``reachable`` intervals, fit on the judge's demonstrations clipped into the
-planar angles Pepper's joints can show (`pepper_sim.retarget.planar_range_deg`): does the robot
-perform the class as well as its body allows?
+did), and against ``reachable`` intervals, fit on the pictures of the judge's demonstrations as the
+robot can show them (retargeted by the run's method and clamped into the joint ranges): does the
+robot perform the class as well as its body allows? With the planar method (elbows in the frontal
+plane stop at 89.5 deg, people fold to 180) the two differ; with the 3D method they nearly agree.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from evaluation.intervals import LEVELS, Intervals
 from experiments.learner_eval import LearnerEvaluator
 from pepper_sim.joints import limit_arrays
 from pepper_sim.motion_file import Motions
-from pepper_sim.retarget import arm_up_from_majority, planar_range_deg
+from pepper_sim.retarget import arm_up_from_majority, picture_deg
 from pepper_sim.safety import summarize_reports
 from vae.data import denormalize
 
@@ -43,19 +43,23 @@ class Judge:
     heldout: Motions  # held-out demonstrations: class success and test loss
     arm_up: dict[str, np.ndarray]  # per class (2,) bool: the robot's arms up or down (training-frame majority)
     source: str  # where the judge's demonstrations come from, in words
-    reachable: Intervals  # the same demonstrations clipped into the planar angles Pepper's joints can show
+    reachable: Intervals  # the same demonstrations as the robot's retargeting can show them
 
     @classmethod
-    def from_motions(cls, motions: Motions, source: str) -> Judge:
-        """Fit the intervals on the ``train`` split; hold out the ``test`` split."""
+    def from_motions(cls, motions: Motions, source: str, method: str = "3d") -> Judge:
+        """Fit the intervals on the ``train`` split; hold out the ``test`` split; ``method``: the retargeting
+        whose reach the ``reachable`` intervals describe."""
+        from pepper_sim.execute import retarget_motions
+
         train = motions.where(split="train")
+        majority = arm_up_from_majority(train)
         limits = limit_arrays()
-        box = planar_range_deg(limits["lower"], limits["upper"])
-        valid = np.arange(train.angles_deg.shape[1])[None, :, None] < train.lengths[:, None, None]
-        clipped = np.where(valid, np.clip(train.angles_deg, box[:, 0], box[:, 1]), 0.0)
+        shown = [picture_deg(np.clip(q, limits["lower"], limits["upper"]))[0]
+                 for q in retarget_motions(train, majority, method)]
+        reachable = Motions.from_sequences(shown, train.labels.tolist(), fps=train.fps)
         return cls(Intervals.fit(train.angles_deg, train.lengths, train.labels), train,
-                   motions.where(split="test"), arm_up_from_majority(train), source,
-                   Intervals.fit(clipped, train.lengths, train.labels))
+                   motions.where(split="test"), majority, source,
+                   Intervals.fit(reachable.angles_deg, reachable.lengths, reachable.labels))
 
     @property
     def fps(self) -> float:
@@ -83,7 +87,7 @@ def execute(session: TeachSession, label: str, deg: np.ndarray, lengths: np.ndar
     measured = np.zeros_like(deg, dtype=np.float32)
     reports = []
     for i, n in enumerate(lengths.tolist()):
-        result = execute_planar(deg[i, :n], up, fps=session.judge.fps, sim=session.sim)
+        result = execute_planar(deg[i, :n], up, fps=session.judge.fps, sim=session.sim, method=session.cfg.retarget)
         measured[i, :n] = result.planar_deg[:n]
         reports.append(result.safety)
         session.state.motors.add(result.commanded_rad)
@@ -113,7 +117,7 @@ def evaluate_step(session: TeachSession, label: str, losses: dict[str, float]) -
             deg = denormalize(x)
             breakdown = failure_breakdown(session.judge.intervals, lab, deg, lengths, HINT_LEVEL)
         extra["failures"][lab] = breakdown
-        extra["hint"][lab] = describe_failures(breakdown)
+        extra["hint"][lab] = describe_failures(breakdown, top_share=row["top_share"][lab])
         k = cfg.n_executed
         with session.timed("execute"):
             executed = execute(session, lab, deg[:k], lengths[:k])

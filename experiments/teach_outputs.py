@@ -10,12 +10,14 @@ uninterrupted run and a resumed one.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evaluation.forgetting import accuracy_matrix, forgetting
 from evaluation.plots import plot_accuracy_matrix, plot_learning_curves
+from evaluation.report_page import ReportPage, write_report_page
 from experiments.teach_state import MotorRange
 from pepper_sim.atomic_io import write_json, write_text
 
@@ -43,6 +45,10 @@ def class_summary(session: TeachSession, forgot: dict[str, float]) -> dict[str, 
             "executed_robustness": final["executed_robustness"][label],
             "executed_reachable": final["executed_reachable"][label],
             "diversity": final["diversity"][label],
+            "coverage": final["coverage"][label],
+            "top_share": final["top_share"][label],
+            "novelty": final["novelty"][label],
+            "novelty_real": session.evaluator.real.get(label, {}).get("novelty"),
             "class_success": final["class_success"][label],
             "test_loss": final["test_loss"][label],
             "safety_rate": final["safety_rate"][label],
@@ -54,17 +60,22 @@ def class_summary(session: TeachSession, forgot: dict[str, float]) -> dict[str, 
 def summary_table(classes: dict[str, dict[str, Any]]) -> str:
     """The per-class summary as a Markdown table (also what `teach` prints)."""
     lines = ["| class | demos | target reached | m when done | robustness d / m / e | executed m | in reach m "
-             "| diversity | class success | safety rate | forgetting |",
-             "|---|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| diversity | coverage (top share) | novelty (real) | class success | safety rate | forgetting |",
+             "|---|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for label, s in classes.items():
         r = s["robustness"]
         lines.append(f"| {label} | {s['demos']} | {'yes' if s['reached_target'] else 'no'} | "
                      f"{s['medium_when_done']:.2f} | "
                      f"{r['difficult']:.2f} / {r['medium']:.2f} / {r['easy']:.2f} | "
                      f"{s['executed_robustness']['medium']:.2f} | {s['executed_reachable']['medium']:.2f} | "
-                     f"{s['diversity']:.2f} | {s['class_success']:.2f} | "
+                     f"{s['diversity']:.2f} | {s['coverage']} ({100 * s['top_share']:.0f} %) | "
+                     f"{s['novelty']:.1f} ({_one(s['novelty_real'])}) | {s['class_success']:.2f} | "
                      f"{s['safety_rate']:.2f} | {s['forgetting']:.2f} |")
     return "\n".join(lines)
+
+
+def _one(value: float | None) -> str:
+    return "-" if value is None else f"{value:.1f}"
 
 
 def summary_markdown(report: dict[str, Any]) -> str:
@@ -87,8 +98,11 @@ def summary_markdown(report: dict[str, Any]) -> str:
         f"{cfg['n_executed']} replayed in MuJoCo through the safety layer and judged on the measured motion (in "
         "reach: against intervals of the judge's demonstrations clipped to the angles Pepper can show); safety "
         "rate: fraction of those the safety layer passed unchanged and without self-collision; class success: "
-        "reconstructions of the held-out demonstrations (medium); m when done: medium robustness when the class "
-        "ended; the other columns are after the whole curriculum; forgetting: best minus final medium robustness.",
+        "reconstructions of the held-out demonstrations (medium); coverage: distinct demonstrations of the judge that "
+        "are some sample's nearest (top share: the most any one takes); novelty: median distance in degrees from a "
+        "sample to its nearest demonstration (copies score 0; in brackets the held-out demonstrations' own); m when "
+        "done: medium robustness when the class ended; the other columns are after the whole curriculum; forgetting: "
+        "best minus final medium robustness.",
         "",
         f"Judge: {report['judge']['source']}.",
         "",
@@ -98,11 +112,14 @@ def summary_markdown(report: dict[str, Any]) -> str:
         "",
         f"Wall time of this session: {report['timing']['wall_s']:.0f} s.",
         "",
-        "Outputs: `report.json`, " + ", ".join(f"`{p}`" for p in report["plots"].values())
+        "Outputs: `report.html`, `report.json`, " + ", ".join(f"`{p}`" for p in report["plots"].values())
         + "".join(f", `{v['path']}`" for v in report["videos"].values()) + ", `checkpoint/`.",
         "",
     ]
     return "\n".join(lines)
+
+
+VIDEO_CAPTION = "the first demonstration (mirrored), the robot performing its reconstruction, and a new sample"
 
 
 def write_outputs(session: TeachSession) -> dict[str, Any]:
@@ -147,4 +164,21 @@ def write_outputs(session: TeachSession) -> dict[str, Any]:
     report["timing"]["wall_s"] = round(time.perf_counter() - session.started, 3)
     write_json(run_dir / REPORT_FILE, report)
     write_text(run_dir / SUMMARY_FILE, summary_markdown(report))
+    write_report_page(run_dir, teach_page(report, run_dir))
     return report
+
+
+def teach_page(report: dict[str, Any], run_dir: Path) -> ReportPage:
+    """What ``report.html`` shows of a teaching run: summary, hints of the last evaluation, plots, videos."""
+    last = report["curve"][-1] if report["curve"] else {}
+    hints = [h for h in (last.get("hint") or {}).values() if h]
+    return ReportPage(
+        title=f"Teaching run {run_dir.name}",
+        notes=f"{report['summary']['demos_total']} demonstrations; judge: {report['judge']['source']}. "
+              "See summary.md for what each column means.",
+        tables=[("Summary per class", report["summary"]["table"])],
+        images=[(name.replace("_", " "), rel) for name, rel in report["plots"].items()],
+        videos=[(f"{label}: {VIDEO_CAPTION}", v["path"]) for label, v in report["videos"].items()],
+        hints=hints,
+        settings={"teach": report["config"], "learner": report["learner"]},
+    )

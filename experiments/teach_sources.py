@@ -47,7 +47,7 @@ class DemoSource(Protocol):
         """Judge data of every curriculum class: split ``train`` fits the intervals, ``test`` is held out."""
 
     def clip(self, label: str) -> list[np.ndarray]:
-        """RGB frames of one demonstration of the class, for the side-by-side video."""
+        """RGB frames of the class's first demonstration (``demo(label, 0)``), for the teaching video."""
 
     def describe(self) -> str:
         """Where the demonstrations and the judge come from, in words (for the report)."""

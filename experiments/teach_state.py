@@ -8,19 +8,32 @@ pointer is written last, atomically, so a kill at any moment leaves the previous
 from __future__ import annotations
 
 import json
+import logging
+import os
+import re
 import shutil
+import socket
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from filelock import FileLock, Timeout
 
-from pepper_sim.atomic_io import write_json
+from pepper_sim.atomic_io import sweep_temporaries, write_json
+from pepper_sim.bounded_read import read_bounded_text
 
+log = logging.getLogger(__name__)
 CHECKPOINT_DIR = "checkpoint"
 POINTER = "latest.json"
 STATE_FILE = "teach_state.json"
 LEARNER_DIR = "learner"
+STEP_NAME = re.compile(r"step_[0-9]{4,}", re.ASCII)
+LOCK_FILE = ".lock"
+OWNER_FILE = ".lock.owner"
 
 
 class ResumeError(ValueError):
@@ -77,9 +90,17 @@ class TeachState:
         if set(d) != expected:
             diff = sorted(set(d) ^ expected)
             raise ResumeError(f"{source}: field {diff[0]!r}: missing or unknown in the teaching state")
-        d = dict(d)
-        d["motors"] = MotorRange(**d["motors"])
-        return cls(**d)
+        types = {"step": int, "class_index": int, "demos_seen": int, "streak": int, "curve": list, "finished": list,
+                 "motors": dict}
+        for name, kind in types.items():
+            if not isinstance(d[name], kind) or isinstance(d[name], bool):
+                raise ResumeError(f"{source}: field {name!r}: {d[name]!r} is not a {kind.__name__}")
+        motors = d["motors"]
+        if set(motors) != {"low", "high", "frames"} or not isinstance(motors["frames"], int) or not all(
+                isinstance(motors[k], list) and all(isinstance(v, int | float) for v in motors[k])
+                for k in ("low", "high")):
+            raise ResumeError(f"{source}: field 'motors': {motors!r} is not a motor range")
+        return cls(**{**d, "motors": MotorRange(**motors)})
 
 
 def save_checkpoint(run_dir: Path, learner: Any, state: TeachState) -> Path:
@@ -94,7 +115,15 @@ def save_checkpoint(run_dir: Path, learner: Any, state: TeachState) -> Path:
     for old in root.glob("step_*"):
         if old != step_dir:
             shutil.rmtree(old, ignore_errors=True)
+    log.debug("checkpoint %s written", step_dir)
     return step_dir
+
+
+def _read_json_file(path: Path, what: str) -> Any:
+    try:
+        return json.loads(read_bounded_text(path, what=what))
+    except json.JSONDecodeError as exc:
+        raise ResumeError(f"{path}: not valid JSON ({exc})") from None
 
 
 def latest_step_dir(run_dir: Path) -> Path:
@@ -102,11 +131,11 @@ def latest_step_dir(run_dir: Path) -> Path:
     pointer = run_dir / CHECKPOINT_DIR / POINTER
     if not pointer.is_file():
         raise ResumeError(f"{pointer}: no checkpoint in this run folder (was it started with `teach`?)")
-    try:
-        data = json.loads(pointer.read_text())
-        step_dir = pointer.parent / str(data["dir"])
-    except (json.JSONDecodeError, KeyError, TypeError) as exc:
-        raise ResumeError(f"{pointer}: field 'dir': unreadable checkpoint pointer ({exc})") from exc
+    data = _read_json_file(pointer, "checkpoint pointer")
+    name = data.get("dir") if isinstance(data, dict) else None
+    if not isinstance(name, str) or not STEP_NAME.fullmatch(name):
+        raise ResumeError(f"{pointer}: field 'dir': unreadable checkpoint pointer ({name!r})")
+    step_dir = pointer.parent / name
     if not (step_dir / STATE_FILE).is_file():
         raise ResumeError(f"{pointer}: field 'dir': {step_dir.name!r} has no {STATE_FILE}")
     return step_dir
@@ -115,10 +144,54 @@ def latest_step_dir(run_dir: Path) -> Path:
 def load_state(step_dir: Path) -> TeachState:
     """Read the teaching state of one checkpoint folder."""
     path = step_dir / STATE_FILE
-    try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ResumeError(f"{path}: not valid JSON ({exc})") from exc
+    data = _read_json_file(path, "teaching state")
     if not isinstance(data, dict):
         raise ResumeError(f"{path}: the teaching state must be a JSON object")
     return TeachState.from_dict(data, str(path))
+
+
+@contextmanager
+def run_lock(run_dir: Path) -> Iterator[None]:
+    """Hold ``RUN/.lock`` while writing the run; a second writer gets one error naming the holder."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    lock = FileLock(run_dir / LOCK_FILE, timeout=0)
+    owner = run_dir / OWNER_FILE
+    try:
+        lock.acquire()
+    except Timeout:
+        try:
+            info = json.loads(owner.read_text())
+            holder = f"pid {info['pid']} on {info['host']} since {info['since']}"
+        except (OSError, ValueError, KeyError, TypeError):
+            holder = "another process"
+        raise ResumeError(f"{run_dir}: is being written by {holder}; wait for it or choose another --out") from None
+    try:
+        started = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        write_json(owner, {"pid": os.getpid(), "host": socket.gethostname(), "since": started})
+        yield
+    finally:
+        owner.unlink(missing_ok=True)
+        lock.release()
+
+
+def sweep_run_folder(run_dir: Path) -> list[Path]:
+    """Delete what killed writers left: temporaries, and step folders that latest.json does not name.
+
+    Call only while holding `run_lock`. Returns what was removed.
+    """
+    removed = sweep_temporaries(run_dir)
+    root = run_dir / CHECKPOINT_DIR
+    pointer = root / POINTER
+    try:
+        keep = json.loads(pointer.read_text()).get("dir") if pointer.is_file() else None
+    except (json.JSONDecodeError, AttributeError, OSError):
+        keep = None
+    stale = [p for p in root.glob("step_*") if p.name != keep]
+    for path in stale:
+        shutil.rmtree(path, ignore_errors=True)
+    return removed + stale
+
+
+def has_checkpoint(run_dir: Path) -> bool:
+    """Whether the run has a complete checkpoint (its pointer exists)."""
+    return (run_dir / CHECKPOINT_DIR / POINTER).is_file()

@@ -1,4 +1,4 @@
-"""Side-by-side teaching videos: the demonstration on the left, the robot's generated action on the right."""
+"""Teaching videos, three panels in step: a demonstration, the robot performing its reconstruction, a new sample."""
 
 from __future__ import annotations
 
@@ -8,13 +8,15 @@ import cv2
 import numpy as np
 
 from experiments.teach_sources import VIDEO_TAG, derive_seed
+from pepper_sim.atomic_io import path_inside
+from pepper_sim.render import draw_caption
+
+PANELS = ("demonstration (mirrored)", "robot: its reconstruction", "robot: a new sample")
 
 if TYPE_CHECKING:
     from experiments.teach import TeachSession
     from experiments.teach_state import MotorRange
 
-_CAPTION_SCALE = 0.5
-_CAPTION_COLOR = (20, 20, 20)
 # Stick figure of a recorded demonstration (pixels on a 320 x 240 canvas, image y down).
 _CANVAS = (240, 320)
 _NECK, _SHOULDER_DX, _UPPER, _FORE = (160, 80), 40, 55, 50
@@ -74,50 +76,53 @@ def _fit(frame: np.ndarray, width: int, height: int) -> np.ndarray:
     return out
 
 
-def side_by_side(left: list[np.ndarray], right: list[np.ndarray], width: int, height: int,
-                 captions: tuple[str, str] = ("demonstrator", "robot")) -> list[np.ndarray]:
-    """Frames (height, 2 * width, 3): left | right, captioned; the shorter clip holds its last frame.
+def side_by_side(clips: list[list[np.ndarray]], width: int, height: int, captions: list[str]) -> list[np.ndarray]:
+    """Frames (height, len(clips) * width, 3): the clips left to right, captioned; a shorter clip holds its last
+    frame, so the result has the longest clip's length."""
+    if not clips or any(not clip for clip in clips) or len(captions) != len(clips):
+        raise ValueError(f"side_by_side: every clip needs frames and a caption, got {[len(c) for c in clips]} "
+                         f"and {len(captions)} captions")
+    return [np.concatenate([draw_caption(_fit(clip[min(i, len(clip) - 1)], width, height), caption)
+                            for clip, caption in zip(clips, captions, strict=True)], axis=1)
+            for i in range(max(len(c) for c in clips))]
 
-    The result has max(len(left), len(right)) frames.
-    """
-    if not left or not right:
-        raise ValueError(f"side_by_side: both clips need frames, got {len(left)} and {len(right)}")
-    frames = []
-    for i in range(max(len(left), len(right))):
-        panels = []
-        for clip, caption in zip((left, right), captions, strict=True):
-            panel = _fit(clip[min(i, len(clip) - 1)], width, height)
-            (tw, th), _ = cv2.getTextSize(caption, cv2.FONT_HERSHEY_SIMPLEX, _CAPTION_SCALE, 1)
-            cv2.rectangle(panel, (4, 4), (12 + tw, 12 + th), (255, 255, 255), cv2.FILLED)
-            cv2.putText(panel, caption, (8, 8 + th), cv2.FONT_HERSHEY_SIMPLEX, _CAPTION_SCALE, _CAPTION_COLOR, 1,
-                        cv2.LINE_AA)
-            panels.append(panel)
-        frames.append(np.concatenate(panels, axis=1))
-    return frames
+
+def _performed(session: TeachSession, planar: np.ndarray, label: str, motors: MotorRange) -> list[np.ndarray]:
+    """The robot performing ``planar`` (retargeted, through the safety layer), from its first frame on."""
+    from pepper_sim.execute import execute_planar
+    from pepper_sim.render import iter_replay_frames
+
+    cfg = session.cfg
+    result = execute_planar(planar, session.judge.arm_up[label], fps=session.judge.fps, sim=session.sim,
+                            method=cfg.retarget)
+    motors.add(result.commanded_rad)
+    return list(iter_replay_frames(session.sim, result, "front", cfg.video_width, cfg.video_height,
+                                   start_s=result.lead_in_s))
 
 
 def write_class_video(session: TeachSession, label: str, motors: MotorRange) -> dict[str, Any]:
-    """RUN/videos/<label>.mp4: one demonstration of the class | one action the final model generates for it.
+    """RUN/videos/<label>.mp4, three panels in step: the class's first demonstration | the robot performing the
+    final model's reconstruction of it | the robot performing a new sample of the class.
 
-    The action is a seeded sample executed on the simulated Pepper through the safety layer (its commands
-    join ``motors``), rendered from the front camera at the motion's frame rate.
+    Both robot panels start at the action's first frame (the lead-in from home is left out), so frame i of every
+    panel is time i / fps; their commands join ``motors``.
     """
-    from pepper_sim.execute import execute_planar
-    from pepper_sim.render import render_replay, write_video
-    from vae.data import denormalize
+    from pepper_sim.render import write_video
+    from vae.data import denormalize, normalize
 
     cfg = session.cfg
+    first = session.source.demo(label, 0)
+    rx, rlengths = session.learner.reconstruct([normalize(first.sequence(0))], label)
+    reconstruction = _performed(session, denormalize(rx)[0, : int(rlengths[0])], label, motors)
     x, lengths = session.learner.sample(label, 1, derive_seed(cfg.seed, VIDEO_TAG, cfg.classes.index(label)))
-    planar = denormalize(x)[0, : int(lengths[0])]
-    result = execute_planar(planar, session.judge.arm_up[label], fps=session.judge.fps, sim=session.sim)
-    motors.add(result.commanded_rad)
-    robot = render_replay(session.sim, result, camera="front", width=cfg.video_width, height=cfg.video_height)
+    sample = _performed(session, denormalize(x)[0, : int(lengths[0])], label, motors)
     # Pepper imitates like a mirror (its left arm does what the person's right arm did). Seen from the camera in
     # front of the robot, that arm is on the image's right, while Pepper's camera saw the person's right arm on
     # the left: the demonstrator is shown mirrored so that both moving arms are on the same side.
     demo = [np.ascontiguousarray(f[:, ::-1]) for f in session.source.clip(label)]
-    frames = side_by_side(demo, robot, cfg.video_width, cfg.video_height, ("demonstrator (mirrored)", "robot"))
+    frames = side_by_side([demo, reconstruction, sample], cfg.video_width, cfg.video_height, list(PANELS))
     rel = f"videos/{label}.mp4"
-    write_video(session.run_dir / rel, frames, fps=session.judge.fps)
-    return {"path": rel, "frames": len(frames), "demo_frames": len(demo), "robot_frames": len(robot),
-            "width": 2 * cfg.video_width, "height": cfg.video_height}
+    write_video(path_inside(session.run_dir, rel), frames, fps=session.judge.fps)
+    return {"path": rel, "frames": len(frames), "demo_frames": len(demo), "reconstruction_frames": len(reconstruction),
+            "sample_frames": len(sample), "panels": list(PANELS), "width": len(PANELS) * cfg.video_width,
+            "height": cfg.video_height}

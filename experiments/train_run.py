@@ -16,6 +16,7 @@ import numpy as np
 
 from evaluation.forgetting import accuracy_matrix, forgetting
 from evaluation.intervals import Intervals
+from evaluation.report_page import ReportPage, write_report_page
 from experiments.learner_eval import LearnerEvaluator, make_accept, sequences_of
 from pepper_sim.atomic_io import write_json
 from pepper_sim.importers import load_motions
@@ -50,8 +51,9 @@ def _nan_to_none(matrix: np.ndarray) -> list[list[float | None]]:
     return [[None if np.isnan(v) else float(v) for v in row] for row in matrix]
 
 
-def summarize(curve: list[dict[str, Any]], classes: list[str]) -> dict[str, Any]:
-    """Final metrics per class, medium robustness at S5..S20, forgetting and the accuracy matrix."""
+def summarize(curve: list[dict[str, Any]], classes: list[str], real: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Final metrics per class, medium robustness at S5..S20, forgetting, the accuracy matrix and (``real``) what the
+    real test demonstrations score on the same metrics."""
     last = curve[-1]
     milestones = {}
     for label in classes:
@@ -59,8 +61,10 @@ def summarize(curve: list[dict[str, Any]], classes: list[str]) -> dict[str, Any]
         milestones[label] = {f"S{k}": seen[k]["robustness"][label]["medium"] for k in MILESTONES if k in seen}
     return {
         "final": {label: {"robustness": last["robustness"][label], "diversity": last["diversity"][label],
-                          "class_success": last["class_success"].get(label),
+                          "coverage": last["coverage"][label], "top_share": last["top_share"][label],
+                          "novelty": last["novelty"][label], "class_success": last["class_success"].get(label),
                           "test_loss": last["test_loss"].get(label)} for label in classes},
+        "real_test_demos": real or {},
         "medium_at": milestones,
         "forgetting": forgetting(curve, classes),
         "accuracy_matrix": _nan_to_none(accuracy_matrix(curve, classes)),
@@ -109,7 +113,7 @@ def run_training(data: Motions, strategy: str, *, model_cfg: ModelConfig | None 
         "config": {"model": learner.model_cfg.to_dict(), "train": learner.train_cfg.to_dict(),
                    "strategy": learner.strategy_cfg.to_dict()},
         "curve": curve,
-        "summary": summarize(curve, classes),
+        "summary": summarize(curve, classes, evaluate.real),
         "timing": {"train_s": train_s, "eval_s": eval_s, "wall_s": time.perf_counter() - start},
     }
     if out is not None:
@@ -117,15 +121,41 @@ def run_training(data: Motions, strategy: str, *, model_cfg: ModelConfig | None 
     return report
 
 
+def summary_table(report: dict[str, Any]) -> str:
+    """Markdown table per class: medium robustness at S5..S20, then the final figures (real test demos in brackets)."""
+    summary, real = report["summary"], report["summary"].get("real_test_demos") or {}
+    lines = ["| class | S5 | S10 | S15 | S20 | final m | diversity | coverage (top share) | novelty (real) | "
+             "class success | forgetting |", "|---|" + "---:|" * 10]
+    for label in report["classes"]:
+        at, final = summary["medium_at"][label], summary["final"][label]
+        cells = " | ".join(f"{at[k]:.2f}" if k in at else "-" for k in ("S5", "S10", "S15", "S20"))
+        novelty = f"{final['novelty']:.1f}" + (f" ({real[label]['novelty']:.1f})" if label in real else "")
+        success = "-" if final["class_success"] is None else f"{final['class_success']:.2f}"
+        lines.append(f"| {label} | {cells} | {final['robustness']['medium']:.2f} | {final['diversity']:.2f} | "
+                     f"{final['coverage']} ({100 * final['top_share']:.0f} %) | {novelty} | {success} | "
+                     f"{summary['forgetting'].get(label, 0.0):.2f} |")
+    return "\n".join(lines)
+
+
 def write_outputs(out: Path, report: dict[str, Any], learner: Strategy, plots: bool) -> None:
-    """report.json, checkpoint/ and (optionally) the learning-curve and accuracy-matrix plots."""
+    """report.json, checkpoint/, report.html and (optionally) the learning-curve and accuracy-matrix plots."""
     learner.save(out / "checkpoint")
+    images = []
     if plots:
         from evaluation.plots import plot_accuracy_matrix, plot_learning_curves
 
         title = f"{report['strategy']} (seed {report['seed']})"
         plot_learning_curves(report["curve"], out / "learning_curves.png", title=title)
+        images.append(("learning curves", "learning_curves.png"))
         if len(report["classes"]) > 1:
             matrix = np.array(report["summary"]["accuracy_matrix"], dtype=float)
             plot_accuracy_matrix(matrix, report["classes"], out / "accuracy_matrix.png")
+            images.append(("accuracy matrix", "accuracy_matrix.png"))
     write_json(out / "report.json", report)
+    hints = [h for h in (report["curve"][-1].get("hint") or {}).values() if h] if report["curve"] else []
+    settings = {k: v for k, v in report.items() if k not in ("curve", "summary", "timing")}
+    write_report_page(out, ReportPage(
+        title=f"Training run {out.name}: {report['strategy']}, seed {report['seed']}",
+        notes="Medium robustness after the k-th demonstration of each class (S_k), then the figures after the "
+              "whole run; novelty in brackets: the real test demonstrations' own.",
+        tables=[("Summary per class", summary_table(report))], images=images, hints=hints, settings=settings))

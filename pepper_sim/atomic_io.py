@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +27,29 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], Any]
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def path_inside(root: str | os.PathLike[str], relative: str) -> Path:
+    """``root / relative``, refused (ValueError naming both) unless it resolves to a place inside ``root``."""
+    base = Path(root).resolve()
+    path = (base / relative).resolve()
+    if not path.is_relative_to(base) or path == base:
+        raise ValueError(f"{root}: refused path {relative!r}: it leaves the folder")
+    return path
+
+
+TEMP_SUFFIXES = (".tmp", ".old")  # `atomic_write` and the learner's checkpoint folders name their temporaries so
+
+
+def sweep_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Delete the ``.*.tmp`` / ``.*.old`` files and folders that killed writers left under ``folder``."""
+    found = [p for p in Path(folder).rglob(".*") if p.name.endswith(TEMP_SUFFIXES)]
+    for path in sorted(found, key=lambda p: len(p.parts), reverse=True):
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+    return found
 
 
 def write_json(path: str | os.PathLike[str], obj: Any) -> Path:

@@ -13,13 +13,16 @@ from pathlib import Path
 
 import numpy as np
 
+from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.labels import LABEL_RULE, check_label
 from pepper_sim.motion_file import MAX_FRAMES, SPLITS, Motions, read_motions
 from pepper_sim.pose_angles import COLUMNS, LAYOUTS, KeypointError, keypoints_to_columns
 from pepper_sim.safe_pickle import load_array_pickle
 
 SPLIT_FOLDERS = {"train": "traindata", "test": "testdata"}
+ICDL_CLASSES = ("dance", "fly", "wave")  # the classes of the ICDL 2022 dataset
 POSES_FILE = "poses.pkl"
-FOLDER_PATTERN = re.compile(r"^(?P<label>[A-Za-z][A-Za-z0-9-]*)_(?P<index>\d+)$")
+FOLDER_PATTERN = re.compile(rf"(?P<label>{LABEL_RULE})_(?P<index>[0-9]+)", re.ASCII)  # used with fullmatch
 FLAG_VALUES = (0.0, 100.0)
 MAX_ABS_ANGLE = 180.0
 
@@ -30,7 +33,7 @@ class ImportFormatError(ValueError):
 
 def parse_folder_name(path: Path) -> tuple[str, int]:
     """``wave_12`` -> ("wave", 12); anything else raises ImportFormatError."""
-    match = FOLDER_PATTERN.match(path.name)
+    match = FOLDER_PATTERN.fullmatch(path.name)
     if match is None:
         raise ImportFormatError(f"{path}: field 'folder name': {path.name!r} is not '<label>_<index>' (no label)")
     return match["label"], int(match["index"])
@@ -113,8 +116,8 @@ def load_motions(src: str | os.PathLike[str]) -> Motions:
 def _frame_keypoints(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     """One OpenPose JSON -> ((K, 3) body keypoints of people[0], (2, 21, 3) hands or None)."""
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        doc = json.loads(read_bounded_text(path, what="OpenPose frame"))
+    except (json.JSONDecodeError, RecursionError) as exc:
         raise ImportFormatError(f"{path}: not valid JSON ({exc})") from None
     people = doc.get("people") if isinstance(doc, dict) else None
     if not isinstance(people, list):
@@ -139,7 +142,10 @@ def _numbers(values: object, path: Path, field: str) -> np.ndarray:
     if not isinstance(values, list) or not all(isinstance(v, int | float) and not isinstance(v, bool)
                                                for v in values):
         raise ImportFormatError(f"{path}: field '{field}': not a list of numbers")
-    array = np.asarray(values, dtype=np.float64)
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except OverflowError:
+        raise ImportFormatError(f"{path}: field '{field}': number too large") from None
     if not np.isfinite(array).all():
         raise ImportFormatError(f"{path}: field '{field}': non-finite value")
     return array
@@ -180,8 +186,8 @@ def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, f
     folder = Path(folder)
     if not folder.is_dir():
         raise FileNotFoundError(f"{folder}: OpenPose folder not found")
-    if label is not None and not FOLDER_PATTERN.match(f"{label}_0"):
-        raise ImportFormatError(f"{folder}: field 'label': {label!r} is not a valid label")
+    if label is not None:
+        check_label(label, str(folder))
     has_json = any(folder.glob("*.json"))
     seq_dirs = [folder] if has_json else sorted(
         p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))

@@ -12,22 +12,28 @@ Fields (N sequences, T = longest length):
 - optional ``split`` str (N,): ``train`` or ``test``.
 
 Reading and writing validate every field; errors name the file, the field and the value.
-Files are written atomically (temporary file, then rename) and loaded with ``allow_pickle=False``.
+Files are written atomically (temporary file, then rename). Reading never unpickles and is bounded: every
+member's ``.npy`` header is checked against the schema and the size caps before its data is decompressed.
 """
 
 from __future__ import annotations
 
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from pepper_sim.atomic_io import atomic_write
+from pepper_sim.labels import LABEL_RULE, is_label
 
 PLANAR_COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll")
 SPLITS = ("train", "test")
 MAX_FRAMES = 1000
+MAX_SEQUENCES = 100_000
+FPS_RANGE = (1.0, 100.0)  # frames per second: at most one frame per 10 ms physics step
 _REQUIRED = ("angles_deg", "lengths", "labels", "fps")
 _OPTIONAL = ("arm_up", "hand_open", "split")
 
@@ -195,11 +201,12 @@ def validate(m: Motions) -> None:
     if not isinstance(labels, np.ndarray) or labels.dtype.kind != "U" or labels.shape != (n,):
         raise _fail(src, "labels", f"must be a str array of shape ({n},), got "
                     f"{getattr(labels, 'dtype', type(labels).__name__)} {getattr(labels, 'shape', '')}")
-    empty = np.flatnonzero(np.char.str_len(labels) == 0)
-    if empty.size:
-        raise _fail(src, "labels", f"empty label at index {int(empty[0])}")
-    if not (isinstance(m.fps, float) and np.isfinite(m.fps) and m.fps > 0):
-        raise _fail(src, "fps", f"must be a positive finite float, got {m.fps!r}")
+    for label in dict.fromkeys(labels.tolist()):
+        if not is_label(label):
+            index = int(np.flatnonzero(labels == label)[0])
+            raise _fail(src, "labels", f"{label!r} at index {index} is not a valid label (ASCII {LABEL_RULE})")
+    if not (isinstance(m.fps, float) and FPS_RANGE[0] <= m.fps <= FPS_RANGE[1]):
+        raise _fail(src, "fps", f"must be a float in {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g}, got {m.fps!r}")
     for name in ("arm_up", "hand_open"):
         flags = getattr(m, name)
         if flags is None:
@@ -216,33 +223,77 @@ def validate(m: Motions) -> None:
             raise _fail(src, "split", f"value {wrong[0]!r} is not one of {SPLITS}")
 
 
+# field -> (dtype kinds allowed, ndim): checked in each member's .npy header before any data is decompressed
+_SCHEMA = {"angles_deg": ("f", 3), "lengths": ("iu", 1), "labels": ("U", 1), "fps": ("fiu", 0),
+           "arm_up": ("b", 3), "hand_open": ("b", 3), "split": ("U", 1)}
+MAX_ARRAY_BYTES = 256 * 1024 * 1024  # all members together, uncompressed
+_MAX_STR_CHARS = 64  # labels and splits are short names
+
+
+def _check_header(src: str, name: str, dtype: np.dtype, shape: tuple[int, ...]) -> int:
+    """Check one member's declared dtype and shape against the schema; returns its byte size."""
+    kinds, ndim = _SCHEMA[name]
+    if dtype.hasobject or dtype.kind not in kinds or len(shape) != ndim:
+        raise _fail(src, name, f"dtype {dtype} with shape {shape} does not fit the schema")
+    if ndim and shape[0] > MAX_SEQUENCES:
+        raise _fail(src, name, f"N={shape[0]} exceeds the maximum of {MAX_SEQUENCES} sequences")
+    if ndim == 3 and shape[1] > MAX_FRAMES:
+        raise _fail(src, name, f"T={shape[1]} exceeds the maximum of {MAX_FRAMES} frames")
+    if dtype.kind == "U" and dtype.itemsize > 4 * _MAX_STR_CHARS:
+        raise _fail(src, name, f"strings of {dtype.itemsize // 4} characters exceed {_MAX_STR_CHARS}")
+    return int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+
+
+def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, src: str, name: str) -> tuple[np.ndarray, int]:
+    """Read one ``.npy`` member whose header has been checked and whose stored size matches it."""
+    with zf.open(info) as f:
+        version = np.lib.format.read_magic(f)
+        if version not in ((1, 0), (2, 0)):
+            raise _fail(src, name, f"unsupported .npy version {version}")
+        reader = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, fortran, dtype = reader(f)
+        nbytes = _check_header(src, name, dtype, shape)
+        if info.file_size != f.tell() + nbytes:
+            raise _fail(src, name, f"stored size {info.file_size} disagrees with its header {shape} {dtype}")
+        data = f.read(nbytes)
+    array = np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+    return array.copy(), nbytes
+
+
 def read_motions(path: str | os.PathLike[str]) -> Motions:
-    """Load and validate a motion file (no pickles are ever loaded)."""
+    """Load and validate a motion file with bounds: headers are checked before decompressing, no pickles."""
     path = Path(path)
     src = str(path)
     if not path.is_file():
         raise FileNotFoundError(f"{src}: motion file not found")
+    data: dict[str, np.ndarray] = {}
     try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except ValueError as exc:
-        raise MotionFileError(f"{src}: not a valid motion file ({exc})") from exc
-    except (OSError, EOFError) as exc:
-        raise MotionFileError(f"{src}: unreadable or truncated npz ({exc})") from exc
+        with zipfile.ZipFile(path) as zf:
+            members = zf.infolist()
+            names = [m.filename for m in members]
+            for member in names:
+                field_name = member.removesuffix(".npy")
+                if field_name not in _SCHEMA or not member.endswith(".npy") or names.count(member) > 1:
+                    raise MotionFileError(f"{src}: member {member!a}: unknown or repeated field")
+            total = 0
+            for info in members:
+                name = info.filename.removesuffix(".npy")
+                data[name], nbytes = _read_member(zf, info, src, name)
+                total += nbytes
+                if total > MAX_ARRAY_BYTES:
+                    raise _fail(src, name, f"arrays exceed {MAX_ARRAY_BYTES} bytes in all")
+    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, ValueError, OSError) as exc:
+        if isinstance(exc, MotionFileError):
+            raise
+        raise MotionFileError(f"{src}: not a valid motion file ({type(exc).__name__}: {exc})") from None
     missing = [k for k in _REQUIRED if k not in data]
     if missing:
         raise _fail(src, missing[0], "missing")
-    unknown = sorted(set(data) - set(_REQUIRED) - set(_OPTIONAL))
-    if unknown:
-        raise _fail(src, unknown[0], "unknown field")
-    fps = data["fps"]
-    if fps.shape != () or fps.dtype.kind not in "fiu":
-        raise _fail(src, "fps", f"must be a scalar number, got {fps.dtype} {fps.shape}")
     return Motions(
         angles_deg=data["angles_deg"],
         lengths=data["lengths"],
         labels=data["labels"],
-        fps=float(fps),
+        fps=float(data["fps"]),
         arm_up=data.get("arm_up"),
         hand_open=data.get("hand_open"),
         split=data.get("split"),

@@ -9,14 +9,16 @@ Cameras: ``front`` (the scene's camera looking at the robot from +x) or ``head``
 from __future__ import annotations
 
 import os
+import tempfile
+from collections.abc import Callable, Generator, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import cv2
 import imageio.v3 as iio
+import imageio_ffmpeg
 import mujoco
 import numpy as np
-
-from pepper_sim.atomic_io import atomic_write
 
 if TYPE_CHECKING:
     from pepper_sim.simulator import PepperSimulator, ReplayResult
@@ -24,6 +26,7 @@ if TYPE_CHECKING:
 CAMERAS = {"front": "front", "head": "CameraTop"}
 VIDEO_SUFFIXES = (".mp4", ".gif")
 MAX_SIZE = 8192  # pixels per side
+CAPTION_COLOR = (20, 20, 20)
 
 
 class RenderError(ValueError):
@@ -83,29 +86,41 @@ def frame_times(duration: float, fps: float) -> np.ndarray:
     return np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
 
 
-def render_replay(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
-                  height: int = 480, fps: float | None = None) -> list[np.ndarray]:
-    """(height, width, 3) uint8 frames of a replay, at the motion's fps or at ``fps``.
+def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
+                       height: int = 480, fps: float | None = None, start_s: float = 0.0) -> Iterator[np.ndarray]:
+    """(height, width, 3) uint8 frames of a replay from ``start_s`` on, at the motion's fps or at ``fps``, one by one.
 
-    Each video frame shows the simulated state of the physics step nearest to its time. The
-    renderer is cached on ``sim`` per size.
+    Each video frame shows the simulated state of the physics step nearest to its time; only the frames
+    asked for are rendered. The renderer is cached on ``sim`` per size.
     """
     fps = result.fps if fps is None else float(fps)
     if result.qpos.shape[1] != sim.model.nq:
         raise RenderError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {sim.model.nq}")
     cid = camera_id(sim.model, camera)
-    times = frame_times(result.duration, fps)
+    times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
     steps = np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)
     renderer = renderer_for(sim, width, height)
     data = mujoco.MjData(sim.model)
-    frames = []
     for step in steps:
         data.qpos[:] = result.qpos[step]
         mujoco.mj_kinematics(sim.model, data)
         mujoco.mj_camlight(sim.model, data)
         renderer.update_scene(data, camera=cid)
-        frames.append(renderer.render())
-    return frames
+        yield renderer.render()
+
+
+def render_replay(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
+                  height: int = 480, fps: float | None = None) -> list[np.ndarray]:
+    """All frames of `iter_replay_frames` (lead-in included) as a list."""
+    return list(iter_replay_frames(sim, result, camera, width, height, fps))
+
+
+def draw_caption(frame: np.ndarray, text: str, scale: float = 0.5) -> np.ndarray:
+    """Write ``text`` on a white box in the frame's top-left corner (in place; returns the frame)."""
+    (tw, th), _ = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
+    cv2.rectangle(frame, (4, 4), (12 + tw, 12 + th), (255, 255, 255), cv2.FILLED)
+    cv2.putText(frame, text, (8, 8 + th), cv2.FONT_HERSHEY_SIMPLEX, scale, CAPTION_COLOR, 1, cv2.LINE_AA)
+    return frame
 
 
 def _even(frame: np.ndarray) -> np.ndarray:
@@ -122,20 +137,97 @@ def check_video_path(path: str | os.PathLike[str]) -> Path:
     return path
 
 
+class VideoWriter:
+    """Frames appended one at a time to an mp4 (streamed to ffmpeg, H.264) or a gif; memory stays bounded for mp4.
+
+    The file is written under a temporary name beside ``path`` and renamed into place by `close`, so a reader
+    never sees half a video; on an error inside ``with`` the temporary file is removed.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], fps: float) -> None:
+        self.path = check_video_path(path)
+        if not (np.isfinite(fps) and fps > 0):
+            raise RenderError(f"{self.path}: field 'fps': must be a positive number, got {fps!r}")
+        self.fps, self.frames = float(fps), 0
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
+        os.close(fd)
+        self._tmp = Path(tmp)
+        self._encoder: Generator | None = None  # mp4: imageio-ffmpeg's frame sink, started by the first frame
+        self._gif: list[np.ndarray] = []
+        self._size: tuple[int, ...] | None = None
+
+    def append(self, frame: np.ndarray) -> None:
+        """Add one (H, W, 3) uint8 frame; every frame must have the first one's size."""
+        frame = np.asarray(frame)
+        if frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] != 3:
+            raise RenderError(f"{self.path}: field 'frames': must be uint8 (H, W, 3) images, "
+                              f"got {frame.dtype} {frame.shape}")
+        if self._size is None:
+            self._size = frame.shape
+        elif frame.shape != self._size:
+            raise RenderError(f"{self.path}: field 'frames': frame {self.frames} is {frame.shape}, not {self._size}")
+        if self.path.suffix.lower() == ".gif":
+            self._gif.append(frame)
+        else:
+            frame = _even(frame)
+            if self._encoder is None:
+                self._encoder = imageio_ffmpeg.write_frames(str(self._tmp), (frame.shape[1], frame.shape[0]),
+                                                            fps=self.fps, macro_block_size=1,
+                                                            output_params=["-f", "mp4"])
+                self._encoder.send(None)
+            self._encoder.send(np.ascontiguousarray(frame))
+        self.frames += 1
+
+    def close(self) -> Path:
+        """Finish the file and rename it into place; returns its path."""
+        if self.frames == 0:
+            self.abort()
+            raise RenderError(f"{self.path}: field 'frames': no frames to write")
+        if self._encoder is not None:
+            self._encoder.close()
+        else:
+            iio.imwrite(self._tmp, np.stack(self._gif), extension=".gif", duration=1000.0 / self.fps, loop=0)
+        with open(self._tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.chmod(self._tmp, 0o644)
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Drop the temporary file."""
+        if self._encoder is not None:
+            self._encoder.close()
+            self._encoder = None
+        self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> VideoWriter:
+        return self
+
+    def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
+        if exc_type is not None:
+            self.abort()
+
+
+def write_replays_video(path: str | os.PathLike[str], sim: PepperSimulator, results: list[ReplayResult],
+                        captions: list[str], camera: str = "front", width: int = 640, height: int = 480,
+                        fps: float | None = None, done: Callable[[int], None] | None = None) -> Path:
+    """One video of many replays, each from its first frame (lead-in left out) and captioned, streamed to the
+    encoder frame by frame (memory does not grow with the number of replays); ``done(i)`` after replay i."""
+    if len(captions) != len(results) or not results:
+        raise RenderError(f"{path}: field 'captions': need one per replay ({len(results)}), got {len(captions)}")
+    with VideoWriter(path, results[0].fps if fps is None else fps) as writer:
+        for i, (result, caption) in enumerate(zip(results, captions, strict=True)):
+            for frame in iter_replay_frames(sim, result, camera, width, height, writer.fps, start_s=result.lead_in_s):
+                writer.append(draw_caption(frame, caption))
+            if done is not None:
+                done(i)
+        return writer.close()
+
+
 def write_video(path: str | os.PathLike[str], frames: list[np.ndarray], fps: float) -> Path:
     """Write (H, W, 3) uint8 frames as mp4 (H.264; odd sizes padded by one pixel) or gif, atomically."""
-    path = check_video_path(path)
-    suffix = path.suffix.lower()
-    if not (np.isfinite(fps) and fps > 0):
-        raise RenderError(f"{path}: field 'fps': must be a positive number, got {fps!r}")
-    if not frames:
-        raise RenderError(f"{path}: field 'frames': no frames to write")
-    stack = np.stack([np.asarray(f) for f in frames])
-    if stack.dtype != np.uint8 or stack.ndim != 4 or stack.shape[3] != 3:
-        raise RenderError(f"{path}: field 'frames': must be uint8 (H, W, 3) images, "
-                          f"got {stack.dtype} {stack.shape[1:]}")
-    if suffix == ".mp4":
-        stack = np.stack([_even(f) for f in stack])
-        return atomic_write(path, lambda f: iio.imwrite(f, stack, extension=".mp4", plugin="FFMPEG", fps=float(fps),
-                                                        macro_block_size=1))
-    return atomic_write(path, lambda f: iio.imwrite(f, stack, extension=".gif", duration=1000.0 / fps, loop=0))
+    with VideoWriter(path, fps) as writer:
+        for frame in frames:
+            writer.append(frame)
+        return writer.close()

@@ -1,10 +1,23 @@
 """Retargeting: the dataset's 4 planar angles <-> Pepper's 10 arm joints.
 
+Two methods, selected by ``method`` (``METHODS``):
+
+- ``"3d"`` (the default, `pepper_sim.retarget3d`, derived in its docstring): per frame
+  ShoulderPitch, ShoulderRoll, ElbowYaw and ElbowRoll whose projection on the frontal plane shows
+  the 4 planar angles and the arm-up flags. Each picture has a 2-parameter family of solutions (the
+  upper arm and the forearm lean towards the viewer by phi and chi); each member is closed form.
+  A Viterbi pass over a grid of leans picks one continuous member per frame inside the joint ranges
+  less the safety margin, within the velocity limits and clear of the body and the other arm.
+  Leaning shows what the frontal plane cannot: bends past ElbowRoll's 89.5 deg, and the forearm up
+  with the elbow below the shoulder. Pictures no configuration can show get the nearest one; the
+  solution says how far off (``retarget`` returns a ``Solution`` with the picture error per frame).
+- ``"planar"``: the closed form below, arms in the frontal plane; kept to compare.
+
 **Frames.** The robot faces +x, +y is its left, +z up; the frontal plane is the y-z plane and
 "seen from the front" means projected onto it (drop x). The dataset mirrors the person: the
 robot-left columns use the person's right arm, so the robot shows what a mirror would.
 
-**Forward map (planar -> joints), derived from the kinematics table of issue 2.** Put the shoulder
+**Planar forward map (planar -> joints), derived from the URDF's kinematics.** Put the shoulder
 pitch at +pi/2 (arm down) or -pi/2 (arm up). ShoulderPitch turns about y, so either way the bicep
 frame's z axis (the ShoulderRoll axis) becomes world +-x: ShoulderRoll then turns the upper arm
 *inside* the frontal plane, and with ElbowYaw = 0 the ElbowRoll axis is that same axis tilted by
@@ -21,7 +34,7 @@ two exact, closed-form corrections:
 Here s = +1 for the left arm, -1 for the right (mirror symmetry), shoulder = s * column (deg,
 positive outward) and bend = -s * elbow column (positive bent). ElbowYaw and WristYaw stay 0.
 
-**Up or down.** ElbowRoll bends one way only: with the arm down the forearm folds towards the body
+**Up or down (planar).** ElbowRoll bends one way only: with the arm down the forearm folds towards the body
 and the wrist stays below the elbow; with the arm up (pitch -pi/2) it folds towards the head and
 the wrist stays above. So the data's arm-direction flag (wrist above elbow) picks the pitch sign
 frame by frame. Without flags, ``arm_up_from_majority`` gives each class's per-arm majority over its
@@ -33,7 +46,7 @@ projected onto the frontal plane, the neck taken as the midpoint of the shoulder
 neck keypoint lies between the shoulders), then the dataset README's formulas
 (``pepper_sim.pose_angles.arm_columns``, the core of ``keypoints_to_columns``).
 
-**What the robot can show.** Because of the 15 mm elbow offset an arm never looks perfectly
+**What the planar method can show.** Because of the 15 mm elbow offset an arm never looks perfectly
 straight or perfectly vertical: ``planar_range_deg()`` gives the box of planar angles whose
 joints lie inside the limits (about 5.2..90 deg at the shoulder, 5.2..93.6 deg of bend). Inside
 it the round trip planar -> joints -> FK -> planar is exact (tested to 1 deg); outside it the
@@ -50,11 +63,13 @@ import numpy as np
 from pepper_sim.joints import ARM_JOINTS, SITES, robot_path
 from pepper_sim.motion_file import MotionFileError, Motions
 from pepper_sim.pose_angles import arm_columns
+from pepper_sim.retarget3d import Solution, arm_geometry, arm_picture, left_frame, retarget_3d
 
 DELTA = float(np.arctan2(0.015, 0.1812))  # rad: projected offset of the elbow beside the upper-arm axis
 TILT = 0.157079  # rad: fixed pitch of the elbow frame (origin rpy 0 -0.157079 0)
 PITCH_DOWN, PITCH_UP = np.pi / 2, -np.pi / 2
 _ARMS = (("L", 1.0), ("R", -1.0))  # side, mirror sign s
+METHODS = ("3d", "planar")
 _INDEX = {name: i for i, name in enumerate(ARM_JOINTS)}
 
 
@@ -90,12 +105,34 @@ def _elbow_roll_magnitude(bend: np.ndarray) -> np.ndarray:
     return np.arctan2(np.cos(TILT) * np.sin(bend - DELTA), np.cos(bend - DELTA))
 
 
-def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None) -> np.ndarray:
-    """(T, 4) planar degrees and (T, 2) or (2,) bool arm-up flags (None: both down) -> (T, 10) rad.
+def check_method(method: str) -> str:
+    """``method`` if it is one of ``METHODS``; RetargetError naming the field otherwise."""
+    if method not in METHODS:
+        raise RetargetError(f"field 'retarget': {method!r} is not one of {list(METHODS)}")
+    return method
 
-    The joints are not clamped: out-of-reach angles give out-of-range joints, which the safety
-    layer clamps and counts.
+
+def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0) -> Solution:
+    """The 3D method with its diagnostics: (T, 4) planar degrees, flags (T, 2) or (2,) bool (None: free) ->
+    ``Solution`` (joints, picture error, frames out of reach or shortened to the velocity limits)."""
+    planar = _check_planar(planar_deg)
+    if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
+        raise RetargetError(f"field 'fps': must be a positive number, got {fps!r}")
+    flags = None if arm_up is None else _check_arm_up(arm_up, planar.shape[0])
+    return retarget_3d(planar, flags, float(fps))
+
+
+def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, method: str = "3d",
+                     fps: float = 10.0) -> np.ndarray:
+    """(T, 4) planar degrees and (T, 2) or (2,) bool arm-up flags -> (T, 10) rad, by ``method``.
+
+    ``"3d"``: inside the joint ranges less the safety margin, steps within the velocity limits at
+    ``fps``; flags None leave each arm free to show its wrist above or below the elbow.
+    ``"planar"``: flags None mean both arms down; the joints are not clamped: out-of-reach angles give
+    out-of-range joints, which the safety layer clamps and counts.
     """
+    if check_method(method) == "3d":
+        return retarget(planar_deg, arm_up, fps).joints
     planar = np.radians(_check_planar(planar_deg))
     flags = _check_arm_up(arm_up, planar.shape[0])
     out = np.zeros((planar.shape[0], len(ARM_JOINTS)))
@@ -106,6 +143,25 @@ def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None) -
         out[:, _INDEX[f"{side}ShoulderRoll"]] = s * (shoulder - DELTA)
         out[:, _INDEX[f"{side}ElbowRoll"]] = -s * _elbow_roll_magnitude(bend)
     return out
+
+
+def picture_deg(joints_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, 10) arm joints -> (T, 4) planar degrees and (T, 2) wrist-above-elbow flags the camera sees.
+
+    Closed-form forward kinematics, the same numbers as ``joints_to_columns`` (MuJoCo) without a model pass.
+    """
+    q = np.asarray(joints_rad, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != len(ARM_JOINTS):
+        raise RetargetError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
+    arms = left_frame(q)  # the right arm as the left one's mirror image
+    shoulder, bend, up = arm_picture(arms, arm_geometry())
+    planar = np.column_stack([shoulder[0], -bend[0], -shoulder[1], bend[1]])
+    return planar, up.T
+
+
+def picture_error_deg(planar_deg: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
+    """(T, 4) |requested planar degrees - the picture of the (T, 10) joints|."""
+    return np.abs(picture_deg(joints_rad)[0] - _check_planar(planar_deg))
 
 
 def planar_range_deg(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:

@@ -11,15 +11,26 @@ from __future__ import annotations
 import io
 import os
 import pickle
-from pathlib import Path
 
 import numpy as np
+
+from pepper_sim.bounded_read import read_bounded
 
 # numpy's own rebuilding functions, taken from how it pickles an array (private module paths differ by version).
 _RECONSTRUCT = np.zeros(1).__reduce__()[0]
 _FROMBUFFER = np.zeros(1).__reduce_ex__(5)[0]  # protocol 5: bytes + dtype + shape (no object dtypes)
-# (module, name) -> object: the only globals a pickled ndarray needs (numpy 1.x and 2.x spellings).
+
+
+def _latin1_bytes(text: object, encoding: object = "latin1") -> bytes:
+    """Protocols 0-2 spell an array's raw bytes as ``_codecs.encode(str, 'latin1')``; only that form is honoured."""
+    if not isinstance(text, str) or encoding not in ("latin1", "latin-1"):
+        raise PickleError(f"refused _codecs.encode({type(text).__name__}, {encoding!r}): only latin1 text is allowed")
+    return text.encode("latin1")
+
+
+# (module, name) -> object: the only globals a pickled ndarray needs (numpy 1.x and 2.x spellings, protocols 0-5).
 ALLOWED_GLOBALS: dict[tuple[str, str], object] = {
+    ("_codecs", "encode"): _latin1_bytes,
     ("numpy.core.multiarray", "_reconstruct"): _RECONSTRUCT,
     ("numpy._core.multiarray", "_reconstruct"): _RECONSTRUCT,
     ("numpy.core.numeric", "_frombuffer"): _FROMBUFFER,
@@ -72,11 +83,5 @@ def loads_array(data: bytes, source: str = "<bytes>") -> np.ndarray:
 
 
 def load_array_pickle(path: str | os.PathLike[str]) -> np.ndarray:
-    """Read one pickled numpy array from ``path`` through the restricted unpickler."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: pickle file not found")
-    size = path.stat().st_size
-    if size > MAX_PICKLE_BYTES:
-        raise PickleError(f"{path}: file is {size} bytes, more than the {MAX_PICKLE_BYTES} allowed for a pose array")
-    return loads_array(path.read_bytes(), str(path))
+    """Read one pickled numpy array from regular file ``path`` (size capped) through the restricted unpickler."""
+    return loads_array(read_bounded(path, MAX_PICKLE_BYTES, "pickle file"), str(path))

@@ -96,6 +96,7 @@ class FilteredCommand:
     clamped_frames: np.ndarray  # (J,) int, frames outside [lower, upper] before clamping
     velocity_limited_frames: np.ndarray  # (J,) int, frames whose step the velocity limiter shortened
     peak_velocity_ratio: float  # max over frames and joints of requested step / (velocity * dt)
+    max_clamp: float = 0.0  # rad, the most that clamping moved any joint target
 
 
 class SafetyFilter:
@@ -157,6 +158,7 @@ class SafetyFilter:
             clamped_frames=out_of_limits,
             velocity_limited_frames=(ratio > 1.0 + 1e-9).sum(axis=0),
             peak_velocity_ratio=float(ratio.max()),
+            max_clamp=float(np.abs(clamped - np.asarray(targets, dtype=np.float64)).max()),
         )
 
 
@@ -170,6 +172,9 @@ class SafetyReport:
     peak_force_ratio: float  # |actuator force| / effort, max over physics steps and joints
     self_collisions: int  # frames (1/fps of the executed time) with an arm touching the body or other arm
     collision_pairs: dict[str, int] = field(default_factory=dict)  # "armroot/body" -> frames in contact
+    max_clamp_deg: float = 0.0  # the most that clamping moved any joint target
+    # joint -> deg the measured position went beyond the URDF range (MuJoCo's soft limits), max over physics steps
+    range_overshoot_deg: dict[str, float] = field(default_factory=dict)
 
     @property
     def safe(self) -> bool:
@@ -190,6 +195,8 @@ class SafetyReport:
             "self_collisions": int(self.self_collisions),
             "velocity_limited_frames": dict(self.velocity_limited_frames),
             "collision_pairs": dict(self.collision_pairs),
+            "max_clamp_deg": round(self.max_clamp_deg, 4),
+            "range_overshoot_deg": {j: round(v, 4) for j, v in self.range_overshoot_deg.items()},
         }
 
 
@@ -210,4 +217,5 @@ def summarize_reports(reports: list[SafetyReport]) -> dict:
         "self_collision_frames": sum(r.self_collisions for r in reports),
         "peak_velocity_ratio": max(r.peak_velocity_ratio for r in reports),
         "peak_force_ratio": max(r.peak_force_ratio for r in reports),
+        "range_overshoot_deg": {j: round(max(r.range_overshoot_deg.get(j, 0.0) for r in reports), 4) for j in joints},
     }

@@ -6,18 +6,24 @@ import os
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-MODELS_DIR = REPO_ROOT / "models"
+# The robot files: the top-level models/ of a checkout (pepper_sim/models links to it), copied into the wheel.
+MODELS_DIR = Path(__file__).parent / "models"
+SHARED_ENV = "PEPPER_IMITATION_SHARED"
+
+
+class SharedDataError(ValueError):
+    """``PEPPER_IMITATION_SHARED`` is set but names no folder."""
 
 
 def shared_root() -> Path | None:
-    """Return `$PEPPER_IMITATION_SHARED`, else `../shared` next to the repository, else None."""
-    env = os.environ.get("PEPPER_IMITATION_SHARED")
-    candidates = [Path(env)] if env else []
-    candidates.append(REPO_ROOT.parent / "shared")
-    for path in candidates:
-        if path.is_dir():
-            return path
-    return None
+    """Return `$PEPPER_IMITATION_SHARED` (an error when it names no folder), else `../shared` beside the checkout."""
+    env = os.environ.get(SHARED_ENV)
+    if env:
+        if not Path(env).is_dir():
+            raise SharedDataError(f"{SHARED_ENV}={env}: not a folder (unset it to use ../shared)")
+        return Path(env)
+    beside = REPO_ROOT.parent / "shared"
+    return beside if beside.is_dir() else None
 
 
 def icdl2022_dir() -> Path | None:

@@ -344,7 +344,8 @@ class PepperSimulator:
         return ReplayResult(
             fps=plan.fps, commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
             arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt((error**2).mean(axis=0)),
-            tracking_max_deg=np.abs(error).max(axis=0), safety=self._report(plan.cmd, sensors, plan.fps),
+            tracking_max_deg=np.abs(error).max(axis=0),
+            safety=self._report(plan.cmd, sensors, plan.fps, qpos[:, self.arm_qpos]),
             qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
         )
 
@@ -356,9 +357,11 @@ class PepperSimulator:
         last = self._scratch.site_xpos[self._site_ids]
         return np.concatenate([sensors[:, self._site_adr], last[None]])
 
-    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float) -> SafetyReport:
-        """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included)."""
-        names = self.filter.limits.joints
+    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float, arm_qpos: np.ndarray) -> SafetyReport:
+        """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included), the range
+        overshoot over every physics step."""
+        names, limits = self.filter.limits.joints, self.filter.limits
+        beyond = np.maximum(np.maximum(limits.lower - arm_qpos, arm_qpos - limits.upper).max(axis=0), 0.0)
         force = np.abs(sensors[:, self._force_adr]) / self.filter.limits.effort
         step_end = self.timestep * np.arange(1, len(sensors) + 1)
         bin_of_step = np.ceil(step_end * fps - 1e-6).astype(int) - 1
@@ -373,4 +376,6 @@ class PepperSimulator:
             peak_force_ratio=float(force.max()),
             self_collisions=int(touching.any(axis=1).sum()),
             collision_pairs={p: int(c) for p, c in zip(self.contact_pairs, touching.sum(axis=0), strict=True) if c},
+            max_clamp_deg=float(np.degrees(cmd.max_clamp)),
+            range_overshoot_deg={n: float(v) for n, v in zip(names, np.degrees(beyond), strict=True)},
         )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 from pathlib import Path
 
@@ -21,6 +22,14 @@ def _accept(label: str, x: np.ndarray, lengths: np.ndarray) -> np.ndarray:
 
 def _strategy(name: str) -> Strategy:
     return make_strategy(name, SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), accept=_accept, seed=7)
+
+
+def _write_config(folder: Path, text: str) -> None:
+    """Replace config.json and its manifest entry, as a deliberate edit would (so it reaches the parser)."""
+    (folder / "config.json").write_text(text)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    manifest["config.json"] = hashlib.sha256((folder / "config.json").read_bytes()).hexdigest()
+    (folder / "manifest.json").write_text(json.dumps(manifest))
 
 
 PLAN = [("wave", 0), ("wave", 1), ("fly", 2), ("fly", 3), ("dance", 4), ("dance", 5)]
@@ -95,6 +104,9 @@ def test_config_that_does_not_match_the_weights_is_refused(tmp_path: Path) -> No
     config = json.loads((path / "config.json").read_text())
     config["model"]["d_model"] = 32
     (path / "config.json").write_text(json.dumps(config))
+    with pytest.raises(CheckpointError, match=r"config\.json: checksum mismatch"):  # an edit is never used silently
+        Strategy.load(path)
+    _write_config(path, json.dumps(config))
     with pytest.raises(CheckpointError, match=r"does not match config\.json.*size mismatch"):
         Strategy.load(path)
 
@@ -103,10 +115,10 @@ def test_invalid_config_value_names_file_and_field(tmp_path: Path) -> None:
     path = _saved(tmp_path)
     config = json.loads((path / "config.json").read_text())
     config["train"]["lr"] = -1
-    (path / "config.json").write_text(json.dumps(config))
+    _write_config(path, json.dumps(config))
     with pytest.raises(CheckpointError, match=r"config\.json.*TrainConfig\.lr"):
         Strategy.load(path)
-    (path / "config.json").write_text("{not json")
+    _write_config(path, "{not json")
     with pytest.raises(CheckpointError, match="not valid JSON"):
         Strategy.load(path)
 
@@ -118,7 +130,7 @@ def test_moving_average_is_saved_and_required(tmp_path: Path) -> None:
     assert loaded.learners[0].trainer.average is not None
     config = json.loads((path / "config.json").read_text())
     config["train"]["ema_decay"] = 0.0  # the weights then sample: they differ from the average
-    (path / "config.json").write_text(json.dumps(config))
+    _write_config(path, json.dumps(config))
     plain = Strategy.load(path, accept=_accept)
     assert not np.allclose(plain.sample("wave", 3, seed=1)[0], x)
     s = make_strategy("naive", SMALL_MODEL, dataclasses.replace(SMALL_TRAIN, ema_decay=0.0), seed=7)
@@ -126,6 +138,6 @@ def test_moving_average_is_saved_and_required(tmp_path: Path) -> None:
     saved = s.save(tmp_path / "plain")
     config = json.loads((saved / "config.json").read_text())
     config["train"]["ema_decay"] = 0.9  # an average the weights file does not hold
-    (saved / "config.json").write_text(json.dumps(config))
+    _write_config(saved, json.dumps(config))
     with pytest.raises(CheckpointError, match=r"does not match config\.json"):
         Strategy.load(saved)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
-from experiments.commands.demo import DemoArgumentError, parse_split
+from experiments.commands.demo import DemoArgumentError, parse_split, select_labels
 from pepper_sim.motion_file import read_motions
 
 
@@ -68,7 +68,17 @@ def test_a_new_class_from_a_spec_folder(tmp_path):
     (tmp_path / "specs").mkdir()
     (tmp_path / "specs" / "raise.yaml").write_text(yaml.safe_dump(spec))
     out = tmp_path / "raise.npz"
-    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "all", "-n", "1", "--out", str(out)]) == 0
+    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "all", "-n", "1", "--out", str(out)]) == 2
+    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "all+extra", "-n", "1", "--out", str(out)]) == 0
     m = read_motions(out)
     assert m.classes == ["raise"]
     assert 70 < m.angles_deg[0, :, 0].max() < 90 and -90 < m.angles_deg[0, :, 2].min() < -70  # read from pixels
+
+
+def test_all_means_the_classes_of_the_real_data() -> None:
+    shipped = ["clap", "dance", "fly", "wave"]
+    assert select_labels("all", shipped) == ["dance", "fly", "wave"]
+    assert select_labels("all+extra", shipped) == shipped
+    assert select_labels("wave, clap", shipped) == ["wave", "clap"]
+    with pytest.raises(DemoArgumentError, match="'jump' is not one of"):
+        select_labels("jump", shipped)

@@ -8,14 +8,13 @@ from absl.testing import absltest
 from dm_env import test_utils
 from gymnasium.utils.env_checker import check_env
 
-from pepper_sim.envs import PepperImitationEnv, make_environment
-from pepper_sim.retarget import planar_to_joints
+from pepper_sim.envs import PepperImitationEnv, make_environment, planar_reference
 from pepper_sim.safety import UnsafeCommandError
 from pepper_sim.simulator import PepperSimulator
 
 SIM = PepperSimulator()
 T = 6
-REFERENCE = planar_to_joints(np.linspace([20.0, -20.0, -20.0, 20.0], [50.0, -50.0, -40.0, 30.0], T))
+REFERENCE = planar_reference(np.linspace([20.0, -20.0, -20.0, 20.0], [50.0, -150.0, -40.0, 30.0], T))
 
 
 class DmEnvConformance(test_utils.EnvironmentTestMixin, absltest.TestCase):
@@ -124,3 +123,19 @@ def test_gym_render_and_seeding() -> None:
     assert reward <= 0 and not terminated and not truncated and info["clamped_frames"].sum() == 0
     with pytest.raises(ValueError, match="render_mode"):
         PepperImitationEnv(REFERENCE, render_mode="human", sim=SIM)
+
+
+def test_the_reference_of_a_planar_motion_shows_it_and_needs_no_clamping() -> None:
+    """planar_reference: 3D retargeting, so the reference shows the 150 deg bend the planar one cannot, within
+    the ranges (replayed as actions nothing is clamped) and, from frame to frame, the velocity limits (the episode
+    itself starts at home, so only its first steps may be shortened)."""
+    from pepper_sim.retarget import picture_deg
+
+    planar = np.linspace([20.0, -20.0, -20.0, 20.0], [50.0, -150.0, -40.0, 30.0], T)
+    np.testing.assert_allclose(picture_deg(REFERENCE)[0], planar, atol=1e-6)
+    env = make_environment(REFERENCE, seed=0, sim=SIM)
+    env.reset()
+    for frame in REFERENCE:
+        env.step(frame)
+    assert not env.task.clamped_frames.any()
+    assert np.all(np.abs(np.diff(REFERENCE, axis=0)) <= SIM.filter.limits.velocity / 10.0)

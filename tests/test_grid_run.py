@@ -115,6 +115,25 @@ def test_ray_backend_gives_the_local_numbers(local_grid: Path, icdl_dir: Path, t
     assert (tmp_path / "ray_out" / "ray").is_dir()  # Ray Tune's own experiment folder
 
 
+@pytest.mark.slow
+def test_two_node_ray_cluster_survives_a_killed_trial_worker(local_grid: Path, icdl_dir: Path, tmp_path: Path) -> None:
+    # The cluster runs in its own network namespace (loopback only) and is stopped by the helper at the end.
+    spec = _write(tmp_path / "tiny.yaml", TINY)
+    out, report = tmp_path / "ray_out", tmp_path / "cluster.json"
+    helper = f"{sys.executable} {REPO / 'tests' / 'ray_cluster_run.py'} {spec} {icdl_dir} {out} {report}"
+    proc = subprocess.run(["unshare", "--net", "sh", "-c", f"ip link set lo up && exec {helper}"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    cluster = json.loads(report.read_text())
+    assert cluster["nodes"] == ["127.0.0.1", "127.0.0.1"]
+    assert len(cluster["killed"]) == 1  # one trial worker died mid-trial and its trial was retried
+    assert cluster["ran"] == 2
+    local = _numbers(_rows(local_grid))  # (a wider grid may have joined the local folder since)
+    ray_rows = _numbers(_rows(out))
+    assert len(ray_rows) == 2 and ray_rows == {tid: local[tid] for tid in ray_rows}  # each once, the same numbers
+    assert not subprocess.run(["pgrep", "-f", "ray::"], capture_output=True).stdout  # the cluster is gone
+
+
 def test_failed_trial_is_reported_and_the_others_kept(icdl_dir: Path, tmp_path: Path) -> None:
     text = "base: {strategy: class-specific, demos: 2}\ngrid: {classes: [[dance], [jump]]}\n"
     spec = load_grid_spec(_write(tmp_path / "bad.yaml", text), data=icdl_dir)

@@ -24,9 +24,8 @@ def _spec(tmp_path: Path, text: str) -> Path:
 
 def test_shipped_grids_expand_to_valid_distinct_trials() -> None:
     small = load_grid_spec(CONFIGS / "grid_small.yaml", data=CONFIGS).trials()
-    assert len(small) == 2 * 2 * 2  # latent x optimiser x seeds
-    assert len({t.trial_id for t in small}) == len(small)
-    assert len({t.config_key for t in small}) == 4  # seeds share their config key
+    assert len(small) == 3 * 2  # learning rate x batch size, one seed
+    assert len({t.trial_id for t in small}) == len({t.config_key for t in small}) == len(small)
     paper = load_grid_spec(CONFIGS / "grid_paper.yaml", data=CONFIGS).trials()
     assert len(paper) == 2 * 6 * 2 * 3 * 3 * 4 * 4 * 3
     assert {t.params["strategy"] for t in paper} == {"class-specific", "replay-continuous"}
@@ -77,6 +76,10 @@ def test_exponent_floats_read_as_numbers(tmp_path: Path) -> None:
         ("base: {demos: 0}\n", "field 'demos': 0"),
         ("grid: [1, 2]\n", "grid[0]"),
         ("data: nowhere.npz\n", "field 'data'"),
+        ("base: {classes: [../../etc]}\n", "field 'classes': ['../../etc']"),
+        ("base: {classes: [\"wave\\n\"]}\n", "field 'classes'"),
+        ("grid: {train.lr: [" + ", ".join(["1e-3"] * 1000) + "], train.batch_size: [" + ", ".join(["1"] * 1000)
+         + "]}\n", "1000000 trials exceed the maximum"),
     ],
 )
 def test_bad_specs_name_file_field_and_value(tmp_path: Path, text: str, expected: str) -> None:

@@ -13,7 +13,8 @@ import pytest
 
 from evaluation.intervals import Intervals
 from experiments.cli import main
-from pepper_sim.motion_file import read_motions
+from pepper_sim.importers import load_icdl2022
+from pepper_sim.motion_file import Motions, read_motions, write_motions
 
 
 def _ok(t: int = 30) -> np.ndarray:
@@ -125,6 +126,8 @@ def test_import_and_stats_on_the_real_dataset(icdl_dir: Path, tmp_path: Path,
     assert main(["stats", str(out), "--plot", str(fig), "--out", str(ivs)]) == 0
     printed = capsys.readouterr().out
     assert "judge fly" in printed and fig.read_bytes()[:4] == b"\x89PNG"
+    # dance_6 and dance_10 of the training data are byte-identical files; nothing else is within 1 deg
+    assert "dance[train] #6 = dance[train] #10 (identical)" in printed
     doc = json.loads(ivs.read_text())
     train = m.where(split="train")
     fitted = Intervals.fit(train.angles_deg, train.lengths, train.labels)
@@ -135,6 +138,21 @@ def test_import_and_stats_on_the_real_dataset(icdl_dir: Path, tmp_path: Path,
     # the ICDL folder directly gives the same intervals
     assert main(["stats", str(icdl_dir), "--out", str(tmp_path / "direct.json")]) == 0
     assert json.loads((tmp_path / "direct.json").read_text())["classes"] == doc["classes"]
+
+
+def test_stats_reports_near_duplicates_in_any_motion_file(icdl_dir: Path, tmp_path: Path) -> None:
+    m = load_icdl2022(icdl_dir).where(label="wave", split="train")
+    first = m.sequence(0)
+    near = first + np.random.default_rng(0).normal(0, 0.3, first.shape)  # 0.3 deg of noise: a near-duplicate
+    sequences = [m.sequence(i) for i in range(1, len(m))] + [first, near]
+    planted = Motions.from_sequences(sequences, ["wave"] * len(sequences), source="planted")
+    path = tmp_path / "planted.npz"
+    write_motions(path, planted)
+    out = tmp_path / "stats.json"
+    assert main(["stats", str(path), "--out", str(out)]) == 0
+    pairs = json.loads(out.read_text())["stats"]["duplicates"]
+    assert [(p["a"], p["b"], p["identical"]) for p in pairs] == [("wave[all] #19", "wave[all] #20", False)]
+    assert 0.2 < pairs[0]["distance"] < 0.4
 
 
 @pytest.mark.parametrize(("argv_tail", "expected"), [
@@ -176,8 +194,15 @@ def test_stats_scores_what_the_simulated_robot_really_did(icdl_dir: Path, tmp_pa
     stats = json.loads(out.read_text())["stats"]
     executed = stats["executed_pass_rates"]
     assert set(executed) == {"dance", "fly", "wave"} and set(executed["fly"]) == {"train", "test"}
-    # fly stays inside Pepper's joint range and survives execution; dance bends the right elbow to
-    # about 100 degrees, beyond the robot's 89.5, so the measured motion leaves the human intervals.
+    # 3D retargeting shows the people's pictures, elbows folded to 180 deg included: the measured motion of the
+    # training demos stays inside their intervals
+    assert all(executed[c]["train"]["medium"] >= 0.9 for c in executed)
+    planar = tmp_path / "planar.json"
+    assert main(["stats", str(icdl_dir), "--executed", "--retarget", "planar", "--out", str(planar)]) == 0
+    stats = json.loads(planar.read_text())["stats"]
+    executed = stats["executed_pass_rates"]
+    # planar: fly stays inside the frontal-plane reach and survives execution; dance bends the right elbow to
+    # about 100 degrees, beyond the 89.5 of an elbow in the frontal plane, so the measured motion leaves them.
     assert executed["fly"]["train"]["medium"] >= 0.8
     assert executed["dance"]["train"]["easy"] < 0.5 < stats["pass_rates"]["dance"]["train"]["easy"]
     assert "right elbow mean too low" in stats["executed_hints_medium"]["dance"]

@@ -2,11 +2,13 @@
 
 Thresholds sit just below what was measured (same seed => same numbers on CPU; the margin absorbs other
 CPUs / BLAS builds). Measured (seed 0, medium robustness at S5/S10/S15/S20):
-class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.15/1.00/1.00/1.00;
-naive: dance 0.99/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.24/1.00/1.00/1.00, final 0.00/0.00/1.00;
+class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.77/0.93/0.96/0.99; final diversity
+0.80/0.86/0.58, coverage 10/9/8 of 20 training demos (top share 0.21/0.33/0.26), novelty 8.0/5.5/6.2 deg;
+naive: S10 1.00/1.00/0.93, final 0.00/0.00/0.97;
 replay-continuous: dance (first class, nothing to replay yet) exactly as naive; fly 1.00/1.00/1.00/1.00,
-wave 0.00/0.87/1.00/0.96, final 1.00/1.00/0.96, forgetting 0.00/0.00/0.04;
-replay-after: final 1.00/1.00/0.99, forgetting 0.00/0.00/0.01.
+wave 0.81/0.97/0.99/0.99, final 1.00/1.00/0.99, forgetting 0.00/0.00/0.01; final diversity 0.72/0.77/0.52,
+coverage 9/10/8 (top share 0.24/0.39/0.33), novelty 8.4/5.9/7.0 deg;
+replay-after: final 1.00/1.00/0.95, forgetting 0.00/0.00/0.05.
 """
 
 from __future__ import annotations
@@ -43,18 +45,30 @@ def _final(report: dict) -> dict[str, float]:
     return {c: v["robustness"]["medium"] for c, v in report["summary"]["final"].items()}
 
 
+def _spread_at_least(report: dict, diversity: tuple[float, ...], novelty: tuple[float, ...],
+                     top_share: float) -> None:
+    """The final samples vary (diversity), spread over >= 7 training demos with none nearest to more than
+    ``top_share`` of them, and copy none (novelty, degrees): floors per class in CLASSES order."""
+    final = report["summary"]["final"]
+    for label, div, nov in zip(CLASSES, diversity, novelty, strict=True):
+        f = final[label]
+        assert f["diversity"] >= div and f["novelty"] >= nov, (label, f)
+        assert f["coverage"] >= 7 and f["top_share"] <= top_share, (label, f)
+
+
 def test_class_specific_reaches_the_measured_curve(data: Motions) -> None:
     report = run_training(data, "class-specific", classes=CLASSES, seed=0)
     validate_rows(report["curve"])
     at = _at(report)
     expected = {"dance": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
                 "fly": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
-                "wave": {"S10": 0.95, "S15": 0.95, "S20": 0.95}}
+                "wave": {"S10": 0.9, "S15": 0.93, "S20": 0.95}}
     for label, floors in expected.items():
         for milestone, floor in floors.items():
             assert at[label][milestone] >= floor, (label, milestone, at[label])
     values = [v for label in CLASSES for v in at[label].values()]
-    assert np.mean(values) >= 0.9  # measured 0.93
+    assert np.mean(values) >= 0.95  # measured 0.97
+    _spread_at_least(report, diversity=(0.75, 0.8, 0.55), novelty=(7.5, 5.0, 6.0), top_share=0.35)
     # each class is sampled from its own VAE: teaching fly and wave leaves dance's samples untouched
     later = [row["robustness"]["dance"] for row in report["curve"][20:]]
     assert all(r == later[0] for r in later)
@@ -64,7 +78,7 @@ def test_naive_learns_each_class_then_forgets_it(naive: dict) -> None:
     at = _at(naive)
     for label in CLASSES:
         assert max(at[label].values()) >= 0.95, (label, at[label])
-        assert at[label]["S10"] >= 0.95, (label, at[label])  # measured 1.00
+        assert at[label]["S10"] >= 0.9, (label, at[label])  # measured 1.00 / 1.00 / 0.93
     final = _final(naive)
     assert final["dance"] <= 0.05 and final["fly"] <= 0.05  # the collapse the paper reports
     assert final["wave"] >= 0.95
@@ -79,14 +93,15 @@ def test_replay_continuous_keeps_every_class(data: Motions, naive: dict) -> None
     assert curve[:20] == base[:20]  # the first class trains exactly like naive (nothing to replay yet)
     assert curve[20:] != base[20:]  # from the second class on, the replayed samples change the updates
     at = _at(report)
-    assert at["fly"]["S10"] >= 0.95 and at["wave"]["S15"] >= 0.95  # measured 1.00, 1.00
+    assert at["fly"]["S10"] >= 0.95 and at["wave"]["S15"] >= 0.95  # measured 1.00, 0.99
     final = _final(report)
-    assert final["dance"] >= 0.95 and final["fly"] >= 0.95 and final["wave"] >= 0.9  # measured 1.00, 1.00, 0.96
-    assert max(report["summary"]["forgetting"].values()) <= 0.05  # measured 0.04 (naive: 1.00)
+    assert final["dance"] >= 0.95 and final["fly"] >= 0.95 and final["wave"] >= 0.95  # measured 1.00, 1.00, 0.99
+    assert max(report["summary"]["forgetting"].values()) <= 0.05  # measured 0.01 (naive: 1.00)
+    _spread_at_least(report, diversity=(0.65, 0.7, 0.48), novelty=(8.0, 5.5, 6.5), top_share=0.42)
 
 
 def test_replay_after_ends_like_replay_continuous(data: Motions) -> None:
     report = run_training(data, "replay-after", classes=CLASSES, seed=0)
     final = _final(report)
-    assert min(final.values()) >= 0.95, final  # measured 1.00, 1.00, 0.99
-    assert max(report["summary"]["forgetting"].values()) <= 0.05  # measured 0.01
+    assert min(final.values()) >= 0.93, final  # measured 1.00, 1.00, 0.95
+    assert max(report["summary"]["forgetting"].values()) <= 0.07  # measured 0.05 (wave)

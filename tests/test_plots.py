@@ -48,6 +48,10 @@ def test_learning_curves_draw_each_class_and_level() -> None:
     assert np.isnan(fly_medium[:3]).all() and np.allclose(fly_medium[3:], [0.2, 0.4, 0.6])
     np.testing.assert_allclose(loss_wave.get_lines()[0].get_ydata(), [1.0 / s for s in range(1, 7)])
     assert top_wave.get_title() == "wave" and top_fly.get_title() == "fly"
+    assert fig.get_suptitle() == "naive"
+    legend = [t.get_text() for t in top_fly.get_legend().get_texts()]
+    assert legend == ["difficult", "medium", "easy", "diversity", "this class taught", "another class taught"]
+    assert learning_curves_figure(rows).get_suptitle().startswith("Learning curves")
 
 
 def test_learning_curve_file_is_a_png(tmp_path: Path) -> None:
@@ -72,6 +76,7 @@ def test_accuracy_matrix_heatmap_annotates_values(tmp_path: Path) -> None:
     fig = accuracy_matrix_figure(m, ["wave", "fly"])
     texts = sorted(t.get_text() for t in fig.axes[0].texts)
     assert texts == ["-", "0.20", "0.75", "0.90"]
+    assert fig.axes[1].get_ylabel() == "medium robustness"  # the colour bar
     assert iio.imread(plot_accuracy_matrix(m, ["wave", "fly"], tmp_path / "m.png")).shape[2] in (3, 4)
     with pytest.raises(PlotError, match="shape"):
         accuracy_matrix_figure(m, ["wave"])

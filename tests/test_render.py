@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pepper_sim.execute import execute_planar
-from pepper_sim.render import RenderError, render_replay, write_video
+from pepper_sim.render import RenderError, VideoWriter, draw_caption, render_replay, write_video
 from pepper_sim.simulator import PepperSimulator
 
 W, H = 96, 72  # small: software rendering on CI's CPUs
@@ -101,3 +101,27 @@ def test_a_replay_becomes_a_video(tmp_path, sim: PepperSimulator, raised) -> Non
     frames = render_replay(sim, raised, width=W, height=H, fps=4.0)
     path = write_video(tmp_path / "replay.mp4", frames, fps=raised.fps)
     assert iio.imread(path, plugin="FFMPEG", index=None).shape == (len(frames), H, W, 3)
+
+
+def test_frames_stream_into_a_video_one_at_a_time(tmp_path) -> None:
+    path = tmp_path / "stream.mp4"
+    with VideoWriter(path, fps=10.0) as writer:
+        for frame in _frames(30, 48, 64):
+            writer.append(frame)
+            assert not path.exists()  # only the temporary exists until close
+        writer.close()
+    assert iio.imread(path, plugin="FFMPEG", index=None).shape == (30, 48, 64, 3)
+    assert [p.name for p in tmp_path.iterdir()] == ["stream.mp4"]
+
+
+def test_a_failed_stream_leaves_nothing(tmp_path) -> None:
+    with pytest.raises(RenderError, match="frame 1 is"), VideoWriter(tmp_path / "bad.mp4", fps=10.0) as writer:
+        writer.append(_frames(1, 16, 16)[0])
+        writer.append(_frames(1, 18, 16)[0])
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_caption_is_drawn_in_the_corner() -> None:
+    frame = np.zeros((60, 200, 3), dtype=np.uint8)
+    draw_caption(frame, "#3 wave safe")
+    assert frame[:25, :120].max() == 255 and frame[40:, :].max() == 0

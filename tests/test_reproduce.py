@@ -41,10 +41,18 @@ def reproduced(tmp_path_factory: pytest.TempPathFactory, icdl_dir: Path) -> Path
 def test_outputs_exist_and_figures_decode(reproduced: Path) -> None:
     for name in ("reproduction.json", "table1.md", "paper_comparison.md", "results.csv", "results.json"):
         assert (reproduced / name).is_file(), name
-    for name in ("fig4.png", "fig5.png", "fig6.png"):
+    for name in ("fig4.png", "fig5.png", "fig6.png", "tradeoff.png"):
         image = iio.imread(reproduced / name)
         assert image.ndim == 3 and image.shape[0] > 200 and image.shape[1] > 400
         assert image[..., :3].std() > 5  # not a blank canvas
+
+
+def test_the_report_page_shows_table_i_and_every_figure(reproduced: Path, tmp_path: Path) -> None:
+    from tests.browser import check_report_page
+
+    state = check_report_page(reproduced / "report.html", tmp_path / "page.png",
+                              images=["fig4.png", "fig5.png", "fig6.png", "tradeoff.png"])
+    assert state["tables"] == [1 + 3 * 2 + 1]  # header, 3 metrics x 2 batch sizes, the paper's code
 
 
 def test_shared_trials_run_once(reproduced: Path) -> None:
@@ -97,6 +105,18 @@ def test_values_are_sane(reproduced: Path) -> None:
     naive = exps["fig6"]["values"]["naive"]["classes"]
     assert naive["dance"]["curve"]["x"] == list(range(1, 11)) and naive["fly"]["curve"]["x"] == list(range(6, 11))
     assert naive["dance"]["end"] == 5 and naive["fly"]["end"] == 10
+
+
+def test_tradeoff_spans_the_template_to_the_varied_samples(reproduced: Path) -> None:
+    doc = json.loads((reproduced / "reproduction.json").read_text())["tradeoff"]
+    assert doc["temperatures"][0] == 0.0 and set(doc["strategies"]) == {"class-specific", "replay-continuous"}
+    for curve in doc["strategies"].values():
+        div = curve["diversity"]
+        assert div[0] < 0.1 < div[-1]  # temperature 0 draws the class template; the spread grows with T
+        assert all(0.0 <= r <= 1.0 for r in curve["robustness"])
+    # the test demos of dance and fly against intervals fit on 5 training demos: measured 0.05, 1.09
+    real = doc["real"]
+    assert real["robustness"] == pytest.approx(0.05) and real["diversity"] == pytest.approx(1.09, abs=0.01)
 
 
 def test_paper_comparison_puts_the_papers_numbers_beside_ours(reproduced: Path) -> None:

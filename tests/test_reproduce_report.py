@@ -56,8 +56,10 @@ def _summary(experiments: dict[str, Any]) -> dict[str, Any]:
 
 
 def _verdicts(tmp_path: Path, experiments: dict[str, Any]) -> list[str]:
-    path = write_paper_comparison(tmp_path / "cmp.md", _summary(experiments))
-    return [line for line in path.read_text().splitlines() if line.startswith(("- holds", "- differs"))]
+    stay = write_paper_comparison(tmp_path / "cmp.md", _summary(experiments))
+    text = (tmp_path / "cmp.md").read_text()
+    assert all(f"- {line}" in text for line in stay)  # the differences that stay, as returned
+    return [line for line in text.splitlines() if line.startswith(("- holds", "- differs"))]
 
 
 def test_table1_verdicts_follow_the_numbers(tmp_path: Path) -> None:

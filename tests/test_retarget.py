@@ -41,7 +41,7 @@ def in_limit_planar(draw: st.DrawFn, frames: int = 6) -> tuple[np.ndarray, np.nd
 @given(in_limit_planar())
 def test_round_trip_through_forward_kinematics_within_one_degree(sample: tuple[np.ndarray, np.ndarray]) -> None:
     planar, flags = sample
-    joints = planar_to_joints(planar, flags)
+    joints = planar_to_joints(planar, flags, method="planar")
     assert np.all(joints >= LIMITS.low - 1e-9) and np.all(joints <= LIMITS.high + 1e-9)
     measured = joints_to_columns(joints)
     np.testing.assert_allclose(measured[:, :4], planar, atol=1.0)
@@ -53,7 +53,7 @@ def test_round_trip_is_exact_not_just_within_tolerance() -> None:
     rng = np.random.default_rng(0)
     planar = BOX[:, 0] + rng.random((200, 4)) * (BOX[:, 1] - BOX[:, 0])
     flags = rng.random((200, 2)) > 0.5
-    measured = joints_to_planar(planar_to_joints(planar, flags))
+    measured = joints_to_planar(planar_to_joints(planar, flags, method="planar"))
     assert np.abs(measured - planar).max() < 1e-6
 
 
@@ -62,7 +62,7 @@ def test_round_trip_is_exact_not_just_within_tolerance() -> None:
 def test_angles_beyond_the_box_need_joints_beyond_the_limits(column: int, beyond: float, low_side: bool) -> None:
     planar = BOX.mean(axis=1)[None].copy()
     planar[0, column] = BOX[column, 0] - beyond if low_side else BOX[column, 1] + beyond
-    joints = planar_to_joints(planar, np.array([False, True]))
+    joints = planar_to_joints(planar, np.array([False, True]), method="planar")
     # a shoulder's outer bound is the image angle's 90 deg fold; past it the roll leaves its range
     # only once the 4.7 deg elbow offset is used up
     outer_shoulder = (column == 0 and not low_side) or (column == 2 and low_side)
@@ -73,19 +73,21 @@ def test_angles_beyond_the_box_need_joints_beyond_the_limits(column: int, beyond
 def test_pitch_follows_the_arm_up_flags_and_yaws_stay_zero() -> None:
     planar = np.tile(BOX.mean(axis=1), (3, 1))
     flags = np.array([[True, False], [False, True], [True, True]])
-    q = planar_to_joints(planar, flags)
+    q = planar_to_joints(planar, flags, method="planar")
     np.testing.assert_array_equal(q[:, IDX["LShoulderPitch"]], [PITCH_UP, PITCH_DOWN, PITCH_UP])
     np.testing.assert_array_equal(q[:, IDX["RShoulderPitch"]], [PITCH_DOWN, PITCH_UP, PITCH_UP])
     for name in ("LElbowYaw", "LWristYaw", "RElbowYaw", "RWristYaw"):
         assert not q[:, IDX[name]].any()
-    np.testing.assert_array_equal(planar_to_joints(planar, np.array([True, False]))[:, IDX["LShoulderPitch"]], PITCH_UP)
-    np.testing.assert_array_equal(planar_to_joints(planar)[:, IDX["LShoulderPitch"]], PITCH_DOWN)
+    up = planar_to_joints(planar, np.array([True, False]), method="planar")
+    np.testing.assert_array_equal(up[:, IDX["LShoulderPitch"]], PITCH_UP)
+    np.testing.assert_array_equal(planar_to_joints(planar, method="planar")[:, IDX["LShoulderPitch"]], PITCH_DOWN)
 
 
-def test_the_two_arms_are_mirror_images() -> None:
-    planar = np.array([[40.0, -30.0, -40.0, 30.0]])
-    q = planar_to_joints(planar, np.array([True, True]))[0]
-    np.testing.assert_allclose(q[5:], q[:5] * [1, -1, 1, -1, 1])
+@pytest.mark.parametrize("method", ["3d", "planar"])
+def test_the_two_arms_are_mirror_images(method: str) -> None:
+    planar = np.array([[40.0, -30.0, -40.0, 30.0], [60.0, -150.0, -60.0, 150.0]])
+    q = planar_to_joints(planar, np.array([True, True]), method=method)
+    np.testing.assert_allclose(q[:, 5:], q[:, :5] * [1, -1, -1, -1, 1], atol=1e-12)
 
 
 def test_reachable_box_reflects_the_elbow_offset() -> None:

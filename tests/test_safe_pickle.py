@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pepper_sim.bounded_read import BoundedReadError
 from pepper_sim.safe_pickle import PickleError, RefusedGlobalError, load_array_pickle, loads_array
 
 
@@ -84,14 +85,32 @@ def test_missing_and_oversized_files(tmp_path: Path) -> None:
     big = tmp_path / "big.pkl"
     with big.open("wb") as f:
         f.truncate(17 * 1024 * 1024)
-    with pytest.raises(PickleError, match="bytes"):
+    with pytest.raises(BoundedReadError, match="bytes"):
         load_array_pickle(big)
 
 
-def test_old_protocols_needing_codecs_are_refused_by_name() -> None:
-    # Protocols 0-2 rebuild the raw bytes through _codecs.encode, which is not a numpy global.
-    with pytest.raises(RefusedGlobalError, match=r"_codecs\.encode"):
-        loads_array(pickle.dumps(np.zeros(3), protocol=2), "old.pkl")
+@pytest.mark.parametrize("protocol", [0, 1, 2, 3, 4, 5])
+def test_every_pickle_protocol_of_an_array_loads(protocol: int) -> None:
+    # Protocols 0-2 rebuild the raw bytes through _codecs.encode(str, 'latin1'), allowed in that form only.
+    a = np.arange(12.0).reshape(3, 4) - 5.5
+    np.testing.assert_array_equal(loads_array(pickle.dumps(a, protocol=protocol), "any.pkl"), a)
+
+
+def test_codecs_encode_is_honoured_only_for_latin1_text() -> None:
+    crafted = b"c_codecs\nencode\n(Vabc\nVutf-7\ntR."  # _codecs.encode('abc', 'utf-7')
+    with pytest.raises(PickleError, match="latin1"):
+        loads_array(crafted, "crafted.pkl")
+
+
+def test_only_regular_files_are_read(tmp_path: Path) -> None:
+    fifo = tmp_path / "fifo.pkl"
+    os.mkfifo(fifo)
+    zero = tmp_path / "zero.pkl"
+    zero.symlink_to("/dev/zero")
+    (tmp_path / "dir.pkl").mkdir()
+    for path in (fifo, zero, tmp_path / "dir.pkl"):
+        with pytest.raises(BoundedReadError, match="not a regular file"):
+            load_array_pickle(path)
 
 
 @settings(max_examples=300, deadline=None)

@@ -79,7 +79,7 @@ def test_a_small_step_settles_at_home_without_oscillation(sim: PepperSimulator) 
 
 def test_after_a_wave_the_arm_returns_home_and_holds_still(sim: PepperSimulator, train: Motions) -> None:
     planar, flags = in_limit_demo(train, "wave", sim)
-    sim.replay(planar_to_joints(planar, flags))
+    sim.replay(planar_to_joints(planar, flags, fps=train.fps))
     home = sim.home_rad
     back = sim.lead_in(home)
     result = sim.run(np.vstack([back, np.repeat(home[None], 100, axis=0)]), fps=100.0)
@@ -114,23 +114,46 @@ def test_nan_never_reaches_the_motors(sim: PepperSimulator) -> None:
 
 
 def test_real_dataset_commands_reaching_the_motors_stay_in_limits(sim: PepperSimulator, train: Motions) -> None:
-    """The raw demonstrations reach 180 deg at the elbows: clamped and counted, never sent."""
-    results = execute_motions(train, sim=sim)
+    """The raw demonstrations reach 180 deg at the elbows: planar retargeting's are clamped and counted, never sent."""
+    results = execute_motions(train, sim=sim, method="planar")
     lim = sim.filter.limits
     for r in results:
         assert np.all(r.commanded_rad >= lim.low) and np.all(r.commanded_rad <= lim.high)
         steps = np.abs(np.diff(r.commanded_rad, axis=0))
         assert np.all(steps <= lim.velocity / r.fps + 1e-9)
-        # the joints never leave their ranges by more than 1 deg (inertia against MuJoCo's soft limits)
+        # the joints never leave their ranges by more than 1 deg (inertia against MuJoCo's soft limits), at the
+        # frames and, as reported, at every physics step
         tol = np.radians(1.0)
         assert np.all(r.measured_rad >= lim.lower - tol) and np.all(r.measured_rad <= lim.upper + tol)
+        assert max(r.safety.range_overshoot_deg.values()) <= 1.0
     summary = summarize_reports([r.safety for r in results])
     assert summary["actions"] == 60
     assert summary["clamped_frames"]["LElbowRoll"] > 0 and summary["clamped_frames"]["RElbowRoll"] > 0
     assert summary["safe_fraction"] < 1.0
     for r in results:
         reported = r.safety.clamped_frames
-        assert reported["LElbowYaw"] == reported["RElbowYaw"] == 0  # the retargeting never asks for yaw
+        assert reported["LElbowYaw"] == reported["RElbowYaw"] == 0  # the planar retargeting never asks for yaw
+
+
+def test_3d_retargeting_of_the_real_demos_changes_nothing_and_touches_nothing(sim: PepperSimulator,
+                                                                              train: Motions) -> None:
+    """All 60 real training demonstrations, 3D retargeting: nothing clamped, nothing velocity-limited, no
+    self-collision (MuJoCo's contacts, lead-in included), and the measured pictures pass the real intervals."""
+    from evaluation.intervals import Intervals
+    from pepper_sim.execute import measured_motions
+
+    results = execute_motions(train, sim=sim)
+    for r in results:
+        assert not any(r.safety.clamped_frames.values()) and not any(r.safety.velocity_limited_frames.values())
+        assert r.safety.self_collisions == 0, r.safety.collision_pairs
+        assert r.safety.max_clamp_deg == 0.0
+    overshoot = summarize_reports([r.safety for r in results])["range_overshoot_deg"]
+    assert set(overshoot) == set(ARM_JOINTS) and max(overshoot.values()) <= 0.5  # measured, every physics step
+    measured = measured_motions(train, results, "executed")
+    intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
+    for label in train.classes:
+        shown = measured.where(label=label)
+        assert intervals.sample_accuracy(label, shown.angles_deg, shown.lengths, "medium") >= 0.9, label
 
 
 def test_self_collision_is_detected_and_named(sim: PepperSimulator) -> None:

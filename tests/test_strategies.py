@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 
+from evaluation.diversity import mean_pairwise_distance
 from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
 from vae.config import ConfigError, StrategyConfig, TrainConfig
 from vae.strategies import UnknownClassError, make_strategy
@@ -67,11 +68,11 @@ def test_replay_continuous_replays_earlier_classes_through_the_filter() -> None:
     assert accept.calls == [] and s.snapshot is None
     batches = []
     original = s.batch
-    s.batch = lambda seqs, rows: batches.append(rows) or original(seqs, rows)
+    s.batch = lambda seqs, rows, shifts=None: batches.append(rows) or original(seqs, rows, shifts)
     s.observe(demos(1, 1, offset=-0.3), "fly")
     # one filter call per update, 2 wanted x 3 candidates; 1 new demo + 2 accepted replays per batch
     assert accept.calls == [("wave", 6)] * SMALL_TRAIN.repetitions
-    assert batches == [[1, 0, 0]] * SMALL_TRAIN.repetitions
+    assert batches == [[1]] + [[1, 0, 0]] * SMALL_TRAIN.repetitions  # first the demo alone: its phase alignment
     assert s.snapshot_labels == ["wave"]
     assert all(not p.requires_grad for p in s.snapshot.parameters())
 
@@ -84,6 +85,30 @@ def test_replay_snapshot_is_frozen_while_the_model_trains() -> None:
     s.observe(demos(2, 1, offset=-0.3), "fly")
     for k, v in s.snapshot.state_dict().items():
         assert torch.equal(v, frozen[k])
+
+
+def test_rehearse_trains_an_earlier_class_on_accepted_snapshot_samples_beside_the_new_demo() -> None:
+    accept = Recorder()
+    s = _strategy("replay-continuous", accept)
+    s.observe(demos(0, 1), "wave")
+    assert s.rehearse("wave", 3, demos(0, 1), "wave") == 0  # no snapshot yet: nothing to rehearse from
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    assert s.rehearse("fly", 3, demos(1, 1, offset=-0.3), "fly") == 0  # the class being taught is not in the snapshot
+    accept.calls.clear()
+    batches = []
+    original = s.batch
+    s.batch = lambda seqs, rows, shifts=None: batches.append(rows) or original(seqs, rows, shifts)
+    before = s.sample("wave", 5, seed=1)[0]
+    assert s.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly", per_update=2) == 3
+    assert accept.calls == [("wave", 8)] * 3  # 2 wanted x 4 candidates per update
+    assert batches == [[1]] + [[1, 0, 0]] * 3  # the fly demo's alignment, then it beside 2 wave samples
+    assert not np.array_equal(before, s.sample("wave", 5, seed=1)[0])
+    s.accept = lambda label, x, lengths: np.zeros(len(lengths), bool)
+    assert s.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly") == 0  # nothing accepted: stops at once
+    naive = _strategy("naive")
+    naive.observe(demos(0, 1), "wave")
+    naive.observe(demos(1, 1, offset=-0.3), "fly")
+    assert naive.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly") == 0  # no snapshot to rehearse from
 
 
 def test_replay_after_trains_alone_then_retrains_at_end_class() -> None:
@@ -114,6 +139,35 @@ def test_sample_lengths_come_from_the_seen_ones_or_are_given() -> None:
     x2, l2 = s.sample("wave", 2, seed=0, lengths=np.array([5, 9]))
     assert x2.shape == (2, 9, 4) and l2.tolist() == [5, 9]
     np.testing.assert_array_equal(s.sample("wave", 50, seed=0)[0], x)
+
+
+def test_the_inferred_phase_makes_samples_vary_and_temperature_scales_it() -> None:
+    spread = {}
+    for frames in (0.0, 10.0):
+        model = dataclasses.replace(SMALL_MODEL, phase_frames=frames)
+        s = make_strategy("class-specific", model, dataclasses.replace(SMALL_TRAIN, repetitions=5), seed=3)
+        for q in demos(0, 12):  # random phases
+            s.observe([q], "wave")
+        for t in (0.0, 1.0):
+            x, lengths = s.sample("wave", 50, seed=0, temperature=t)
+            spread[frames, t] = mean_pairwise_distance(x * 180, lengths)
+    # measured (mean pairwise degrees at T = 0 / 1): without the phase 0.19 / 0.41, with it 0.19 (the lengths
+    # differ) / 4.0; the demos themselves 21
+    assert spread[10.0, 1.0] > 5 * max(spread[0.0, 1.0], spread[10.0, 0.0])
+    assert s.learners[0].model.phase_distribution(0)[1] > 1.0  # the SD of the demos' inferred shifts
+    with pytest.raises(ValueError, match="temperature"):
+        s.sample("wave", 5, seed=0, temperature=-1.0)
+
+
+def test_replay_replays_the_snapshot_phase_variety() -> None:
+    s = _strategy("replay-continuous")
+    for q in demos(0, 6):
+        s.observe([q], "wave")
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    with s.learners[0].trainer.rng.active():
+        seqs, labels, shifts = s.replayed(20)
+    assert labels == ["wave"] * 20 and len(seqs) == 20
+    assert np.std(shifts) > 0.5 and len(set(shifts)) == 20  # drawn from the phase Gaussian, not one template
 
 
 def test_reconstruct_and_test_loss() -> None:

@@ -7,6 +7,7 @@ trains, the samples are replayed in MuJoCo through the safety layer and the vide
 from __future__ import annotations
 
 import json
+import logging
 import os
 import signal
 import subprocess
@@ -122,11 +123,15 @@ def test_videos_decode_with_the_expected_frames(runs) -> None:
     assert list(report["videos"]) == list(CLASSES)
     for label, video in report["videos"].items():
         frames = list(iio.imiter(runs["full"] / video["path"], plugin="FFMPEG"))
-        assert video["frames"] == max(video["demo_frames"], video["robot_frames"]) == len(frames)
-        assert video["demo_frames"] >= 27 and video["robot_frames"] >= 2
-        assert frames[0].shape == (72, 192, 3)
-        # The robot side moves: its first and last frames differ.
-        assert np.abs(frames[0][:, 96:].astype(int) - frames[-1][:, 96:].astype(int)).mean() > 0.1, label
+        lengths = (video["demo_frames"], video["reconstruction_frames"], video["sample_frames"])
+        assert video["frames"] == max(lengths) == len(frames)
+        # in step: the reconstruction lasts as long as the demonstration (the lead-in is left out)
+        assert video["demo_frames"] >= 27 and abs(video["reconstruction_frames"] - video["demo_frames"]) <= 1
+        assert video["panels"] == ["demonstration (mirrored)", "robot: its reconstruction", "robot: a new sample"]
+        assert frames[0].shape == (72, 3 * 96, 3)
+        # Both robot panels move: their first and last frames differ.
+        for panel in (slice(96, 192), slice(192, 288)):
+            assert np.abs(frames[0][:, panel].astype(int) - frames[-1][:, panel].astype(int)).mean() > 0.1, label
 
 
 def test_a_finished_run_folder_is_not_started_again(runs, capsys) -> None:
@@ -160,17 +165,40 @@ def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) ->
     # No step beyond the velocity limit over one frame interval: the safety layer's limiter reached the file.
     assert np.all(np.abs(np.diff(q, axis=1)) <= limits["velocity"][:, None] * 0.1 + 1e-9)
     assert main(["export", str(runs["full"]), "--label", "dance", "--out", str(tmp_path / "d.json")]) == 2
+    assert doc["retarget"] == "3d" and doc["safety"]["safe"]  # 3D: nothing clamped or shortened, nothing touched
+    yaws = q[[ARM_JOINTS.index("LElbowYaw"), ARM_JOINTS.index("RElbowYaw")]]
+    assert np.abs(yaws).max() > 0.05  # the 3D joints, ElbowYaw included, reach the file
+    planar = tmp_path / "planar.json"
+    assert main(["export", str(runs["full"]), "--label", "wave", "-n", "2", "--seed", "1", "--retarget", "planar",
+                 "--out", str(planar)]) == 0
+    flat = json.loads(planar.read_text())
+    assert flat["retarget"] == "planar" and not np.asarray(flat["angleLists"])[
+        [ARM_JOINTS.index("LElbowYaw"), ARM_JOINTS.index("RElbowYaw")]].any()
 
 
-def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir, tmp_path, capsys) -> None:
+def test_sample_and_evaluate_take_a_teach_run_folder(runs, tmp_path, icdl_dir) -> None:
+    from pepper_sim.motion_file import read_motions
+
+    out = tmp_path / "wave.npz"
+    assert main(["sample", str(runs["full"]), "--label", "wave", "-n", "5", "--out", str(out)]) == 0
+    samples = read_motions(out)
+    assert len(samples) == 5 and set(samples.labels) == {"wave"}
+    report = tmp_path / "eval.json"
+    assert main(["evaluate", str(runs["full"]), "--data", str(icdl_dir), "--samples", "4", "--out", str(report)]) == 0
+    doc = json.loads(report.read_text())
+    assert doc["classes"] == list(CLASSES) and set(doc["robustness"]) == set(CLASSES)
+
+
+def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir, tmp_path, caplog) -> None:
     run = tmp_path / "real"
     learner_yaml = tmp_path / "learner.yaml"
     learner_yaml.write_text("model:\n  latent_dim: 8\ntrain:\n  repetitions: 3\n")
     args = ["teach", "--data", str(icdl_dir), "--classes", "dance", "--max-demos", "2", "--samples", "10", "-k", "1",
             "--config", str(learner_yaml), "--video-size", "64x48", "--out", str(run)]
-    assert main(args) == 0
-    # One progress line per demonstration, with the numbers and a hint of what fails.
-    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("#")]
+    with caplog.at_level(logging.INFO):
+        assert main(args) == 0
+    # One progress line per demonstration (logged: output is not a terminal), with the numbers and a hint.
+    lines = [r.getMessage() for r in caplog.records if r.getMessage().startswith("#")]
     assert len(lines) == 2 and all("robustness d/m/e" in line and "| dance: " in line for line in lines)
     report = _report(run)
     assert report["learner"]["model"]["latent_dim"] == 8 and report["learner"]["train"]["repetitions"] == 3
@@ -181,5 +209,54 @@ def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir,
     assert not (run / "judge_demos.npz").exists()  # the data is read where it lies, never copied
     video = report["videos"]["dance"]
     frames = list(iio.imiter(run / video["path"], plugin="FFMPEG"))
-    assert len(frames) == video["frames"] and frames[0].shape == (48, 128, 3)
+    assert len(frames) == video["frames"] and frames[0].shape == (48, 3 * 64, 3)
     assert 27 <= video["demo_frames"] <= 33  # the first real dance demonstration, drawn as a stick figure
+
+
+def test_the_report_page_loads_every_table_image_and_video_in_a_browser(runs, tmp_path) -> None:
+    from tests.browser import check_report_page
+
+    state = check_report_page(runs["full"] / "report.html", tmp_path / "report.png",
+                              images=["plots/accuracy_matrix.png", "plots/learning_curves.png"],
+                              videos=[f"videos/{c}.mp4" for c in CLASSES])
+    assert state["tables"] == [1 + len(CLASSES)]  # header + one row per class
+    shot = iio.imread(tmp_path / "report.png")
+    assert shot.shape[1] == 1200 and shot.shape[0] > 900 and shot.std() > 10
+
+
+def _as_almotion_plays_it(doc: dict, lead_in_s: float, rate: float = 100.0) -> np.ndarray:
+    """The file's motion at ``rate``: a cosine ease from home to the first key frame, then linear between frames."""
+    from pepper_sim.joints import home_vector
+
+    q = np.asarray(doc["angleLists"]).T
+    times = np.asarray(doc["timeLists"][0]) - doc["timeLists"][0][0] + lead_in_s
+    n = max(1, round(lead_in_s * rate))
+    ease = (1.0 - np.cos(np.pi * np.arange(1, n + 1) / n)) / 2.0
+    lead = home_vector() + ease[:, None] * (q[0] - home_vector())
+    grid = np.arange(1, round((times[-1] - times[0]) * rate) + 1) / rate + times[0]
+    rest = np.stack([np.interp(grid, times, q[:, j]) for j in range(q.shape[1])], axis=1)
+    return np.vstack([lead, rest])
+
+
+def test_a_too_short_export_lead_in_is_stretched_and_the_file_replays_within_the_limits(runs, tmp_path,
+                                                                                         caplog) -> None:
+    from pepper_sim.simulator import PepperSimulator
+
+    out = tmp_path / "fast.json"
+    assert main(["export", str(runs["full"]), "--label", "wave", "--lead-in", "0.01", "--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    lead = doc["safety"]["lead_in"]
+    assert lead["stretched"] and lead["requested_s"] == 0.01 and doc["lead_in_s"] == lead["shortest_s"] > 0.01
+    assert doc["timeLists"][0][0] == pytest.approx(doc["lead_in_s"]) and lead["peak_velocity_ratio"] <= 1.0
+    assert "stretched to" in caplog.text
+    sim = PepperSimulator()
+    as_written = sim.replay(_as_almotion_plays_it(doc, doc["lead_in_s"]), fps=100.0, lead_in=False)
+    assert not any(as_written.safety.velocity_limited_frames.values()) and not any(
+        as_written.safety.clamped_frames.values())
+    assert as_written.safety.peak_velocity_ratio <= 1.0
+    as_requested = sim.replay(_as_almotion_plays_it(doc, 0.01), fps=100.0, lead_in=False)
+    assert any(as_requested.safety.velocity_limited_frames.values())  # what an unchecked file would ask
+    default = tmp_path / "default.json"
+    assert main(["export", str(runs["full"]), "--label", "wave", "--out", str(default)]) == 0
+    gentle = json.loads(default.read_text())
+    assert not gentle["safety"]["lead_in"]["stretched"] and gentle["safety"]["lead_in"]["peak_velocity_ratio"] < 0.5

@@ -90,6 +90,9 @@ def test_state_checkpoint_pointer_errors(tmp_path) -> None:
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint").mkdir()
     (tmp_path / "checkpoint" / "latest.json").write_text("{not json")
+    with pytest.raises(ResumeError, match="not valid JSON"):
+        latest_step_dir(tmp_path)
+    (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "../../elsewhere"}')
     with pytest.raises(ResumeError, match="field 'dir'"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "step_0001"}')
@@ -108,14 +111,16 @@ def test_state_checkpoint_pointer_errors(tmp_path) -> None:
 def test_side_by_side_holds_the_shorter_clip() -> None:
     left = [np.full((240, 320, 3), 10 * i, np.uint8) for i in range(5)]
     right = [np.full((480, 640, 3), 200, np.uint8) for _ in range(8)]
-    frames = side_by_side(left, right, 160, 120)
+    frames = side_by_side([left, right], 160, 120, ["demonstrator", "robot"])
     assert len(frames) == 8
     assert all(f.shape == (120, 320, 3) and f.dtype == np.uint8 for f in frames)
     # Past its end the left clip shows its last frame (value 40), away from the caption.
     assert frames[7][100, 80].tolist() == [40, 40, 40]
     assert frames[7][100, 240].tolist() == [200, 200, 200]
-    with pytest.raises(ValueError, match="both clips"):
-        side_by_side([], right, 160, 120)
+    with pytest.raises(ValueError, match="every clip needs frames"):
+        side_by_side([[], right], 160, 120, ["a", "b"])
+    three = side_by_side([left, right, left], 160, 120, ["a", "b", "c"])
+    assert three[0].shape == (120, 480, 3) and three[7][100, 400].tolist() == [40, 40, 40]
 
 
 def test_stick_figure_follows_the_angles() -> None:

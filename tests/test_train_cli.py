@@ -66,6 +66,25 @@ def test_train_writes_report_checkpoint_and_plots(trained: Path) -> None:
         assert (trained / name).stat().st_size > 0
 
 
+def test_the_report_page_shows_the_table_and_the_plots(trained: Path, tmp_path: Path) -> None:
+    from tests.browser import check_report_page
+
+    state = check_report_page(trained / "report.html", tmp_path / "page.png",
+                              images=["accuracy_matrix.png", "learning_curves.png"])
+    assert state["tables"] == [1 + 2]  # header, wave, fly
+
+
+def test_export_takes_a_train_run_folder(trained: Path, tmp_path: Path) -> None:
+    out = tmp_path / "wave.json"
+    assert main(["export", str(trained), "--label", "wave", "--seed", "2", "--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["checkpoint"] == "checkpoint" and doc["retarget"] == "3d" and doc["fps"] == 10.0
+    q = np.asarray(doc["angleLists"])
+    assert q.shape[0] == 10 and q.shape[1] >= 2 and np.isfinite(q).all()
+    assert not doc["safety"]["lead_in"]["stretched"]
+    assert main(["export", str(tmp_path), "--label", "wave", "--out", str(tmp_path / "x.json")]) == 2
+
+
 def test_same_seed_reproduces_the_report(trained: Path, small_data: Path, config: Path, tmp_path: Path) -> None:
     again = tmp_path / "again"
     assert main(["train", str(small_data), "--strategy", "replay-continuous", "--classes", "wave,fly",
@@ -81,12 +100,23 @@ def test_sample_writes_a_motion_file_in_degrees(trained: Path, tmp_path: Path) -
     m = read_motions(out)
     assert len(m) == 7 and set(m.labels.tolist()) == {"fly"}
     assert np.abs(m.angles_deg).max() > 1.0  # degrees, not normalised units
+    # --temperature scales the spread: 0 draws the class template (identical samples for equal lengths)
+    cold = tmp_path / "cold.npz"
+    assert main(["sample", str(trained), "--label", "fly", "-n", "7", "--temperature", "0",
+                 "--out", str(cold)]) == 0
+    c = read_motions(cold)
+    same = c.lengths == c.lengths[0]
+    assert np.abs(c.angles_deg[same] - c.angles_deg[same][0]).max() < 1e-4
+    assert not np.array_equal(m.angles_deg, c.angles_deg)
 
 
-def test_evaluate_scores_the_run(trained: Path, small_data: Path, tmp_path: Path) -> None:
+def test_evaluate_scores_the_run(trained: Path, small_data: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "eval.json"
     assert main(["evaluate", str(trained), "--data", str(small_data), "--samples", "12", "--out", str(out)]) == 0
     result = json.loads(out.read_text())
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].startswith("| class | robustness d / m / e |") and table[2].startswith("| wave | ")
+    assert f"{result['robustness']['fly']['medium']:.2f} / " in table[3]
     assert result["classes"] == ["wave", "fly"]
     for label in ("wave", "fly"):
         assert 0.0 <= result["robustness"][label]["medium"] <= 1.0
@@ -115,6 +145,8 @@ def test_bad_input_exits_2_with_one_clear_line(small_data: Path, config: Path, t
         (["train", str(_no_split(small_data, tmp_path)), "--strategy", "naive", "--out", str(tmp_path / "d")],
          "split"),
         (["sample", str(tmp_path / "missing"), "--label", "wave", "--out", str(tmp_path / "s.npz")], "not found"),
+        (["sample", str(tmp_path), "--label", "wave", "--temperature", "-1", "--out", str(tmp_path / "s.npz")],
+         r"--temperature.*-1"),
     ]
     for argv, pattern in cases:
         assert main(argv) == 2

@@ -83,22 +83,36 @@ def test_class_table_grows_and_keeps_old_rows() -> None:
         model.decode(torch.zeros(1, 4), torch.tensor([3]), torch.ones(1, 5, dtype=torch.bool))
 
 
-def test_latent_time_shift_moves_the_decoder_positions_by_a_linear_function_of_z() -> None:
-    assert not hasattr(_model(), "time_shift")  # off by default
-    model = _model(time_shift_frames=3.0, class_statistics=False, centered_output=False)
-    assert model.time_shift.weight.std() > 0.3  # about 3 / sqrt(latent 4): z ~ N(0, I) shifts by ~3 frames
+def test_a_shift_moves_the_decoder_positions_and_align_recovers_it() -> None:
+    model = _model(class_statistics=False, centered_output=False, phase_frames=6.0)
     mask = torch.ones(2, 20, dtype=torch.bool)
     shifted = model.positional(mask, torch.tensor([[0.0], [2.0]]))
     expected = sinusoidal_encoding(torch.arange(20) * 1.5 + 2.0, model.cfg.d_model)  # relative: 30 / 20 per frame
     torch.testing.assert_close(shifted[1], expected)
     torch.testing.assert_close(shifted[0], model.positional(mask)[0])
     with torch.no_grad():
-        model.from_z.weight.zero_()  # z reaches the decoder only through the time shift
-        z = torch.randn(2, 4)
-        out = model.decode(z, torch.tensor([0, 0]), mask)
-        model.time_shift.weight.zero_()
-        still = model.decode(z, torch.tensor([0, 0]), mask)
-    assert not torch.allclose(out[0], out[1]) and torch.allclose(still[0], still[1])
+        model.out.weight.normal_()  # a template that varies over the frames
+        y = torch.tensor([0, 1, 0])
+        mask = torch.ones(3, 24, dtype=torch.bool)
+        truth = torch.tensor([3.5, -4.0, 0.0])
+        x = model.decode(torch.zeros(3, 4), y, mask, shift=truth)
+        assert model.align(x, y, mask).tolist() == [0.0, 0.0, 0.0]  # a class's first demo anchors its phase at 0
+        model.record_phase(0, torch.tensor([0.0]))
+        model.record_phase(1, torch.tensor([0.0]))
+        torch.testing.assert_close(model.align(x, y, mask), truth)  # coarse 2-frame grid, then 0.5 steps
+        assert not torch.allclose(x[0], model.decode(torch.zeros(1, 4), y[:1], mask[:1])[0])
+
+
+def test_phase_moments_grow_with_the_table_and_weigh_recent_shifts_more() -> None:
+    model = _model()
+    assert model.phase_moments.shape == (2, 3) and model.phase_distribution(1) == (0.0, 0.0)
+    model.record_phase(1, torch.tensor([1.0, 3.0]))
+    assert model.phase_distribution(1) == pytest.approx((2.0, 1.0))
+    model.record_phase(1, torch.tensor([10.0]))  # the two older shifts now weigh 0.8 each
+    mean, sd = model.phase_distribution(1)
+    assert mean == pytest.approx((0.8 * 4 + 10) / 2.6) and sd > 3
+    model.add_class()
+    assert model.phase_moments.shape == (3, 3) and model.phase_distribution(0) == (0.0, 0.0)
 
 
 def test_encoder_conditioning_changes_the_posterior_only_when_enabled() -> None:
@@ -147,7 +161,7 @@ def test_sinusoidal_encoding_matches_the_formula() -> None:
 @pytest.mark.parametrize("field,value", [("heads", 3), ("pooling", "max"), ("dropout", 1.5), ("d_model", 0),
                                          ("latent_dim", -1), ("time_encoding", "x"), ("norm_first", 1),
                                          ("memory_tokens", 0), ("min_scale", 0.0), ("class_bias_init", -1.0),
-                                         ("time_shift_frames", float("inf"))])
+                                         ("phase_frames", float("inf"))])
 def test_model_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
         ModelConfig(**{field: value})

@@ -3,7 +3,7 @@
 Files: ``config.json`` (strategy name, seed, the three configs), ``state.json`` (class tables, lengths
 seen, optimiser hyper-parameters and step counters, strategy extras), ``model.safetensors`` (weights and
 moving averages of every VAE, the replay snapshot, stored demonstrations), ``optimizer.safetensors``
-(optimiser moments and the RNG states), ``manifest.json`` (SHA-256 of the other binary/state files). The
+(optimiser moments and the RNG states), ``manifest.json`` (SHA-256 of the other files). The
 folder is filled under a temporary name and renamed into place. Nothing is unpickled.
 """
 
@@ -24,8 +24,9 @@ from safetensors.torch import load_file, save_file
 
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 
-FORMAT = "pepper-imitation-vae/1"
-HASHED = ("state.json", "model.safetensors", "optimizer.safetensors")
+FORMAT = "pepper-imitation-vae/2"  # 2: config.json in the manifest, phase moments stored
+MAX_JSON_BYTES = 64 * 1024 * 1024  # state.json holds the class tables and the stored demonstrations' lengths
+HASHED = ("config.json", "state.json", "model.safetensors", "optimizer.safetensors")
 
 
 class CheckpointError(ValueError):
@@ -61,6 +62,14 @@ def _join_optimizer(meta: dict, tensors: dict[str, torch.Tensor]) -> dict:
     return {"state": state, "param_groups": meta["param_groups"]}
 
 
+def _save_tensors(tensors: dict[str, torch.Tensor], path: Path) -> None:
+    """safetensors' writer reports a full disk as SafetensorError; it is an I/O failure naming the file."""
+    try:
+        save_file(tensors, str(path))
+    except SafetensorError as exc:
+        raise OSError(f"{path}: cannot write ({exc})") from None
+
+
 def _fill(folder: Path, strategy: Any) -> None:
     weights: dict[str, torch.Tensor] = {}
     optim: dict[str, torch.Tensor] = {"rng.init": strategy.init_rng.state}
@@ -88,8 +97,8 @@ def _fill(folder: Path, strategy: Any) -> None:
         "strategy_config": strategy.strategy_cfg.to_dict(),
     })
     _write_json(folder / "state.json", {"classes": strategy.classes, "learners": learners, "extra": extra_meta})
-    save_file(weights, str(folder / "model.safetensors"))
-    save_file(optim, str(folder / "optimizer.safetensors"))
+    _save_tensors(weights, folder / "model.safetensors")
+    _save_tensors(optim, folder / "optimizer.safetensors")
     _write_json(folder / "manifest.json", {name: _sha256(folder / name) for name in HASHED})
 
 
@@ -118,8 +127,10 @@ def write_checkpoint(directory: Path, strategy: Any) -> Path:
 
 
 def _read_json(path: Path) -> Any:
-    if not path.is_file():
+    if not path.is_file():  # also refuses a FIFO or a device behind the name
         raise CheckpointError(f"{path}: missing (not a complete checkpoint folder)")
+    if path.stat().st_size > MAX_JSON_BYTES:
+        raise CheckpointError(f"{path}: {path.stat().st_size} bytes, more than the {MAX_JSON_BYTES} allowed")
     try:
         return json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
@@ -147,17 +158,20 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
     """Rebuild the strategy saved in ``directory`` with ``factory`` (``make_strategy``); verify everything."""
     if not directory.is_dir():
         raise CheckpointError(f"{directory}: checkpoint folder not found")
+    cfg_path = directory / "config.json"
+    cfg = _read_json(cfg_path)  # the format first: an older checkpoint is named as such, not as corrupted
+    if _field(cfg, "format", cfg_path) != FORMAT:
+        raise CheckpointError(f"{cfg_path}: field 'format' is {cfg['format']!r}, expected {FORMAT!r} (a checkpoint "
+                              "of another version of the learner)")
     manifest = _read_json(directory / "manifest.json")
+    if not isinstance(manifest, dict):
+        raise CheckpointError(f"{directory / 'manifest.json'}: must be a JSON object of file -> SHA-256")
     for name in HASHED:
         path = directory / name
         if not path.is_file():
             raise CheckpointError(f"{path}: missing (not a complete checkpoint folder)")
         if _sha256(path) != manifest.get(name):
             raise CheckpointError(f"{path}: checksum mismatch with manifest.json (corrupted or truncated)")
-    cfg_path = directory / "config.json"
-    cfg = _read_json(cfg_path)
-    if _field(cfg, "format", cfg_path) != FORMAT:
-        raise CheckpointError(f"{cfg_path}: field 'format' is {cfg['format']!r}, expected {FORMAT!r}")
     try:
         model_cfg = ModelConfig.from_dict(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
         train_cfg = TrainConfig.from_dict(_field(cfg, "train", cfg_path), f"{cfg_path}: train")

@@ -17,6 +17,10 @@ TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
 STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+# Latent (and phase) spread of the samples: 1 = the fitted distributions. On the real data 1.25 keeps the medium
+# robustness (diversity 0.61 -> 0.72 class-specific) but in the default teaching run wave then misses its target
+# in 2 of 5 seeds, so 1.0 is the best trade-off measured (README, learner section).
+DEFAULT_TEMPERATURE = 1.0
 
 
 class ConfigError(ValueError):
@@ -28,11 +32,18 @@ def _check(ok: bool, cls: str, name: str, value: Any, rule: str) -> None:
         raise ConfigError(f"{cls}.{name}: {value!r} is invalid ({rule})")
 
 
+# Upper bounds of the integer sizes: far above any useful setting, low enough that a typo cannot exhaust memory.
+SIZE_LIMITS = {"d_model": 2048, "ff_size": 8192, "layers": 32, "heads": 64, "latent_dim": 1024, "memory_tokens": 256,
+               "n_features": 64, "max_len": 1000, "batch_size": 4096, "k_samples": 100_000, "threads": 1024,
+               "repetitions": 10_000, "candidates_per_sample": 1000, "retrain_repetitions": 10_000}
+
+
 def _positive_int(obj: Any, *names: str) -> None:
     for name in names:
         v = getattr(obj, name)
-        ok = isinstance(v, int) and not isinstance(v, bool) and v >= 1
-        _check(ok, type(obj).__name__, name, v, "must be an integer >= 1")
+        high = SIZE_LIMITS.get(name, 1_000_000)
+        ok = isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= high
+        _check(ok, type(obj).__name__, name, v, f"must be an integer in 1..{high}")
 
 
 def _finite(obj: Any, name: str, low: float, high: float, *, low_open: bool = False) -> None:
@@ -108,13 +119,19 @@ class ModelConfig(_Serializable):
     # sample's mean pose is the class mean (+ what z encodes). Needs class_statistics.
     # Deviation: True - online, the decoded mean pose drifted out of the narrow intervals (measured).
     centered_output: bool = True
-    # SD (frames) of a latent time shift at initialisation: the decoder's frame positions are shifted by a learned
-    # linear function of z, initialised so z ~ N(0, I) shifts by this SD, so the decoder cannot ignore z and the
-    # phase of a periodic motion is a latent direction. 0 = off. Deviation (not in ACTOR/the paper).
-    # Default 0: it trades robustness for diversity (class-specific, seeds 0-4, S20 medium dance/fly/wave and
-    # diversity: off 1.0/1.0/1.0, 0.08/0.07/0.07; 1 frame 1.0/1.0/0.94, 0.36/0.24/0.36; 2 frames 0.95/0.99/0.83,
-    # 0.66/0.43/0.63).
-    time_shift_frames: float = 0.0
+    # Inferred phase: each presented demo is aligned to the class's current decoded template by the time shift
+    # (within +- this many reference frames, `SequenceVAE.align`) that fits it best; the decoder is trained with
+    # that shift added to its frame positions, and samples draw their shift from a Gaussian fitted on the shifts
+    # of the demos seen (per class, ex-post density estimation on the phase). 0 = off.
+    # Deviation (not in ACTOR/the paper): 10 - without it z is ignored and the samples are one template per class
+    # (class-specific, seeds 0-4, S20 diversity dance/fly/wave 0.08/0.07/0.07 off, 0.63/0.61/0.61 on, medium
+    # 1.0/1.0/0.99 either way). 0 (with decoder_self_attention) is the paper's model (benchmarks/bench_train.py).
+    phase_frames: float = 10.0
+    # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is then decoded from its
+    # own position and z alone, so a phase shift moves the motion without changing its amplitude. Measured with the
+    # inferred phase, seeds 0-4, wave medium robustness mean | worst: class-specific 0.99 | 0.98 vs 0.96 | 0.94 with
+    # it, replay-continuous 0.93 | 0.83 vs 0.85 | 0.59.
+    decoder_self_attention: bool = False
     # SD of the random initial class bias (0 = zeros). Deviation: 1.0 - zero-initialised rows grow too slowly to
     # separate the classes of a multi-class VAE, whose samples then average two classes' patterns (replay-continuous
     # seed 0, dance after 20 fly demos: 0.08 with zeros, 0.98 with 1.0).
@@ -134,10 +151,11 @@ class ModelConfig(_Serializable):
         _check(self.pooling in POOLINGS, "ModelConfig", "pooling", self.pooling, f"must be one of {POOLINGS}")
         _finite(self, "min_scale", 0.0, 10.0, low_open=True)
         _finite(self, "class_bias_init", 0.0, 100.0)
-        _finite(self, "time_shift_frames", 0.0, 1000.0)
+        _finite(self, "phase_frames", 0.0, 1000.0)
         _check(self.class_statistics or not self.centered_output, "ModelConfig", "centered_output",
                self.centered_output, "needs class_statistics")
-        for name in ("encoder_conditioned", "norm_first", "class_statistics", "centered_output"):
+        for name in ("encoder_conditioned", "norm_first", "class_statistics", "centered_output",
+                     "decoder_self_attention"):
             _check(isinstance(getattr(self, name), bool), "ModelConfig", name, getattr(self, name),
                    "must be true or false")
         _check(self.time_encoding in TIME_ENCODINGS, "ModelConfig", "time_encoding", self.time_encoding,

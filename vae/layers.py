@@ -57,16 +57,20 @@ class FeedForward(nn.Module):
 
 
 class Block(nn.Module):
-    """One encoder layer (self-attention, feed-forward) or, with ``cross``, one decoder layer (+ cross-attention)."""
+    """One encoder layer (self-attention, feed-forward) or, with ``cross``, one decoder layer (+ cross-attention).
+
+    Without ``self_attention`` the frames do not attend to each other: each output frame is a function of its own
+    position and the memory only, so shifting the positions shifts the output (the decoder's inferred phase).
+    """
 
     def __init__(self, d_model: int, heads: int, ff_size: int, dropout: float, activation: str,
-                 norm_first: bool, cross: bool) -> None:
+                 norm_first: bool, cross: bool, self_attention: bool = True) -> None:
         super().__init__()
         self.norm_first, self.dropout = norm_first, dropout
-        self.self_attn = Attention(d_model, heads, dropout)
+        self.self_attn = Attention(d_model, heads, dropout) if self_attention else None
         self.cross_attn = Attention(d_model, heads, dropout) if cross else None
         self.ff = FeedForward(d_model, ff_size, dropout, activation)
-        self.norms = nn.ModuleList(nn.LayerNorm(d_model) for _ in range(3 if cross else 2))
+        self.norms = nn.ModuleList(nn.LayerNorm(d_model) for _ in range(1 + self_attention + cross))
 
     def _residual(self, x: torch.Tensor, i: int, f) -> torch.Tensor:
         if self.norm_first:
@@ -75,9 +79,12 @@ class Block(nn.Module):
 
     def forward(self, x: torch.Tensor, valid: torch.Tensor, memory: torch.Tensor | None = None) -> torch.Tensor:
         """x (B, T, d) with valid (B, T) frames; decoder blocks also attend to memory (B, S, d)."""
-        x = self._residual(x, 0, lambda h: self.self_attn(h, valid=valid))
+        i = 0
+        if self.self_attn is not None:
+            x = self._residual(x, i, lambda h: self.self_attn(h, valid=valid))
+            i += 1
         if self.cross_attn is not None:
-            x = self._residual(x, 1, lambda h: self.cross_attn(h, memory))
+            x = self._residual(x, i, lambda h: self.cross_attn(h, memory))
         return self._residual(x, len(self.norms) - 1, self.ff)
 
 

@@ -18,6 +18,15 @@ from torch import nn
 from vae.config import ModelConfig
 from vae.layers import Stack
 
+PHASE_COARSE, PHASE_STEP = 2.0, 0.5  # frames between the coarse, then the fine phase shifts `SequenceVAE.align` tries
+# Weight of the earlier phase shifts per presented batch (about the last 5 demos count). Measured, class-specific,
+# seeds 0-4, wave medium robustness mean | worst at S20: no decay 0.92 | 0.78, 0.85 0.96 | 0.92, 0.8 0.98 | 0.95.
+PHASE_DECAY = 0.8
+# SD (frames) of the Gaussian prior on a demo's shift around its class's mean shift: the alignment is the posterior
+# mode (standardised squared error as a unit-variance Gaussian likelihood). Without it an early, poor template of a
+# new class in a multi-class VAE sent its second demo to the edge of the range and the class's phase stayed there.
+PHASE_PRIOR_SD = 3.0
+
 
 def sinusoidal_encoding(positions: torch.Tensor, d_model: int) -> torch.Tensor:
     """Sinusoidal encoding of Vaswani et al. of (possibly fractional) positions (...,) -> (..., d_model)."""
@@ -48,10 +57,7 @@ class SequenceVAE(nn.Module):
         self.from_z = nn.Linear(cfg.latent_dim, d * cfg.memory_tokens)
         if cfg.memory_tokens > 1:
             self.memory_pos = nn.Parameter(torch.randn(cfg.memory_tokens, d) * 0.02)
-        self.decoder = Stack(cfg.layers, cross=True, **block)
-        if cfg.time_shift_frames > 0:
-            self.time_shift = nn.Linear(cfg.latent_dim, 1, bias=False)
-            nn.init.normal_(self.time_shift.weight, std=cfg.time_shift_frames / math.sqrt(cfg.latent_dim))
+        self.decoder = Stack(cfg.layers, cross=True, self_attention=cfg.decoder_self_attention, **block)
         self.out = nn.Linear(d, cfg.n_features)
         if cfg.class_statistics:
             nn.init.zeros_(self.out.weight)
@@ -64,6 +70,8 @@ class SequenceVAE(nn.Module):
         # Per-class running mean pose and per-angle scale of the demonstrations seen (set by the strategy).
         self.register_buffer("stat_mean", torch.zeros(0, cfg.n_features))
         self.register_buffer("stat_scale", torch.ones(0, cfg.n_features))
+        # Per-class decayed count, sum and sum of squares of the inferred phase shifts of the demonstrations seen.
+        self.register_buffer("phase_moments", torch.zeros(0, 3))
         # Mean and scale over all demonstrations seen (any class): standardise the encoder's input.
         self.register_buffer("input_mean", torch.zeros(cfg.n_features))
         self.register_buffer("input_scale", torch.ones(cfg.n_features))
@@ -86,6 +94,7 @@ class SequenceVAE(nn.Module):
         f = self.cfg.n_features
         self.stat_mean = torch.cat([self.stat_mean, torch.zeros(1, f)])
         self.stat_scale = torch.cat([self.stat_scale, torch.ones(1, f)])
+        self.phase_moments = torch.cat([self.phase_moments, torch.zeros(1, 3)])
         new = [nn.Parameter(torch.randn(self.cfg.d_model) * self.cfg.class_bias_init)]
         self.class_bias.append(new[0])
         if self.cfg.encoder_conditioned:
@@ -100,6 +109,50 @@ class SequenceVAE(nn.Module):
         self.stat_scale[row] = scale
         self.input_mean.copy_(pooled_mean)
         self.input_scale.copy_(pooled_scale)
+
+    def record_phase(self, row: int, shifts: torch.Tensor) -> None:
+        """Add the inferred phase shifts of demonstrations of class ``row`` to its moments, the older ones decayed
+        by PHASE_DECAY per call: the template's phase drifts while it trains, so early shifts go stale."""
+        s = shifts.to(torch.float32)
+        m = self.phase_moments[row]
+        m.mul_(PHASE_DECAY).add_(torch.stack([s.new_tensor(float(len(s))), s.sum(), s.square().sum()]))
+
+    def phase_distribution(self, row: int) -> tuple[float, float]:
+        """Mean and SD (frames) of class ``row``'s inferred phase shifts (0, 0 before any)."""
+        n, total, squares = self.phase_moments[row].tolist()
+        if n == 0:
+            return 0.0, 0.0
+        mean = total / n
+        return mean, max(squares / n - mean * mean, 0.0) ** 0.5
+
+    def align(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """(B,) phase shift of each sequence: the one whose decoded template (z = 0) fits it best (standardised squared
+        error plus the PHASE_PRIOR_SD prior), within +- ``phase_frames`` of its class's mean shift so far; coarse
+        shifts PHASE_COARSE apart, then PHASE_STEP steps around the best (ties go to the smaller change). A class's
+        first sequence has no template of its own yet: it gets 0, which anchors the class's phase."""
+        seen = self.phase_moments[y, 0] > 0
+        centre = torch.where(seen, self.phase_moments[y, 1] / self.phase_moments[y, 0].clamp_min(1e-12), 0.0)
+        centre = (centre / PHASE_STEP).round() * PHASE_STEP
+        half = int(self.cfg.phase_frames / PHASE_COARSE)
+        coarse = torch.tensor(sorted((i * PHASE_COARSE for i in range(-half, half + 1)), key=abs))
+        best = self._best_shift(x, y, mask, centre[:, None] + coarse[None], centre)
+        steps = torch.arange(-PHASE_COARSE / 2, PHASE_COARSE / 2 + PHASE_STEP / 2, PHASE_STEP)
+        best = self._best_shift(x, y, mask, best[:, None] + steps[torch.argsort(steps.abs(), stable=True)][None],
+                                centre)
+        return torch.where(seen, best, 0.0)
+
+    def _best_shift(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor, grid: torch.Tensor,
+                    centre: torch.Tensor) -> torch.Tensor:
+        """(B,) the shift of ``grid`` (B, C) (candidates per sequence) whose template fits each sequence best, under
+        the prior around ``centre`` (B,)."""
+        b, c = grid.shape
+        with torch.no_grad():
+            z = torch.zeros(b * c, self.cfg.latent_dim)
+            out = self.decode(z, y.repeat_interleave(c), mask.repeat_interleave(c, 0), shift=grid.reshape(-1))
+            diff = (out.reshape(b, c, *x.shape[1:]) - x[:, None]) / self.scale_of(y)[:, None, None, :]
+            err = 0.5 * (diff.square() * mask[:, None, :, None]).sum((2, 3))
+            err = err + (grid - centre[:, None]).square() / (2 * PHASE_PRIOR_SD**2)
+        return grid[torch.arange(b), err.argmin(1)]
 
     def scale_of(self, y: torch.Tensor) -> torch.Tensor:
         """(B, F) per-angle scales of the classes y (ones unless ``class_statistics``)."""
@@ -149,16 +202,17 @@ class SequenceVAE(nn.Module):
         return self.to_mu(pooled), self.to_logvar(pooled)
 
     def decode(self, z: torch.Tensor, y: torch.Tensor, mask: torch.Tensor,
-               pe: torch.Tensor | None = None) -> torch.Tensor:
+               pe: torch.Tensor | None = None, shift: torch.Tensor | None = None) -> torch.Tensor:
         """Sequences (B, T, F) for latents z (B, latent) and classes y; frames where ~mask are zero.
 
-        ``pe``: the frames' unshifted `positional` encodings, if already computed (unused with a time shift).
+        ``pe``: the frames' unshifted `positional` encodings, if already computed (unused with a shift).
+        ``shift`` (B,): phase shifts (frames) added to the frame positions (`ModelConfig.phase_frames`).
         """
         memory = self.from_z(z).reshape(len(z), self.cfg.memory_tokens, -1) + self._rows(self.class_bias, y)[:, None]
         if self.cfg.memory_tokens > 1:
             memory = memory + self.memory_pos
-        if self.cfg.time_shift_frames > 0:
-            queries = self.positional(mask, self.time_shift(z))
+        if shift is not None:
+            queries = self.positional(mask, shift[:, None])
         else:
             queries = self.positional(mask) if pe is None else pe
         h = self.decoder(queries, mask, memory)
@@ -175,14 +229,15 @@ class SequenceVAE(nn.Module):
                 generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
         """Encode, draw K posterior samples per input (reparameterised), decode; returns mu, logvar, recon.
 
-        ``recon`` has shape (K, B, T, F).
+        ``recon`` has shape (K, B, T, F). A batch's ``shift`` (B,), if present, is its sequences' phase shifts.
         """
         pe, y, mask, pe_k = self._constants(batch, k_samples)
         mu, logvar = self.encode(batch["x"], batch["y"], batch["mask"], pe)
         b = mu.shape[0]
         eps = torch.randn((k_samples, *mu.shape), generator=generator, dtype=mu.dtype)
         z = (mu + eps * torch.exp(0.5 * logvar)).reshape(k_samples * b, -1)
-        recon = self.decode(z, y, mask, pe_k).reshape(k_samples, b, *batch["x"].shape[1:])
+        shift = batch["shift"].repeat(k_samples) if "shift" in batch else None
+        recon = self.decode(z, y, mask, pe_k, shift).reshape(k_samples, b, *batch["x"].shape[1:])
         return {"mu": mu, "logvar": logvar, "recon": recon}
 
     def _constants(self, batch: dict[str, torch.Tensor], k: int) -> tuple[torch.Tensor, ...]:

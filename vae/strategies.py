@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from vae.checkpoint import read_checkpoint, write_checkpoint
-from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
+from vae.config import DEFAULT_TEMPERATURE, ConfigError, ModelConfig, StrategyConfig, TrainConfig
 from vae.data import make_batch
 from vae.model import SequenceVAE
 from vae.trainer import OnlineTrainer, RngState, loss_terms
@@ -99,15 +99,21 @@ class Learner:
         return torch.as_tensor(mean, dtype=torch.float32), torch.as_tensor(scale, dtype=torch.float32)
 
 
-def generate(model: SequenceVAE, row: int, lengths: np.ndarray) -> np.ndarray:
-    """Decode prior samples z ~ N(0, I) of class row ``row`` with the given lengths (global torch RNG)."""
+def generate(model: SequenceVAE, row: int, lengths: np.ndarray,
+             temperature: float = 1.0) -> tuple[np.ndarray, np.ndarray | None]:
+    """Decode samples of class row ``row`` with the given lengths (global torch RNG): z ~ N(0, T^2 I) and, with
+    an inferred phase, a shift from the class's fitted phase Gaussian with its SD times T. Returns (x, shifts)."""
     n, t = len(lengths), int(lengths.max())
     mask = torch.arange(t)[None, :] < torch.as_tensor(lengths)[:, None]
     model.eval()
     with torch.no_grad():
-        z = torch.randn(n, model.to_mu.out_features)
-        x = model.decode(z, torch.full((n,), row, dtype=torch.long), mask)
-    return x.numpy()
+        z = torch.randn(n, model.to_mu.out_features) * temperature
+        shift = None
+        if model.cfg.phase_frames > 0:
+            mean, sd = model.phase_distribution(row)
+            shift = mean + sd * temperature * torch.randn(n)
+        x = model.decode(z, torch.full((n,), row, dtype=torch.long), mask, shift=shift)
+    return x.numpy(), None if shift is None else shift.numpy()
 
 
 def draw_lengths(seen: list[int], n: int) -> np.ndarray:
@@ -160,9 +166,13 @@ class Strategy:
         learner.add(label)
         return learner
 
-    def batch(self, sequences: list[np.ndarray], rows: list[int]) -> dict[str, torch.Tensor]:
-        """The batch dict ``{x, y, mask, lengths}`` of ``vae.data.make_batch``."""
-        return make_batch(sequences, rows)
+    def batch(self, sequences: list[np.ndarray], rows: list[int],
+              shifts: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """The batch dict ``{x, y, mask, lengths}`` of ``vae.data.make_batch`` (plus ``shift`` when given)."""
+        batch = make_batch(sequences, rows)
+        if shifts is not None:
+            batch["shift"] = torch.as_tensor(shifts, dtype=torch.float32)
+        return batch
 
     def observe(self, sequences: list[np.ndarray], label: str) -> dict[str, float]:
         """Train on one presented batch (N repetitions); returns the mean rc, kl and total of the updates."""
@@ -173,17 +183,28 @@ class Strategy:
         row = learner.row(label)
         factor = self.lr_factor(len(learner.lengths[row]))
         learner.record(row, seqs)
-        build = self.builder(learner, seqs, row)
+        shifts = self.align(learner, seqs, row)
+        if shifts is not None:
+            learner.model.record_phase(row, shifts)
+        build = self.builder(learner, seqs, row, shifts)
         return learner.trainer.present(build, self.train_cfg.repetitions, factor)
+
+    def align(self, learner: Learner, seqs: list[np.ndarray], row: int) -> torch.Tensor | None:
+        """The sequences' phase shifts against the class's current template (None without an inferred phase)."""
+        if self.model_cfg.phase_frames == 0:
+            return None
+        batch = self.batch(seqs, [row] * len(seqs))
+        return learner.trainer.sampler.eval().align(batch["x"], batch["y"], batch["mask"])
 
     def lr_factor(self, seen: int) -> float:
         """Learning-rate factor for a batch after ``seen`` demonstrations of its class (TrainConfig.lr_decay_demos)."""
         decay = self.train_cfg.lr_decay_demos
         return 1.0 if decay == 0 else 1.0 / (1.0 + seen / decay)
 
-    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int) -> Callable[[int], dict[str, torch.Tensor]]:
-        """The batch of update r; here the presented demonstrations alone."""
-        batch = self.batch(seqs, [row] * len(seqs))
+    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
+                shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
+        """The batch of update r; here the presented demonstrations alone (with their phase shifts)."""
+        batch = self.batch(seqs, [row] * len(seqs), shifts)
         return lambda r: batch
 
     def end_class(self, label: str) -> dict[str, float]:
@@ -191,8 +212,20 @@ class Strategy:
         self.learner_of(label)
         return {}
 
-    def sample(self, label: str, n: int, seed: int, lengths: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """n class-conditioned prior samples (x_norm (n, T, 4), lengths (n,)); lengths drawn from the seen ones."""
+    def rehearse(self, label: str, updates: int, sequences: list[np.ndarray], current: str,
+                 per_update: int = 2) -> int:
+        """Extra updates on an earlier class; only the replay strategies (they hold a snapshot) can: 0 made."""
+        self.learner_of(label)
+        return 0
+
+    def sample(self, label: str, n: int, seed: int, lengths: np.ndarray | None = None,
+               temperature: float = DEFAULT_TEMPERATURE) -> tuple[np.ndarray, np.ndarray]:
+        """n class-conditioned samples (x_norm (n, T, 4), lengths (n,)); lengths drawn from the seen ones.
+
+        ``temperature`` scales the latent spread (and the phase SD): 0 gives the class template.
+        """
+        if not (np.isfinite(temperature) and temperature >= 0):
+            raise ValueError(f"temperature: must be a finite number >= 0, got {temperature}")
         learner = self.learner_of(label)
         row = learner.row(label)
         if n < 1:
@@ -204,29 +237,33 @@ class Strategy:
             lengths = np.asarray(lengths, dtype=np.int64)
             if lengths.shape != (n,) or lengths.min() < 1 or lengths.max() > self.model_cfg.max_len:
                 raise ValueError(f"lengths: expected ({n},) values in 1..{self.model_cfg.max_len}, got {lengths}")
-            return generate(learner.trainer.sampler, row, lengths), lengths
+            return generate(learner.trainer.sampler, row, lengths, temperature)[0], lengths
 
     def _posterior(self, sequences: list[np.ndarray], label: str):
         learner = self.learner_of(label)
         seqs = check_sequences(sequences, self.model_cfg.max_len)
-        batch = self.batch(seqs, [learner.row(label)] * len(seqs))
+        row = learner.row(label)
+        batch = self.batch(seqs, [row] * len(seqs), self.align(learner, seqs, row))
         model = learner.trainer.sampler.eval()
         mu, logvar = model.encode(batch["x"], batch["y"], batch["mask"])
-        recon = model.decode(mu, batch["y"], batch["mask"])
+        recon = model.decode(mu, batch["y"], batch["mask"], shift=batch.get("shift"))
         return learner, batch, {"mu": mu, "logvar": logvar, "recon": recon}
 
-    def reconstruct(self, sequences: list[np.ndarray], label: str) -> tuple[np.ndarray, np.ndarray]:
-        """Reconstructions from the posterior means: (x_norm (N, T, 4), lengths (N,))."""
-        with torch.no_grad():
-            _, batch, out = self._posterior(sequences, label)
-        return out["recon"].numpy(), batch["lengths"].numpy()
-
-    def test_loss(self, sequences: list[np.ndarray], label: str) -> dict[str, float]:
-        """ELBO terms rc, kl, total on held-out sequences, decoding the posterior means (deterministic)."""
+    def heldout(self, sequences: list[np.ndarray], label: str) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+        """Reconstructions from the posterior means (x_norm (N, T, 4), lengths (N,)) and the ELBO terms rc, kl,
+        total on them (deterministic), from one pass."""
         with torch.no_grad():
             learner, batch, out = self._posterior(sequences, label)
             terms = loss_terms(learner.trainer.sampler, out, batch, self.train_cfg)
-        return {k: float(v) for k, v in terms.items()}
+        return out["recon"].numpy(), batch["lengths"].numpy(), {k: float(v) for k, v in terms.items()}
+
+    def reconstruct(self, sequences: list[np.ndarray], label: str) -> tuple[np.ndarray, np.ndarray]:
+        """Reconstructions from the posterior means: (x_norm (N, T, 4), lengths (N,))."""
+        return self.heldout(sequences, label)[:2]
+
+    def test_loss(self, sequences: list[np.ndarray], label: str) -> dict[str, float]:
+        """ELBO terms rc, kl, total on held-out sequences, decoding the posterior means (deterministic)."""
+        return self.heldout(sequences, label)[2]
 
     # -- checkpoints -----------------------------------------------------------------------------------
     def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
@@ -281,28 +318,65 @@ class Replay(Strategy):
             self.snapshot_lengths = [list(x) for x in learner.lengths]
         return super().start_class(label)
 
-    def replayed(self, n_new: int) -> tuple[list[np.ndarray], list[str]]:
-        """Accepted snapshot samples of each earlier class (round(ratio * n_new) wanted per class)."""
+    def replayed(self, n_new: int) -> tuple[list[np.ndarray], list[str], list[float]]:
+        """Accepted snapshot samples of each earlier class (round(ratio * n_new) wanted per class), their labels
+        and phase shifts (the snapshot's own draws, so the replay is as varied as the snapshot's samples)."""
         want = round(self.strategy_cfg.replay_ratio * n_new)
         if self.snapshot is None or want == 0:
-            return [], []
+            return [], [], []
         seqs: list[np.ndarray] = []
         labels: list[str] = []
+        shifts: list[float] = []
         for row, label in enumerate(self.snapshot_labels):
-            n = want * self.strategy_cfg.candidates_per_sample
-            lengths = draw_lengths(self.snapshot_lengths[row], n)
-            x = generate(self.snapshot, row, lengths)
-            keep = np.ones(n, bool) if self.accept is None else np.asarray(self.accept(label, x, lengths), bool)
-            chosen = np.flatnonzero(keep)[:want]
-            seqs.extend(unpad(x[chosen], lengths[chosen]))
-            labels.extend([label] * len(chosen))
-        return seqs, labels
+            drawn, drawn_shifts = self.drawn(row, want)
+            seqs.extend(drawn)
+            labels.extend([label] * len(drawn))
+            shifts.extend(drawn_shifts)
+        return seqs, labels, shifts
 
-    def mixed(self, learner: Learner, seqs: list[np.ndarray], row: int) -> Callable[[int], dict[str, torch.Tensor]]:
+    def drawn(self, row: int, want: int) -> tuple[list[np.ndarray], list[float]]:
+        """Up to ``want`` accepted snapshot samples of snapshot row ``row`` and their phase shifts (global RNG)."""
+        assert self.snapshot is not None
+        label = self.snapshot_labels[row]
+        n = want * self.strategy_cfg.candidates_per_sample
+        lengths = draw_lengths(self.snapshot_lengths[row], n)
+        x, shift = generate(self.snapshot, row, lengths)
+        keep = np.ones(n, bool) if self.accept is None else np.asarray(self.accept(label, x, lengths), bool)
+        chosen = np.flatnonzero(keep)[:want]
+        return unpad(x[chosen], lengths[chosen]), [0.0] * len(chosen) if shift is None else shift[chosen].tolist()
+
+    def rehearse(self, label: str, updates: int, sequences: list[np.ndarray], current: str,
+                 per_update: int = 2) -> int:
+        """Up to ``updates`` extra updates of the earlier class ``label``: each on the demonstrations ``sequences``
+        of the class ``current`` being taught (so that it keeps learning) plus ``per_update`` fresh accepted snapshot
+        samples of ``label``, at ``label``'s decayed learning rate; stops early when the snapshot yields none.
+        Returns the updates made (0 when the snapshot does not hold ``label``)."""
+        if self.snapshot is None or label not in self.snapshot_labels:
+            return 0
+        learner = self.learner_of(label)
+        row, snap_row, now = learner.row(label), self.snapshot_labels.index(label), learner.row(current)
+        seqs = check_sequences(sequences, self.model_cfg.max_len)
+        aligned = self.align(learner, seqs, now)
+        factor = self.lr_factor(len(learner.lengths[row]))
+        made = 0
+        for _ in range(updates):
+            with learner.trainer.rng.active():
+                old, old_shifts = self.drawn(snap_row, per_update)
+            if not old:
+                break
+            both = None if aligned is None else torch.cat([aligned, torch.tensor(old_shifts, dtype=torch.float32)])
+            batch = self.batch(seqs + old, [now] * len(seqs) + [row] * len(old), both)
+            learner.trainer.present(lambda r, b=batch: b, 1, factor)
+            made += 1
+        return made
+
+    def mixed(self, learner: Learner, seqs: list[np.ndarray], row: int,
+              shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
         """Batches of the demonstrations plus fresh filtered replay, drawn per update."""
         def build(r: int) -> dict[str, torch.Tensor]:
-            old, labels = self.replayed(len(seqs))
-            return self.batch(seqs + old, [row] * len(seqs) + [learner.row(lab) for lab in labels])
+            old, labels, old_shifts = self.replayed(len(seqs))
+            both = None if shifts is None else torch.cat([shifts, torch.tensor(old_shifts, dtype=torch.float32)])
+            return self.batch(seqs + old, [row] * len(seqs) + [learner.row(lab) for lab in labels], both)
         return build
 
     def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
@@ -324,8 +398,9 @@ class ReplayContinuous(Replay):
 
     name = "replay-continuous"
 
-    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int) -> Callable[[int], dict[str, torch.Tensor]]:
-        return self.mixed(learner, seqs, row)
+    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
+                shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
+        return self.mixed(learner, seqs, row, shifts)
 
 
 class ReplayAfter(Replay):
@@ -341,9 +416,10 @@ class ReplayAfter(Replay):
         self.stored = []
         return super().start_class(label)
 
-    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int) -> Callable[[int], dict[str, torch.Tensor]]:
+    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
+                shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
         self.stored.append(seqs)
-        return super().builder(learner, seqs, row)
+        return super().builder(learner, seqs, row, shifts)
 
     def end_class(self, label: str) -> dict[str, float]:
         learner = self.learner_of(label)
@@ -352,7 +428,8 @@ class ReplayAfter(Replay):
         reps = self.strategy_cfg.retrain_repetitions or self.train_cfg.repetitions
         row = learner.row(label)
         factor = self.lr_factor(len(learner.lengths[row]) - len(self.stored[-1]))
-        terms = [learner.trainer.present(self.mixed(learner, seqs, row), reps, factor) for seqs in self.stored]
+        terms = [learner.trainer.present(self.mixed(learner, seqs, row, self.align(learner, seqs, row)), reps, factor)
+                 for seqs in self.stored]
         self.stored = []
         return {k: float(np.mean([t[k] for t in terms])) for k in terms[0]}
 

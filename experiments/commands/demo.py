@@ -24,6 +24,25 @@ def parse_split(text: str | None, n: int | None) -> tuple[int, list[str] | None]
     return train + test, ["train"] * train + ["test"] * test
 
 
+def select_labels(text: str, classes: list[str]) -> list[str]:
+    """``--label``: names, ``all`` (the specs of the real data's classes) or ``all+extra`` (every spec)."""
+    from pepper_sim.importers import ICDL_CLASSES
+
+    if text == "all+extra":
+        return list(classes)
+    if text == "all":
+        real = [c for c in classes if c in ICDL_CLASSES]
+        if not real:
+            raise DemoArgumentError(f"field '--label': 'all' means {ICDL_CLASSES}, none of which has a spec here; "
+                                    "use 'all+extra' for every spec")
+        return real
+    labels = [s.strip() for s in text.split(",")]
+    unknown = [x for x in labels if x not in classes]
+    if unknown:
+        raise DemoArgumentError(f"field '--label': {unknown[0]!r} is not one of {classes}, 'all' or 'all+extra'")
+    return labels
+
+
 def check_outputs(out: str, video: str | None, video_suffixes: tuple[str, ...]) -> None:
     """The motion file must be ``.npz`` and the video one of ``video_suffixes``, before any work is done."""
     if not out.endswith(".npz"):
@@ -42,7 +61,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "write the dataset's angles, arm-up and hand-open flags as a motion file. Prints the extraction error "
         "against the generator's ground truth.",
     )
-    p.add_argument("--label", required=True, help="class label, several separated by commas, or 'all'")
+    p.add_argument("--label", required=True, help="class label, several separated by commas, 'all' (the classes of "
+                   "the real data: dance, fly, wave) or 'all+extra' (every spec, e.g. clap too)")
     p.add_argument("-n", type=int, default=None, help="demonstrations per class (default 20)")
     p.add_argument("--seed", type=int, default=0, help="demonstrator seed (default 0)")
     p.add_argument("--split", metavar="TRAIN,TEST", help="mark the first TRAIN demos of each class train, the "
@@ -67,10 +87,7 @@ def run(args: argparse.Namespace) -> int:
         raise DemoArgumentError(f"field '-n': {args.n} is not a positive integer")
     n, split = parse_split(args.split, args.n)
     demonstrator = Demonstrator(seed=args.seed, specs=args.specs)
-    labels = demonstrator.classes if args.label == "all" else [s.strip() for s in args.label.split(",")]
-    unknown = [x for x in labels if x not in demonstrator.classes]
-    if unknown:
-        raise DemoArgumentError(f"field '--label': {unknown[0]!r} is not one of {demonstrator.classes} or 'all'")
+    labels = select_labels(args.label, demonstrator.classes)
     parts, errors, frames = [], [], []
     for label in labels:
         takes = demonstrator.record(label, n, keep_frames=args.video is not None)

@@ -9,7 +9,7 @@ import json
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``evaluate`` subcommand."""
     p = subparsers.add_parser("evaluate", help="score a trained run on a dataset (robustness, diversity, ...)")
-    p.add_argument("run", help="run folder (with checkpoint/) or a checkpoint folder")
+    p.add_argument("run", help="train or teach run folder (with checkpoint/) or a checkpoint folder")
     p.add_argument("--data", required=True, help="ICDL 2022 folder or motion file with a train/test split")
     p.add_argument("--samples", type=int, default=100, help="prior samples per class")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
@@ -38,9 +38,25 @@ def run(args: argparse.Namespace) -> int:
     metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed)(learner)
     result = {"run": str(args.run), "data": str(args.data), "strategy": learner.name, "classes": learner.classes,
               **metrics}
+    print(metrics_table(result))
     if args.out:
         write_json(args.out, result)
         print(f"wrote {args.out}")
     else:
         print(json.dumps(result, indent=2))
     return 0
+
+
+def metrics_table(result: dict) -> str:
+    """Markdown table per class: robustness at the three levels, diversity, coverage, novelty, class success."""
+    lines = ["| class | robustness d / m / e | diversity | coverage (top share) | novelty | class success "
+             "| test loss |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for label in result["classes"]:
+        rob = result["robustness"][label]
+        loss = result["test_loss"].get(label)
+        lines.append(f"| {label} | {rob['difficult']:.2f} / {rob['medium']:.2f} / {rob['easy']:.2f} | "
+                     f"{result['diversity'][label]:.2f} | {result['coverage'][label]} "
+                     f"({100 * result['top_share'][label]:.0f} %) | {result['novelty'][label]:.1f} | "
+                     f"{result['class_success'].get(label, float('nan')):.2f} | "
+                     f"{'-' if loss is None else f'{loss:.2f}'} |")
+    return "\n".join(lines)

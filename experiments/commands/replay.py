@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -23,30 +24,51 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--report", default=None, metavar="OUT.json", help="write the per-action safety report")
     p.add_argument("--label", default=None, help="only the sequences with this label")
     p.add_argument("--split", default=None, choices=("train", "test"), help="only the sequences of this split")
+    p.add_argument("--index", type=int, default=None, metavar="I",
+                   help="only sequence I (0-based, after --label and --split)")
     p.add_argument("--arm-up-from", default=None, metavar="TRAIN.npz",
                    help="motion file whose per-class arm_up majority is used where MOTIONS.npz has no flags")
+    p.add_argument("--retarget", default="3d", choices=("3d", "planar"),
+                   help="3d (default): joints whose frontal-plane picture shows the planar angles; planar: arms in "
+                   "the frontal plane (ShoulderPitch +-90 deg)")
+    p.add_argument("--measured", default=None, metavar="OUT.npz",
+                   help="write the measured motion (planar angles and arm-up flags read back from MuJoCo at the "
+                   "frame times) as a motion file with the same labels, lengths, fps and split")
     p.set_defaults(func=_run)
 
 
-def _action_entry(index: int, label: str, result) -> dict:
+def _action_entry(index: int, label: str, result, picture_error) -> dict:
+    import numpy as np
+
     from pepper_sim.joints import ARM_JOINTS
 
     def per_joint(values) -> dict[str, float]:
         return {j: round(float(v), 4) for j, v in zip(ARM_JOINTS, values, strict=True)}
 
     return {"index": index, "label": label, **result.safety.to_dict(),
+            "max_picture_error_deg": round(float(picture_error.max()), 4),
+            "picture_rms_deg": round(float(np.sqrt((picture_error**2).mean())), 4),
             "tracking_rms_deg": per_joint(result.tracking_rms_deg),
             "tracking_max_deg": per_joint(result.tracking_max_deg)}
 
 
-def _run(args: argparse.Namespace) -> int:
+def picture_summary(errors: list) -> dict:
+    """Median, p95 and max over all frames and columns of the commanded joints' picture error (degrees)."""
     import numpy as np
 
+    flat = np.concatenate([e.ravel() for e in errors])
+    return {"median": round(float(np.median(flat)), 4), "p95": round(float(np.percentile(flat, 95)), 4),
+            "max": round(float(flat.max()), 4)}
+
+
+def _run(args: argparse.Namespace) -> int:
+
+    from experiments.progress import progress_bar
     from pepper_sim.atomic_io import write_json
-    from pepper_sim.execute import execute_motions
-    from pepper_sim.motion_file import read_motions
-    from pepper_sim.render import check_video_path, render_replay, write_video
-    from pepper_sim.retarget import arm_up_from_majority
+    from pepper_sim.execute import measured_motions, retarget_motions
+    from pepper_sim.motion_file import read_motions, write_motions
+    from pepper_sim.render import check_video_path, write_replays_video
+    from pepper_sim.retarget import arm_up_from_majority, picture_error_deg
     from pepper_sim.safety import summarize_reports
     from pepper_sim.simulator import PepperSimulator
 
@@ -55,29 +77,44 @@ def _run(args: argparse.Namespace) -> int:
     motions = read_motions(args.motions)
     if args.label is not None or args.split is not None:
         motions = motions.where(label=args.label, split=args.split)
+    if args.index is not None:
+        if not 0 <= args.index < len(motions):
+            raise ValueError(f"--index: {args.index} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
+        motions = motions.select([args.index])
     majority = arm_up_from_majority(read_motions(args.arm_up_from)) if args.arm_up_from else None
     if motions.arm_up is None and majority is None:
-        print(f"{args.motions}: no arm_up flags and no --arm-up-from: both arms down")
+        logging.getLogger(__name__).warning(
+            "%s: no arm_up flags and no --arm-up-from: %s", args.motions,
+            "both arms down" if args.retarget == "planar" else "each arm shows its wrist where it fits best")
+    trajectories = retarget_motions(motions, majority, args.retarget)  # every sequence checked before any runs
     sim = PepperSimulator()
-    frames: list[np.ndarray] = []
-    results = []
-    for i, result in enumerate(execute_motions(motions, sim=sim, arm_up=majority)):
-        results.append(result)
-        if args.video:
-            frames += render_replay(sim, result, camera=args.camera, width=args.width, height=args.height,
-                                    fps=args.video_fps)
+    results = sim.replay_many(trajectories, fps=motions.fps)
+    errors = [picture_error_deg(motions.sequence(i), r.commanded_rad) for i, r in enumerate(results)]
+    for i, result in enumerate(results):
         print(f"{i:4d} {motions.labels[i]:>10s}: safe={result.safety.safe!s:5s} rms max="
-              f"{result.tracking_rms_deg.max():6.2f} deg, self-collision frames={result.safety.self_collisions}")
-    summary = summarize_reports([r.safety for r in results])
-    print(f"{len(results)} actions, safe fraction {summary['safe_fraction']:.3f}")
+              f"{result.tracking_rms_deg.max():6.2f} deg, picture error max {errors[i].max():6.2f} deg, "
+              f"self-collision frames={result.safety.self_collisions}")
+    summary = summarize_reports([r.safety for r in results]) | {"picture_error_deg": picture_summary(errors)}
+    print(f"{len(results)} actions ({args.retarget} retargeting), safe fraction {summary['safe_fraction']:.3f}, "
+          f"picture error of the commands median {summary['picture_error_deg']['median']:.2f} / p95 "
+          f"{summary['picture_error_deg']['p95']:.2f} deg, measured range overshoot max "
+          f"{max(summary['range_overshoot_deg'].values()):.2f} deg")
     if args.video:
-        write_video(args.video, frames, args.video_fps or motions.fps)
-        print(f"video: {args.video} ({len(frames)} frames)")
+        captions = [f"#{i} {motions.labels[i]}: {'safe' if r.safety.safe else 'NOT safe'}"
+                    for i, r in enumerate(results)]
+        with progress_bar(len(results), "sequences rendered") as done:
+            write_replays_video(args.video, sim, results, captions, camera=args.camera, width=args.width,
+                                height=args.height, fps=args.video_fps, done=done)
+        print(f"video: {args.video} ({len(results)} sequences, lead-ins left out)")
+    if args.measured:
+        write_motions(args.measured, measured_motions(motions, results, args.measured))
+        print(f"measured motion: {args.measured}")
     if args.report:
         write_json(args.report, {
             "motions": str(args.motions),
             "fps": motions.fps,
-            "actions": [_action_entry(i, str(motions.labels[i]), r) for i, r in enumerate(results)],
+            "retarget": args.retarget,
+            "actions": [_action_entry(i, str(motions.labels[i]), r, errors[i]) for i, r in enumerate(results)],
             "summary": summary,
         })
         print(f"report: {args.report}")

@@ -40,5 +40,5 @@ def _run(args: argparse.Namespace) -> int:
     data = resolve_data(args.data, Path.cwd(), "--data")
     summary = reproduce(config, data, args.out, seeds=args.seeds, **options)
     print(f"{args.out}: {summary['trials']} trials over {args.seeds} seed(s) in {summary['wall_s']:.0f} s; "
-          "table1.md, fig4.png, fig5.png, fig6.png, reproduction.json, paper_comparison.md")
+          "table1.md, fig4.png, fig5.png, fig6.png, tradeoff.png, reproduction.json, paper_comparison.md")
     return 0

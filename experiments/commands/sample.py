@@ -1,26 +1,37 @@
-"""`pepper-imitate sample RUN --label L [-n 100] [--seed N] --out samples.npz` (a motion file in degrees)."""
+"""`pepper-imitate sample RUN --label L [-n 100] [--seed N] [--temperature T] --out samples.npz` (a motion file in
+degrees)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from vae.config import DEFAULT_TEMPERATURE
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``sample`` subcommand."""
     p = subparsers.add_parser("sample", help="draw class-conditioned samples from a trained run into a motion file")
-    p.add_argument("run", help="run folder (with checkpoint/) or a checkpoint folder")
+    p.add_argument("run", help="train or teach run folder (with checkpoint/) or a checkpoint folder")
     p.add_argument("--label", required=True, help="class to sample")
     p.add_argument("-n", type=int, default=100, help="number of samples")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
+    p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
+                   help="scale of the latent and phase spread: 0 = the class template, higher = more varied and "
+                   f"less often inside the intervals (default {DEFAULT_TEMPERATURE}, the best trade-off measured)")
     p.add_argument("--out", required=True, help="output motion file (.npz)")
     p.set_defaults(func=run)
 
 
 def checkpoint_dir(run_dir: str) -> Path:
-    """``RUN/checkpoint`` if it exists, else RUN itself."""
+    """The learner checkpoint of a run folder: a teach run's latest step (``RUN/checkpoint/latest.json``), a
+    train run's ``RUN/checkpoint``, else RUN itself (a checkpoint folder)."""
+    from experiments.teach_state import CHECKPOINT_DIR, LEARNER_DIR, POINTER, latest_step_dir
+
     path = Path(run_dir)
-    return path / "checkpoint" if (path / "checkpoint").is_dir() else path
+    if (path / CHECKPOINT_DIR / POINTER).is_file():
+        return latest_step_dir(path) / LEARNER_DIR
+    return path / CHECKPOINT_DIR if (path / CHECKPOINT_DIR).is_dir() else path
 
 
 def run(args: argparse.Namespace) -> int:
@@ -33,8 +44,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.n < 1:
         raise ValueError(f"-n: must be >= 1, got {args.n}")
+    if not 0.0 <= args.temperature <= 10.0:
+        raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
     learner = Strategy.load(checkpoint_dir(args.run))
-    x, lengths = learner.sample(args.label, args.n, args.seed)
+    x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
     motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),
                       source=args.out)
     write_motions(args.out, motions)

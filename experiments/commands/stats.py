@@ -5,9 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
+from evaluation.coverage import NEAR_DUPLICATE_DEG, duplicates
 from evaluation.diversity import diversity
 from evaluation.intervals import LEVELS, Intervals
 from pepper_sim.motion_file import Motions
+from pepper_sim.retarget import METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -18,7 +22,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Fit the paper's intervals (min/max of each joint's mean and SD over each class's training "
         "demonstrations), print the Sample Accuracy of every class and split at the 3 tolerance levels, the "
         "cross-class rejection at medium and the diversity of the test demos; optionally draw the paper's "
-        "Fig. 3 histograms and write the intervals.",
+        "Fig. 3 histograms and write the intervals. Duplicate and near-duplicate demonstrations (resampled-L2 below "
+        f"{NEAR_DUPLICATE_DEG} deg) are listed.",
     )
     p.add_argument("src", metavar="MOTIONS.npz|DIR", help="motion file or ICDL 2022 folder")
     p.add_argument("--plot", metavar="FIG3.png", help="write the per-class histograms of means and SDs")
@@ -26,6 +31,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--executed", action="store_true",
                    help="also replay every demonstration in MuJoCo and score the measured motion (planar angles "
                    "after the inverse retargeting) against the same intervals")
+    p.add_argument("--retarget", choices=METHODS, default="3d",
+                   help="retargeting of --executed: 3d (default, the picture in 3D) or planar (arms in the frontal "
+                   "plane)")
     p.set_defaults(func=run)
 
 
@@ -59,20 +67,39 @@ def motion_stats(motions: Motions, intervals: Intervals) -> dict[str, Any]:
                 if other != judge and (m := _subset(motions, other, "all")) is not None}
         for judge in intervals.classes
     }
-    stats: dict[str, Any] = {"pass_rates": pass_rates, "cross_class_rejection_medium": rejection}
+    stats: dict[str, Any] = {"pass_rates": pass_rates, "cross_class_rejection_medium": rejection,
+                             "duplicates": duplicate_report(motions)}
     if diversities:
         stats["diversity_test_vs_train"] = diversities
     return stats
 
 
-def executed_motions(motions: Motions) -> Motions:
-    """Replay every sequence on the simulated Pepper (safety layer included): the measured planar angles."""
-    from pepper_sim.execute import execute_motions
+def sequence_names(motions: Motions) -> list[str]:
+    """A name per sequence: ``<label>[<split>] #k``, k its position among that label and split (file order; in an
+    ICDL folder the k-th training demo of a label is ``<label>_k``)."""
+    splits = motions.split if motions.split is not None else np.full(len(motions), "all")
+    seen: dict[tuple[str, str], int] = {}
+    names = []
+    for label, split in zip(motions.labels.tolist(), splits.tolist(), strict=True):
+        k = seen.get((label, split), 0)
+        seen[(label, split)] = k + 1
+        names.append(f"{label}[{split}] #{k}")
+    return names
 
-    measured = [r.planar_deg[: int(n)] for r, n in zip(execute_motions(motions), motions.lengths, strict=True)]
-    return Motions.from_sequences(measured, motions.labels.tolist(), fps=motions.fps,
-                                  split=None if motions.split is None else motions.split.tolist(),
-                                  source=f"{motions.source} (executed)")
+
+def duplicate_report(motions: Motions) -> list[dict[str, Any]]:
+    """The duplicate and near-duplicate pairs of `evaluation.coverage.duplicates`, with the sequences' names."""
+    names = sequence_names(motions)
+    return [pair | {"a": names[pair["a"]], "b": names[pair["b"]]}
+            for pair in duplicates(motions.angles_deg, motions.lengths)]
+
+
+def executed_motions(motions: Motions, method: str = "3d") -> Motions:
+    """Replay every sequence on the simulated Pepper (``method`` retargeting, safety layer included): the
+    measured planar angles."""
+    from pepper_sim.execute import execute_motions, measured_motions
+
+    return measured_motions(motions, execute_motions(motions, method=method), f"{motions.source} (executed)")
 
 
 def executed_hints(executed: Motions, intervals: Intervals) -> dict[str, str]:
@@ -100,6 +127,9 @@ def format_stats(stats: dict[str, Any], intervals: Intervals) -> str:
             for s, rates in per_split.items():
                 lines.append(f"  {c:<8} {s:<8} " + "".join(f"{rates[lv]:>10.2f}" for lv in LEVELS))
         lines.extend(f"  {hint}" for hint in stats["executed_hints_medium"].values())
+    pairs = [f"{p['a']} = {p['b']} (" + ("identical" if p["identical"] else f"{p['distance']:.2f} deg") + ")"
+             for p in stats["duplicates"]]
+    lines.append(f"duplicate demonstrations (resampled-L2 < {NEAR_DUPLICATE_DEG} deg): " + (", ".join(pairs) or "none"))
     if "diversity_test_vs_train" in stats:
         lines.append("diversity test vs train: " + "  ".join(
             f"{c} {v:.2f}" for c, v in stats["diversity_test_vs_train"].items()))
@@ -120,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
     stats = motion_stats(motions, intervals)
     if args.executed:
-        executed = executed_motions(motions)
+        executed = executed_motions(motions, args.retarget)
         stats["executed_pass_rates"] = motion_stats(executed, intervals)["pass_rates"]
         stats["executed_hints_medium"] = executed_hints(executed, intervals)
     print(format_stats(stats, intervals))

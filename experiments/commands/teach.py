@@ -21,6 +21,7 @@ _OPTIONS = {
     "seed": "seed",
     "data": "data",
     "config": "learner_config",
+    "retarget": "retarget",
 }
 
 
@@ -31,7 +32,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="run the feedback-driven teaching loop on the simulated Pepper",
         description="Teach the simulated Pepper class after class: one demonstration, one learner update, "
         "class-conditioned samples performed in MuJoCo and judged, until the class is learned. Writes "
-        "report.json, summary.md, plots, side-by-side videos and a checkpoint after every demonstration.",
+        "report.json, report.html, summary.md, plots, three-panel videos and a checkpoint after every demonstration.",
     )
     d = _DEFAULTS
     p.add_argument("--classes", type=lambda s: tuple(c.strip() for c in s.split(",") if c.strip()),
@@ -51,9 +52,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
                    help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
                    f"out (default {d['reference_demos']},{d['heldout_demos']})")
+    p.add_argument("--retarget", choices=("3d", "planar"),
+                   help=f"retargeting of the performed samples: 3d (joints whose frontal-plane picture shows the "
+                   f"planar angles) or planar (arms in the frontal plane) (default {d['retarget']})")
     p.add_argument("--video-size", type=_pair(int, "x"), metavar="WxH",
                    help=f"size of each video panel (default {d['video_width']}x{d['video_height']})")
-    p.add_argument("--no-video", action="store_true", help="skip the side-by-side videos")
+    p.add_argument("--no-video", action="store_true", help="skip the videos")
     p.add_argument("--out", metavar="RUN", help="run folder (default runs/<timestamp>)")
     p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
     p.add_argument("--quiet", action="store_true", help="no progress bar (the summary is still printed)")

@@ -21,23 +21,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def format_summary(report: dict) -> str:
-    """A plain-text table: medium robustness at S5..S20 and the final metrics per class."""
-    summary = report["summary"]
-    lines = [f"{'class':<10} {'S5':>5} {'S10':>5} {'S15':>5} {'S20':>5} {'final':>6} {'divers':>6} {'forget':>6}"]
-    for label in report["classes"]:
-        at = summary["medium_at"][label]
-        cells = " ".join(f"{at[k]:5.2f}" if k in at else f"{'-':>5}" for k in ("S5", "S10", "S15", "S20"))
-        final = summary["final"][label]
-        lines.append(f"{label:<10} {cells} {final['robustness']['medium']:6.2f} {final['diversity']:6.2f} "
-                     f"{summary['forgetting'].get(label, 0.0):6.2f}")
-    return "\n".join(lines)
-
-
 def run(args: argparse.Namespace) -> int:
     """Load the data and config, run the training, print the summary."""
     from experiments.config_io import load_learner_config
-    from experiments.train_run import load_dataset, run_training
+    from experiments.train_run import load_dataset, run_training, summary_table
 
     data = load_dataset(args.data)
     configs = load_learner_config(args.config) if args.config else {}
@@ -51,6 +38,6 @@ def run(args: argparse.Namespace) -> int:
     report = run_training(data, args.strategy, model_cfg=configs.get("model"), train_cfg=configs.get("train"),
                           strategy_cfg=configs.get("strategy"), classes=classes, seed=args.seed, out=args.out,
                           n_samples=args.samples, plots=not args.no_plots)
-    print(format_summary(report))
+    print(summary_table(report))
     print(f"wrote {args.out}/report.json ({report['timing']['wall_s']:.1f} s)")
     return 0

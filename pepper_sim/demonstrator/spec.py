@@ -22,6 +22,8 @@ from typing import Any
 
 import yaml
 
+from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.labels import LABEL_RULE, is_label
 from pepper_sim.motion_file import PLANAR_COLUMNS
 
 SPECS_DIR = Path(__file__).resolve().parents[1] / "specs"
@@ -173,8 +175,8 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
         raise SpecError(f"{source}: the document must be a mapping")
     _unknown(doc, _TOP_KEYS, source)
     label = doc.get("label")
-    if not isinstance(label, str) or not label or not label.replace("-", "").replace("_", "").isalnum():
-        raise SpecError(f"{source}: field 'label': {label!r} is not a non-empty word")
+    if not is_label(label):
+        raise SpecError(f"{source}: field 'label': {label!r} is not a valid label (ASCII {LABEL_RULE})")
     joints = doc.get("joints")
     if not isinstance(joints, dict):
         raise SpecError(f"{source}: field 'joints': must map {list(PLANAR_COLUMNS)} to joint specs")
@@ -212,8 +214,8 @@ def load_spec(path: str | os.PathLike[str]) -> ClassSpec:
     """Read and validate one spec file."""
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
+        doc = yaml.safe_load(read_bounded_text(path, what="spec file"))
+    except (yaml.YAMLError, RecursionError) as exc:
         raise SpecError(f"{path}: not valid YAML ({exc})") from None
     return parse_spec(doc, str(path))
 

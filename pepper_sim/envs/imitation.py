@@ -8,6 +8,9 @@
 - reward: minus the tracking error, the RMS over the joints (rad) of position - reference frame;
 - one episode is one pass over the reference at its fps; the start pose is ``home`` plus a
   uniform perturbation of up to ``INIT_NOISE`` rad per joint drawn from the task's seeded ``random``.
+
+``planar_reference`` turns a planar motion (dataset angles) into the reference the robot performs it
+with: the 3D retargeting by default, inside the ranges and velocity limits at the episode's fps.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
+from pepper_sim.retarget import planar_to_joints
 from pepper_sim.simulator import PepperSimulator
 
 INIT_NOISE = 0.02  # rad, half-width of the uniform start-pose perturbation
@@ -109,6 +113,12 @@ class ImitationTask(base.Task):
         """Minus the RMS (rad) over the joints of position - the frame just commanded."""
         error = physics.data.qpos[self.sim.arm_qpos] - self._target(self._frame - 1)
         return -float(np.sqrt(np.mean(error**2)))
+
+
+def planar_reference(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0,
+                     method: str = "3d") -> np.ndarray:
+    """(T, 4) planar degrees (flags (T, 2) or (2,) bool, None: free) -> (T, 10) reference joints by ``method``."""
+    return planar_to_joints(planar_deg, arm_up, method=method, fps=fps)
 
 
 def model_bytes(model: mujoco.MjModel) -> bytes:
