@@ -9,8 +9,8 @@ stopped: trials with a stored result are not run again (their ids hash their par
 
 from __future__ import annotations
 
+import logging
 import os
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -70,7 +70,7 @@ def run_trials(
         raise ValueError(f"backend {backend!r} is not one of {BACKENDS}")
     if workers is not None and workers < 1:
         raise ValueError(f"workers: {workers} must be >= 1")
-    say = log or (lambda line: print(line, file=sys.stderr, flush=True))
+    say = log or logging.getLogger(__name__).info
     out = Path(out).resolve()
     results = load_finished(out, trials, data)
     pending = [t for t in trials if t.trial_id not in results]

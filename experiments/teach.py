@@ -4,7 +4,8 @@ For each class of the curriculum: ask the demonstrator for one demonstration, up
 have the simulated Pepper perform class-conditioned samples (all scored as commands, K replayed in
 MuJoCo through the safety layer and scored as executed), judge every class learned so far, print one
 progress line, and stop the class once its medium robustness has reached the target for
-``consecutive`` demonstrations in a row (or after ``max_demos``). A checkpoint follows every
+``consecutive`` demonstrations in a row and is near its best (or after ``max_demos``). A finished class
+that slips below its best is rehearsed from the replay snapshot in the same step. A checkpoint follows every
 demonstration; `resume_teach` continues an interrupted run to the very report an uninterrupted one
 writes (only the ``timing`` section differs).
 """
@@ -44,7 +45,7 @@ from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
 CONFIG_FILE = "teach_config.json"
-REHEARSAL_SLACK = 0.03  # a finished class is rehearsed once its medium robustness is this far below its best so far
+SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
 REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
 log = logging.getLogger(__name__)
 
@@ -141,15 +142,16 @@ class TeachSession:
         state.demos_seen += 1
         row = evaluate_step(self, label, losses)
         rehearsed = self._rehearse(row, [normalize(demo.sequence(0))], label)
+        before = {lab: row["robustness"][lab]["medium"] for lab in rehearsed}
         if rehearsed:
-            before = {lab: row["robustness"][lab]["medium"] for lab in rehearsed}
             row = evaluate_step(self, label, losses)
         row["rehearsed"] = {lab: {"updates": n, "medium_before": before[lab]} for lab, n in rehearsed.items()}
         medium = row["robustness"][label]["medium"]
         state.streak = state.streak + 1 if medium >= cfg.target else 0
         available = self.source.count(label)
         limit = cfg.max_demos if available is None else min(cfg.max_demos, available)
-        done = state.streak >= cfg.consecutive or state.demos_seen >= limit
+        best = max(r["robustness"][label]["medium"] for r in [*state.curve, row] if label in r["robustness"])
+        done = (state.streak >= cfg.consecutive and medium >= best - SLACK) or state.demos_seen >= limit
         row.update(class_done=done, retrained=None)  # retrained: the losses of a replay-after retraining
         if done:
             with self.timed("update"):
@@ -166,9 +168,8 @@ class TeachSession:
             save_checkpoint(self.run_dir, self.learner, state)
         return row
 
-
     def _rehearse(self, row: dict[str, Any], sequences: list[Any], label: str) -> dict[str, int]:
-        """The loop's feedback on finished classes: while one's medium robustness is more than REHEARSAL_SLACK below
+        """The loop's feedback on finished classes: while one's medium robustness is more than SLACK below
         its best so far, rehearse it beside the demonstration of ``label`` just presented (REHEARSAL_CHUNK updates,
         re-judged after each chunk), up to REHEARSAL_BUDGET updates per class; returns the updates spent per class."""
         best = {f["class"]: max([r["robustness"][f["class"]]["medium"] for r in self.state.curve
@@ -176,7 +177,7 @@ class TeachSession:
                 for f in self.state.finished}
         robustness, spent = row["robustness"], {}
         for _ in range(REHEARSAL_BUDGET // REHEARSAL_CHUNK):
-            slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - REHEARSAL_SLACK]
+            slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - SLACK]
             with self.timed("update"):
                 made = {lab: self.learner.rehearse(lab, REHEARSAL_CHUNK, sequences, label) for lab in slipping}
             if not any(made.values()):

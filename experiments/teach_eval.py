@@ -140,4 +140,7 @@ def progress_line(row: dict[str, Any], target: float) -> str:
             f"  diversity {row['diversity'][label]:.2f}  safe {row['safety_rate'][label]:.2f}")
     if others:
         line += f"  | others m: {others}"
+    if row.get("rehearsed"):
+        line += "  | rehearsed " + " ".join(f"{c} {v['medium_before']:.2f}->{row['robustness'][c]['medium']:.2f} "
+                                            f"({v['updates']} updates)" for c, v in row["rehearsed"].items())
     return f"{line}  | {row['hint'][label]}" + ("  -> done" if row.get("class_done") else "")

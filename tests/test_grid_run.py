@@ -85,9 +85,22 @@ def test_resume_runs_only_unfinished_trials(local_grid: Path, icdl_dir: Path, tm
     # a trial whose result is missing (killed before it finished) reruns, with the same numbers (same seed)
     gone = next(iter(before))
     result_path(local_grid, gone).unlink()
+    stale = local_grid / "trials" / gone / "run" / ".report.json.k1ll3d.tmp"  # what a killed writer leaves
+    stale.write_text("{half")
     outcome = run_grid(spec, local_grid, workers=1, log=lambda _: None)
     assert (outcome.ran, outcome.skipped) == (1, 2)
     assert _numbers(_rows(local_grid))[gone] == before[gone]
+    assert not stale.exists()
+
+
+def test_a_grid_trial_run_folder_works_with_sample_evaluate_and_export(local_grid: Path, icdl_dir: Path,
+                                                                         tmp_path: Path) -> None:
+    run = next((local_grid / "trials").iterdir()) / "run"
+    assert main(["sample", str(run), "--label", "dance", "-n", "3", "--out", str(tmp_path / "s.npz")]) == 0
+    assert main(["evaluate", str(run), "--data", str(icdl_dir), "--samples", "4", "--out",
+                 str(tmp_path / "e.json")]) == 0
+    assert main(["export", str(run), "--label", "dance", "--out", str(tmp_path / "x.json")]) == 0
+    assert json.loads((tmp_path / "x.json").read_text())["checkpoint"] == "checkpoint"
 
 
 def test_stored_results_that_do_not_fit_are_refused(local_grid: Path, icdl_dir: Path, tmp_path: Path) -> None:

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
+from experiments.teach import REHEARSAL_BUDGET, SLACK
 from pepper_sim.joints import ARM_JOINTS, limit_arrays
 
 REPO = Path(__file__).resolve().parents[1]
@@ -81,10 +82,11 @@ def test_report_follows_the_stop_rule(runs) -> None:
     for label in CLASSES:
         rows = [row for row in curve if row["class"] == label]
         assert [row["demos_seen"] for row in rows] == list(range(1, len(rows) + 1))
-        streak, stopped = 0, None
+        streak, stopped, best = 0, None, 0.0
         for i, row in enumerate(rows):
-            streak = streak + 1 if row["robustness"][label]["medium"] >= cfg["target"] else 0
-            if streak >= cfg["consecutive"] or i + 1 == cfg["max_demos"]:
+            medium = row["robustness"][label]["medium"]
+            streak, best = streak + 1 if medium >= cfg["target"] else 0, max(best, medium)
+            if (streak >= cfg["consecutive"] and medium >= best - SLACK) or i + 1 == cfg["max_demos"]:
                 stopped = i + 1
                 break
         assert stopped == len(rows), f"{label}: the loop went on after its stop rule fired (or stopped early)"
@@ -102,6 +104,20 @@ def test_report_follows_the_stop_rule(runs) -> None:
             assert 0.0 <= row["safety_rate"][label] <= 1.0
             assert row["safety"][label]["actions"] == cfg["n_executed"]
             assert row["hint"][label].startswith(f"{label}: ")
+    # A finished class that fell more than SLACK below its best was rehearsed, and only then.
+    finished: dict[str, float] = {}  # finished class -> best medium so far
+    for row in curve:
+        for label, best in finished.items():
+            rehearsed = row["rehearsed"].get(label)
+            before = row["robustness"][label]["medium"] if rehearsed is None else rehearsed["medium_before"]
+            assert (before < best - SLACK) == (rehearsed is not None), (row["step"], label)
+            if rehearsed is not None:
+                assert 1 <= rehearsed["updates"] <= REHEARSAL_BUDGET
+            finished[label] = max(best, before, row["robustness"][label]["medium"])
+        assert set(row["rehearsed"]) <= set(finished)
+        label = row["class"]
+        if row["class_done"]:
+            finished[label] = max(r["robustness"][label]["medium"] for r in curve[: row["step"]] if r["class"] == label)
     table = summary["table"]
     assert all(f"| {label} |" in table for label in CLASSES)
     assert table in (runs["full"] / "summary.md").read_text()
