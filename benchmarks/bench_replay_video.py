@@ -1,10 +1,12 @@
 """Replay-video benchmark: the README's ``replay motions.npz --video out.mp4`` on the 90 real demos; prints JSON.
 
 - ``cli_90``: wall time and peak memory (resident set of the command and its ffmpeg encoder, sampled from
-  /proc every 50 ms) of ``pepper-imitate replay`` on all 90 real demonstrations; goals <= 120 s, < 1 GB;
+  /proc every 50 ms) of ``pepper-imitate replay`` on all 90 real demonstrations (a video of several sequences
+  is rendered without shadows unless ``--shadows``); goals <= 120 s, < 1 GB;
 - ``baseline_10`` vs ``streamed_10``, measured in the same run on the first 10 sequences: every frame rendered
   into a list and then encoded (how the command worked before) against frames streamed to the encoder as
-  they are rendered (``write_replays_video``); the list grows with the video, the stream does not.
+  they are rendered (``write_replays_video``, shadows on, lead-ins left out); the list grows with the video,
+  the stream does not.
 
 Run: ``python benchmarks/bench_replay_video.py`` (a few minutes on 2 cores; needs ../shared).
 """

@@ -87,11 +87,13 @@ def frame_times(duration: float, fps: float) -> np.ndarray:
 
 
 def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
-                       height: int = 480, fps: float | None = None, start_s: float = 0.0) -> Iterator[np.ndarray]:
+                       height: int = 480, fps: float | None = None, start_s: float = 0.0,
+                       shadows: bool = True) -> Iterator[np.ndarray]:
     """(height, width, 3) uint8 frames of a replay from ``start_s`` on, at the motion's fps or at ``fps``, one by one.
 
     Each video frame shows the simulated state of the physics step nearest to its time; only the frames
-    asked for are rendered. The renderer is cached on ``sim`` per size.
+    asked for are rendered. The renderer is cached on ``sim`` per size. ``shadows=False`` leaves out shadows
+    and reflections, which cost a software renderer more than the rest of the picture.
     """
     fps = result.fps if fps is None else float(fps)
     if result.qpos.shape[1] != sim.model.nq:
@@ -106,6 +108,8 @@ def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str =
         mujoco.mj_kinematics(sim.model, data)
         mujoco.mj_camlight(sim.model, data)
         renderer.update_scene(data, camera=cid)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
         yield renderer.render()
 
 
@@ -211,14 +215,16 @@ class VideoWriter:
 
 def write_replays_video(path: str | os.PathLike[str], sim: PepperSimulator, results: list[ReplayResult],
                         captions: list[str], camera: str = "front", width: int = 640, height: int = 480,
-                        fps: float | None = None, done: Callable[[int], None] | None = None) -> Path:
+                        fps: float | None = None, done: Callable[[int], None] | None = None,
+                        shadows: bool = True) -> Path:
     """One video of many replays, each from its first frame (lead-in left out) and captioned, streamed to the
     encoder frame by frame (memory does not grow with the number of replays); ``done(i)`` after replay i."""
     if len(captions) != len(results) or not results:
         raise RenderError(f"{path}: field 'captions': need one per replay ({len(results)}), got {len(captions)}")
     with VideoWriter(path, results[0].fps if fps is None else fps) as writer:
         for i, (result, caption) in enumerate(zip(results, captions, strict=True)):
-            for frame in iter_replay_frames(sim, result, camera, width, height, writer.fps, start_s=result.lead_in_s):
+            for frame in iter_replay_frames(sim, result, camera, width, height, writer.fps, start_s=result.lead_in_s,
+                                            shadows=shadows):
                 writer.append(draw_caption(frame, caption))
             if done is not None:
                 done(i)

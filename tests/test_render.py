@@ -125,3 +125,12 @@ def test_a_caption_is_drawn_in_the_corner() -> None:
     frame = np.zeros((60, 200, 3), dtype=np.uint8)
     draw_caption(frame, "#3 wave safe")
     assert frame[:25, :120].max() == 255 and frame[40:, :].max() == 0
+
+
+def test_shadows_can_be_left_out(sim: PepperSimulator, raised) -> None:
+    from pepper_sim.render import iter_replay_frames
+
+    lit = next(iter_replay_frames(sim, raised, width=W, height=H, fps=1.0))
+    flat = next(iter_replay_frames(sim, raised, width=W, height=H, fps=1.0, shadows=False))
+    assert lit.shape == flat.shape and np.abs(lit.astype(int) - flat.astype(int)).mean() > 0.5
+    assert np.array_equal(next(iter_replay_frames(sim, raised, width=W, height=H, fps=1.0)), lit)  # flags reset

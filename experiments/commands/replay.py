@@ -21,6 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--width", type=int, default=640, help="video width in pixels (default 640)")
     p.add_argument("--height", type=int, default=480, help="video height in pixels (default 480)")
     p.add_argument("--video-fps", type=float, default=None, help="video frame rate (default: the motion's fps)")
+    p.add_argument("--shadows", action="store_true", help="render shadows when the video holds several sequences too "
+                   "(about twice the rendering time; a single sequence always has them)")
     p.add_argument("--report", default=None, metavar="OUT.json", help="write the per-action safety report")
     p.add_argument("--label", default=None, help="only the sequences with this label")
     p.add_argument("--split", default=None, choices=("train", "test"), help="only the sequences of this split")
@@ -104,7 +106,8 @@ def _run(args: argparse.Namespace) -> int:
                     for i, r in enumerate(results)]
         with progress_bar(len(results), "sequences rendered") as done:
             write_replays_video(args.video, sim, results, captions, camera=args.camera, width=args.width,
-                                height=args.height, fps=args.video_fps, done=done)
+                                height=args.height, fps=args.video_fps, done=done,
+                                shadows=args.shadows or len(results) == 1)
         print(f"video: {args.video} ({len(results)} sequences, lead-ins left out)")
     if args.measured:
         write_motions(args.measured, measured_motions(motions, results, args.measured))
