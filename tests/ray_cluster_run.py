@@ -13,6 +13,7 @@ import json
 import os
 import secrets
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -25,6 +26,13 @@ TRIAL_TITLE = b"ray::ImplicitFunc.train"  # the title of a Ray Tune function-tra
 
 def _ray(*args: str) -> None:
     subprocess.run(["ray", *args], check=True, capture_output=True, timeout=120)
+
+
+def _listening(port: int) -> bool:
+    """Whether something still accepts connections on 127.0.0.1:port (the head's GCS)."""
+    with socket.socket() as sock:
+        sock.settimeout(1.0)
+        return sock.connect_ex(("127.0.0.1", port)) == 0
 
 
 def _trial_workers() -> list[int]:
@@ -85,6 +93,7 @@ def main() -> int:
         stop.set()
         report["killed"] = killed
         subprocess.run(["ray", "stop", "--force"], capture_output=True, timeout=120)
+        report["stopped"] = not _listening(PORT)
         Path(report_path).write_text(json.dumps(report))
     return 0
 

@@ -144,7 +144,7 @@ def test_two_node_ray_cluster_survives_a_killed_trial_worker(local_grid: Path, i
     local = _numbers(_rows(local_grid))  # (a wider grid may have joined the local folder since)
     ray_rows = _numbers(_rows(out))
     assert len(ray_rows) == 2 and ray_rows == {tid: local[tid] for tid in ray_rows}  # each once, the same numbers
-    assert not subprocess.run(["pgrep", "-f", "ray::"], capture_output=True).stdout  # the cluster is gone
+    assert cluster["stopped"]  # nothing listens on the head's port after `ray stop`
 
 
 def test_failed_trial_is_reported_and_the_others_kept(icdl_dir: Path, tmp_path: Path) -> None:
