@@ -1,8 +1,8 @@
 """Benchmark: generate + render (320x240, CameraTop) + extract 20 demonstrations of 30 frames.
 
 Baseline measured in the same run: rendering the same 600 frames alone (and, for the breakdown,
-detecting the markers in them alone). The pipeline renders each repeated camera frame once. Target
-(issue 5): the whole pipeline in <= 10 s on 2 CPU cores. Prints one JSON object.
+detecting the markers in them alone). The pipeline renders each repeated camera frame once. Target:
+the whole pipeline in <= 10 s on 2 CPU cores. Prints one JSON object.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Benchmark: judging 300 samples at the 3 tolerance levels, vectorised vs a per-sample Python loop.
 
-Prints one JSON object. Budget (issue 3): the vectorised path takes <= 5 ms for 300 samples x 3
+Prints one JSON object. Budget: the vectorised path takes <= 5 ms for 300 samples x 3
 levels. The baseline loop is measured in the same run, and both must give the same verdicts.
 Uses the ICDL 2022 intervals when the shared data is present, else intervals fitted on synthetic demos.
 """

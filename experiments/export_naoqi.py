@@ -107,13 +107,13 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
     """
     from pepper_sim.execute import execute_planar
     from pepper_sim.joints import ARM_JOINTS
-    from pepper_sim.retarget import METHODS
+    from pepper_sim.retarget import check_method
     from vae.data import denormalize
     from vae.strategies import Strategy
 
     run_dir = Path(run_dir)
-    if method is not None and method not in METHODS:
-        raise ExportError(f"field 'retarget': {method!r} is not one of {list(METHODS)}")
+    if method is not None:
+        check_method(method)
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ExportError(f"field 'n': {n!r} must be an integer >= 1")
     checkpoint, arm_up, fps, method = run_context(run_dir, method)

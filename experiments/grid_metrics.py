@@ -1,6 +1,6 @@
 """A train run's learning curve -> the figures a grid trial is judged by (S5/S10/S15/S20, final, forgetting).
 
-Curve rows are owner C's format (see `evaluation.forgetting`): one per presented demonstration, with
+Curve rows are the learning-curve format of `evaluation.forgetting`: one per presented demonstration, with
 ``class``, ``demos_seen``, ``robustness`` {label: {difficult, medium, easy}}, ``diversity``, ``coverage``,
 ``top_share``, ``novelty``, ``class_success`` and ``test_loss`` {label: float}. "S_k of class c" is the state after
 the k-th demonstration of c: the last row of c with ``demos_seen <= k`` (None when c never got k demonstrations).

@@ -20,8 +20,8 @@ PAPER_TABLE1 = {
     "1": {"class_success": (0.0, 0.17, 0.1, 1.0), "robustness": (0.0, 0.78, 0.94, 0.97)},
     "5": {"class_success": (0.0, 0.0, 0.13, 0.18), "robustness": (0.0, 0.03, 0.47, 0.79)},
 }
-# The paper's published code with its own config and judge, run on CPU over 5 seeds (issue 4 of this
-# project): dance robustness at S5-S20, SD about 0.4.
+# The paper's published code with its own config and judge, run here on CPU over 5 seeds: dance robustness
+# at S5-S20, SD about 0.4.
 PAPER_CODE_TABLE1_ROBUSTNESS = (0.28, 0.33, 0.47, 0.64)
 # "100 %" of the paper's text, read on a mean over seeds.
 FULL = 0.99

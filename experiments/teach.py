@@ -50,6 +50,11 @@ REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judge
 log = logging.getLogger(__name__)
 
 
+def best_medium(rows: list[dict[str, Any]], label: str) -> float:
+    """The highest medium robustness of ``label`` over curve ``rows`` (those that judged it)."""
+    return max(r["robustness"][label]["medium"] for r in rows if label in r["robustness"])
+
+
 def default_run_dir() -> Path:
     """``runs/<UTC timestamp>`` under the current folder."""
     return Path("runs") / datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
@@ -136,12 +141,13 @@ class TeachSession:
         cfg, state = self.cfg, self.state
         with self.timed("demonstrate"):
             demo = self.source.demo(label, state.demos_seen)
+        presented = [normalize(demo.sequence(0))]
         with self.timed("update"):
-            losses = self.learner.observe([normalize(demo.sequence(0))], label)
+            losses = self.learner.observe(presented, label)
         state.step += 1
         state.demos_seen += 1
         row = evaluate_step(self, label, losses)
-        rehearsed = self._rehearse(row, [normalize(demo.sequence(0))], label)
+        rehearsed = self._rehearse(row, presented, label)
         before = {lab: row["robustness"][lab]["medium"] for lab in rehearsed}
         if rehearsed:
             row = evaluate_step(self, label, losses)
@@ -150,8 +156,8 @@ class TeachSession:
         state.streak = state.streak + 1 if medium >= cfg.target else 0
         available = self.source.count(label)
         limit = cfg.max_demos if available is None else min(cfg.max_demos, available)
-        best = max(r["robustness"][label]["medium"] for r in [*state.curve, row] if label in r["robustness"])
-        done = (state.streak >= cfg.consecutive and medium >= best - SLACK) or state.demos_seen >= limit
+        near_best = medium >= best_medium([*state.curve, row], label) - SLACK
+        done = (state.streak >= cfg.consecutive and near_best) or state.demos_seen >= limit
         row.update(class_done=done, retrained=None)  # retrained: the losses of a replay-after retraining
         if done:
             with self.timed("update"):
@@ -172,9 +178,7 @@ class TeachSession:
         """The loop's feedback on finished classes: while one's medium robustness is more than SLACK below
         its best so far, rehearse it beside the demonstration of ``label`` just presented (REHEARSAL_CHUNK updates,
         re-judged after each chunk), up to REHEARSAL_BUDGET updates per class; returns the updates spent per class."""
-        best = {f["class"]: max([r["robustness"][f["class"]]["medium"] for r in self.state.curve
-                                 if f["class"] in r["robustness"]] + [row["robustness"][f["class"]]["medium"]])
-                for f in self.state.finished}
+        best = {f["class"]: best_medium([*self.state.curve, row], f["class"]) for f in self.state.finished}
         robustness, spent = row["robustness"], {}
         for _ in range(REHEARSAL_BUDGET // REHEARSAL_CHUNK):
             slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - SLACK]

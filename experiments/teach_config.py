@@ -6,7 +6,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from pepper_sim.labels import LABEL_RULE, is_label
-from pepper_sim.retarget import METHODS as RETARGET_METHODS
+from pepper_sim.retarget_methods import METHODS as RETARGET_METHODS
 from vae.config import STRATEGIES
 
 

@@ -64,12 +64,12 @@ from pepper_sim.joints import ARM_JOINTS, SITES, robot_path
 from pepper_sim.motion_file import MotionFileError, Motions
 from pepper_sim.pose_angles import arm_columns
 from pepper_sim.retarget3d import Solution, arm_geometry, arm_picture, left_frame, retarget_3d
+from pepper_sim.retarget_methods import METHODS
 
 DELTA = float(np.arctan2(0.015, 0.1812))  # rad: projected offset of the elbow beside the upper-arm axis
 TILT = 0.157079  # rad: fixed pitch of the elbow frame (origin rpy 0 -0.157079 0)
 PITCH_DOWN, PITCH_UP = np.pi / 2, -np.pi / 2
 _ARMS = (("L", 1.0), ("R", -1.0))  # side, mirror sign s
-METHODS = ("3d", "planar")
 _INDEX = {name: i for i, name in enumerate(ARM_JOINTS)}
 
 

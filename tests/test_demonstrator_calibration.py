@@ -1,4 +1,4 @@
-"""Calibration of the synthetic demonstrator against the real ICDL 2022 data (issue 5's figures).
+"""Calibration of the synthetic demonstrator against the real ICDL 2022 data (figures: README, demonstrator).
 
 Everything goes through the pixels: demonstrations are rendered and their angles extracted. The
 intervals are the metrics module's (`evaluation.intervals`), fit on the REAL training split.

@@ -364,8 +364,7 @@ class Replay(Strategy):
                 old, old_shifts = self.drawn(snap_row, per_update)
             if not old:
                 break
-            both = None if aligned is None else torch.cat([aligned, torch.tensor(old_shifts, dtype=torch.float32)])
-            batch = self.batch(seqs + old, [now] * len(seqs) + [row] * len(old), both)
+            batch = self.joined(seqs, [now] * len(seqs), aligned, old, [row] * len(old), old_shifts)
             learner.trainer.present(lambda r, b=batch: b, 1, factor)
             made += 1
         return made
@@ -375,9 +374,15 @@ class Replay(Strategy):
         """Batches of the demonstrations plus fresh filtered replay, drawn per update."""
         def build(r: int) -> dict[str, torch.Tensor]:
             old, labels, old_shifts = self.replayed(len(seqs))
-            both = None if shifts is None else torch.cat([shifts, torch.tensor(old_shifts, dtype=torch.float32)])
-            return self.batch(seqs + old, [row] * len(seqs) + [learner.row(lab) for lab in labels], both)
+            return self.joined(seqs, [row] * len(seqs), shifts, old, [learner.row(lab) for lab in labels], old_shifts)
         return build
+
+    def joined(self, seqs: list[np.ndarray], rows: list[int], shifts: torch.Tensor | None, old: list[np.ndarray],
+               old_rows: list[int], old_shifts: list[float]) -> dict[str, torch.Tensor]:
+        """One batch: presented sequences (with their inferred shifts) followed by replayed snapshot samples (with
+        the snapshot's draws)."""
+        both = None if shifts is None else torch.cat([shifts, torch.tensor(old_shifts, dtype=torch.float32)])
+        return self.batch(seqs + old, rows + old_rows, both)
 
     def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
         meta = {"snapshot_labels": self.snapshot_labels, "snapshot_lengths": self.snapshot_lengths}

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from pepper_sim.retarget_methods import METHODS
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register `export`."""
@@ -23,7 +25,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="seconds to reach the first key frame from home (default: the simulator's lead-in, a cosine "
                    "ease at a quarter of the velocity limits, at least 0.3 s, plus 0.3 s of holding; a shorter value "
                    "than the velocity limits allow is stretched, with a warning)")
-    p.add_argument("--retarget", default=None, choices=("3d", "planar"),
+    p.add_argument("--retarget", default=None, choices=METHODS,
                    help="retargeting: 3d (ElbowYaw and the shoulders lean the arm so the picture shows the planar "
                    "angles) or planar (arms in the frontal plane) (default: the run's own, 3d)")
     p.add_argument("--out", required=True, metavar="FILE.json", help="output JSON")

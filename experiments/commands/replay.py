@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import logging
 
+from pepper_sim.retarget_methods import METHODS
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register `replay`."""
@@ -30,7 +32,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="only sequence I (0-based, after --label and --split)")
     p.add_argument("--arm-up-from", default=None, metavar="TRAIN.npz",
                    help="motion file whose per-class arm_up majority is used where MOTIONS.npz has no flags")
-    p.add_argument("--retarget", default="3d", choices=("3d", "planar"),
+    p.add_argument("--retarget", default="3d", choices=METHODS,
                    help="3d (default): joints whose frontal-plane picture shows the planar angles; planar: arms in "
                    "the frontal plane (ShoulderPitch +-90 deg)")
     p.add_argument("--measured", default=None, metavar="OUT.npz",

@@ -11,7 +11,7 @@ from evaluation.coverage import NEAR_DUPLICATE_DEG, duplicates
 from evaluation.diversity import diversity
 from evaluation.intervals import LEVELS, Intervals
 from pepper_sim.motion_file import Motions
-from pepper_sim.retarget import METHODS
+from pepper_sim.retarget_methods import METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

@@ -7,6 +7,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from experiments.teach_config import STRATEGIES, TeachConfig
+from pepper_sim.retarget_methods import METHODS
 
 _DEFAULTS = {f.name: f.default for f in fields(TeachConfig)}
 # CLI option -> TeachConfig field (options left out keep the config's default).
@@ -52,7 +53,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
                    help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
                    f"out (default {d['reference_demos']},{d['heldout_demos']})")
-    p.add_argument("--retarget", choices=("3d", "planar"),
+    p.add_argument("--retarget", choices=METHODS,
                    help=f"retargeting of the performed samples: 3d (joints whose frontal-plane picture shows the "
                    f"planar angles) or planar (arms in the frontal plane) (default {d['retarget']})")
     p.add_argument("--video-size", type=_pair(int, "x"), metavar="WxH",
