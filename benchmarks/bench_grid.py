@@ -22,8 +22,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from experiments.grid import run_grid
-from experiments.grid_spec import GridSpec
+from experiments.grid.run import run_grid
+from experiments.grid.spec import GridSpec
 from pepper_sim.shared_data import icdl2022_dir
 
 TARGET = 1.7

@@ -1,4 +1,4 @@
-"""Replay-video benchmark: the README's ``replay motions.npz --video out.mp4`` on the 90 real demos; prints JSON.
+"""Replay-video benchmark, printing JSON: pepper_sim/README.md's ``replay motions.npz --video out.mp4``, 90 real demos.
 
 - ``cli_90``: wall time and peak memory (resident set of the command and its ffmpeg encoder, sampled from
   /proc every 50 ms) of ``pepper-imitate replay`` on all 90 real demonstrations (a video of several sequences

@@ -6,8 +6,10 @@ per demonstration beside the baseline measured in the same process: the bare par
 demonstration called directly (demonstrator, learner update, command judging, 10 replays). The
 difference is the loop's own cost (failure breakdown, safety summaries, checkpoint, bookkeeping).
 
-``--full``: the main job itself, ``pepper-imitate teach`` with no arguments in a subprocess (goal:
-<= 300 s on 2 cores, every class at the target), with its summary.
+``--full``: the main job itself, ``pepper-imitate teach`` with no arguments in a subprocess, stage by stage,
+first with an empty demonstration cache (every demonstration rendered and read from its pixels: the baseline)
+and then again with the cache it filled; each with and without videos (goals on 2 cores: <= 15 s, and
+<= 10 s with ``--no-video``, warm), the reports compared, and ``pepper-imitate --help``'s start-up time.
 """
 
 from __future__ import annotations
@@ -22,9 +24,9 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-GOAL_S = 300.0
+GOALS_S = {"teach": 15.0, "teach --no-video": 10.0, "help": 0.5}
 # Stages of the loop that run once per demonstration (the rest: judge and videos, once per run).
-PER_DEMO_STAGES = ("demonstrate", "update", "judge_commands", "execute", "checkpoint")
+PER_DEMO_STAGES = ("demonstrate", "update", "evaluate", "checkpoint")
 
 
 def quick() -> dict:
@@ -32,10 +34,9 @@ def quick() -> dict:
     import numpy as np
     import torch
 
-    from experiments.learner_eval import make_accept
-    from experiments.teach import build_learner, run_teach
-    from experiments.teach_config import TeachConfig
-    from experiments.teach_eval import Judge
+    from experiments.run.config import RunConfig
+    from experiments.run.judge import Judge, make_accept
+    from experiments.run.session import build_learner, start_run
     from pepper_sim.demonstrator import Demonstrator
     from pepper_sim.execute import execute_planar
     from pepper_sim.motion_file import read_motions
@@ -43,14 +44,14 @@ def quick() -> dict:
     from vae.data import denormalize, normalize
 
     torch.set_num_threads(1)
-    cfg = TeachConfig(classes=("wave",), max_demos=6, consecutive=6)
+    cfg = RunConfig(classes=("wave",), max_demos=6, consecutive=6)
     # Warm torch up first (its first update and sampling allocate), so that neither side pays for it.
-    warm = build_learner(cfg, None)
+    warm = build_learner(cfg)
     warm.observe([np.zeros((30, 4), np.float32)], "wave")
     warm.sample("wave", cfg.n_samples, 0)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        report = run_teach(cfg, Path(tmp) / "run", progress=False)
+        report = start_run(cfg, Path(tmp) / "run", progress=False)
         loop_s = time.perf_counter() - t0
         judge = Judge.from_motions(read_motions(Path(tmp) / "run" / "judge_demos.npz"), "bench")
     demos = report["summary"]["demos_total"]
@@ -58,10 +59,11 @@ def quick() -> dict:
     per_demo_loop = sum(stages[k] for k in PER_DEMO_STAGES) / demos
 
     # Baseline: the same work per demonstration, each part called bare.
-    learner = build_learner(cfg, make_accept(judge.intervals))
+    learner = build_learner(cfg)
+    learner.accept = make_accept(judge.intervals)
     evaluator = judge.evaluator(cfg.n_samples, 0)
     sim = PepperSimulator()
-    parts = {"demonstrate": 0.0, "update": 0.0, "judge_commands": 0.0, "execute": 0.0}
+    parts = {"demonstrate": 0.0, "update": 0.0, "evaluate": 0.0}
     demonstrator = Demonstrator(seed=100)
     demonstrator.perform("wave", n=1)  # builds its renderer, as the loop's judge batch did before its stream
     for _ in range(demos):
@@ -74,12 +76,10 @@ def quick() -> dict:
         t = time.perf_counter()
         evaluator(learner)
         x, lengths = learner.sample("wave", cfg.n_samples, 0)
-        parts["judge_commands"] += time.perf_counter() - t
-        t = time.perf_counter()
         deg = denormalize(x)
         for k in range(cfg.n_executed):
             execute_planar(deg[k, : lengths[k]], judge.arm_up["wave"], fps=judge.fps, sim=sim)
-        parts["execute"] += time.perf_counter() - t
+        parts["evaluate"] += time.perf_counter() - t
     bare = sum(parts.values()) / demos
     return {
         "quick_run": {"classes": list(cfg.classes), "demos": demos, "wall_s": round(loop_s, 3),
@@ -91,31 +91,53 @@ def quick() -> dict:
     }
 
 
+def _teach(tmp: Path, cache: Path, *options: str) -> dict:
+    """`pepper-imitate teach --quiet OPTIONS` in a subprocess with the given demonstration cache."""
+    out = tmp / f"run{len(list(tmp.glob('run*')))}"
+    env = {**os.environ, "PYTHONPATH": str(REPO), "PEPPER_IMITATION_CACHE": str(cache)}
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "experiments.cli", "teach", "--quiet", "--out", str(out), *options],
+                          cwd=tmp, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"teach failed ({proc.returncode}): {proc.stderr[-2000:]}")
+    report = json.loads((out / "report.json").read_text())
+    return {"wall_s": round(wall, 2), "stages_s": report["timing"]["stages_s"], "report": report}
+
+
+def _same(a: dict, b: dict) -> bool:
+    """Whether two reports agree in everything but their timing."""
+    return {k: v for k, v in a.items() if k != "timing"} == {k: v for k, v in b.items() if k != "timing"}
+
+
 def full() -> dict:
-    """`pepper-imitate teach` with no arguments, timed end to end in a subprocess."""
+    """The main job cold (empty cache: the baseline) and warm, with and without videos, and --help."""
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "experiments.cli", "teach", "--quiet"], cwd=tmp,
-                              env={**os.environ, "PYTHONPATH": str(REPO)}, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        if proc.returncode != 0:
-            raise SystemExit(f"teach failed ({proc.returncode}): {proc.stderr[-2000:]}")
-        run = next((Path(tmp) / "runs").iterdir())
-        report = json.loads((run / "report.json").read_text())
-    s = report["summary"]
+        tmp, cache = Path(tmp), Path(tmp) / "cache"
+        runs = {"cold": _teach(tmp, cache), "warm": _teach(tmp, cache)}
+        runs["cold --no-video"] = _teach(tmp, tmp / "cache2", "--no-video")
+        runs["warm --no-video"] = _teach(tmp, cache, "--no-video")
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "experiments.cli", "--help"], env={**os.environ, "PYTHONPATH": str(REPO)},
+                   capture_output=True, check=True)
+    help_s = time.perf_counter() - t0
+    s = runs["warm"]["report"]["summary"]
     return {
-        "main_job": {"wall_s": round(wall, 1), "goal_s": GOAL_S, "within_goal": wall <= GOAL_S,
-                     "all_reached": s["all_reached"], "demos_total": s["demos_total"],
-                     "stages_s": report["timing"]["stages_s"]},
-        "classes": {c: {k: v[k] for k in ("demos", "reached_target", "robustness", "executed_robustness",
-                                         "diversity", "class_success", "safety_rate", "forgetting")}
-                    for c, v in s["classes"].items()},
-        "table": s["table"],
+        "runs": {name: {"wall_s": r["wall_s"], "stages_s": r["stages_s"]} for name, r in runs.items()},
+        "goals_s": GOALS_S,
+        "within_goals": {"teach": runs["warm"]["wall_s"] <= GOALS_S["teach"],
+                         "teach --no-video": runs["warm --no-video"]["wall_s"] <= GOALS_S["teach --no-video"],
+                         "help": help_s <= GOALS_S["help"]},
+        "help_s": round(help_s, 3),
+        "reports_identical": {"cold vs warm": _same(runs["cold"]["report"], runs["warm"]["report"]),
+                              "no-video cold vs warm": _same(runs["cold --no-video"]["report"],
+                                                             runs["warm --no-video"]["report"])},
+        "all_reached": s["all_reached"], "demos_total": s["demos_total"], "table": s["table"],
     }
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--full", action="store_true", help="time the whole main job (minutes)")
+    parser.add_argument("--full", action="store_true", help="time the whole main job, cold and warm (minutes)")
     args = parser.parse_args()
     print(json.dumps(full() if args.full else quick(), indent=2))

@@ -3,7 +3,8 @@
 - ``update_ms``: one batch-1 update at the defaults (class-specific), vs the paper's published config
   (ff 2048, K = 10, l1, lr 1e-4) timed in the same run as the baseline;
 - ``sample_judge_ms``: 100 prior samples for each of 3 classes generated and judged at 3 levels;
-- ``run_s``: a whole class-specific 3-class run (60 demos) with evaluation after every demonstration.
+- ``run_s``: a whole class-specific 3-class train run (60 demos) in the session loop, with evaluation and a
+  checkpoint after every demonstration.
 Targets: <= 3 ms (budget 4 ms), <= 30 ms, <= 10 s. Times are the best of a few repeats (robust to a busy machine).
 """
 
@@ -11,17 +12,21 @@ from __future__ import annotations
 
 import json
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 
 from evaluation.intervals import Intervals
-from experiments.learner_eval import LearnerEvaluator, sequences_of
-from experiments.train_run import run_training
+from experiments.run.config import RunConfig
+from experiments.run.judge import LearnerEvaluator, sequences_of
+from experiments.run.session import start_run
 from pepper_sim.importers import load_icdl2022
 from pepper_sim.shared_data import icdl2022_dir
 from vae.config import ModelConfig, TrainConfig
+from vae.data import denormalize
 from vae.strategies import make_strategy
 
 PAPER_MODEL = ModelConfig(ff_size=2048, class_statistics=False, centered_output=False, norm_first=False,
@@ -56,7 +61,7 @@ def sample_judge_ms(model_cfg: ModelConfig | None, train_cfg: TrainConfig | None
         t0 = time.perf_counter()
         for label in s.classes:
             x, lengths = s.sample(label, 100, seed=r)
-            judge.judge(label, x, lengths)
+            judge.judge(label, denormalize(x), lengths)
         best = min(best, time.perf_counter() - t0)
     return best * 1e3
 
@@ -73,16 +78,21 @@ def main() -> int:
     seqs = sequences_of(train.where(label="dance"))
     ours, paper = update_ms(None, None, seqs), update_ms(PAPER_MODEL, PAPER_TRAIN, seqs[:6], repeats=1)
     judge_ours, judge_paper = sample_judge_ms(None, None, train), sample_judge_ms(PAPER_MODEL, PAPER_TRAIN, train, 2)
-    t0 = time.perf_counter()
-    report = run_training(data, "class-specific", seed=0)
-    run_s = time.perf_counter() - t0
+    cfg = RunConfig(protocol="train", data=str(root), classes=tuple(data.classes), strategy="class-specific",
+                    n_executed=0, videos=False, plots=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        report = start_run(cfg, Path(tmp) / "run", progress=False)
+        run_s = time.perf_counter() - t0
+    stages = report["timing"]["stages_s"]
     result = {
         "update_ms": round(ours, 3), "update_ms_paper_config": round(paper, 3),
         "update_speedup": round(paper / ours, 2), "update_target_ms": 3.0, "update_ok": ours <= 3.0,
         "sample_judge_ms": round(judge_ours, 2), "sample_judge_ms_paper_config": round(judge_paper, 2),
         "sample_judge_target_ms": 30.0, "sample_judge_ok": judge_ours <= 30.0,
-        "run_s": round(run_s, 2), "run_train_s": round(report["timing"]["train_s"], 2),
-        "run_eval_s": round(report["timing"]["eval_s"], 2), "run_target_s": 10.0, "run_ok": run_s <= 10.0,
+        "run_s": round(run_s, 2), "run_train_s": round(stages["update"], 2),
+        "run_eval_s": round(stages["evaluate"], 2), "run_checkpoint_s": round(stages["checkpoint"], 2),
+        "run_target_s": 10.0, "run_ok": run_s <= 10.0,
         "threads": torch.get_num_threads(),
     }
     print(json.dumps(result, indent=2))

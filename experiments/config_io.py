@@ -1,10 +1,10 @@
 """YAML -> the learner's config dataclasses; every error names the file, the field and the value.
 
-A learner config file has up to three mappings, each optional::
+A learner config file has up to three mappings, each optional (grid specs use the same section names)::
 
-    model:    {latent_dim: 12, d_model: 64, ...}       # vae.config.ModelConfig
-    train:    {lr: 0.002, beta: 0.001, ...}             # vae.config.TrainConfig
-    strategy: {replay_ratio: 1.0, ...}                  # vae.config.StrategyConfig
+    model:  {latent_dim: 12, d_model: 64, ...}       # vae.config.ModelConfig
+    train:  {lr: 0.002, beta: 0.001, ...}             # vae.config.TrainConfig
+    replay: {replay_ratio: 1.0, ...}                  # vae.config.StrategyConfig (the replay strategies' settings)
 """
 
 from __future__ import annotations
@@ -19,14 +19,14 @@ import yaml
 from pepper_sim.bounded_read import read_bounded_text
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 
-SECTIONS = {"model": ModelConfig, "train": TrainConfig, "strategy": StrategyConfig}
+SECTIONS = {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}
 
 
-class _Loader(yaml.SafeLoader):
+class YamlLoader(yaml.SafeLoader):
     """SafeLoader that also reads ``1e-3`` (no dot, which YAML 1.1 treats as a string) as a float."""
 
 
-_Loader.add_implicit_resolver(
+YamlLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
     list("-+0123456789"),
@@ -34,7 +34,7 @@ _Loader.add_implicit_resolver(
 
 
 def learner_configs(doc: Any, source: str = "<dict>") -> dict[str, Any]:
-    """{"model", "train", "strategy"} config objects from a parsed document (absent sections: defaults)."""
+    """{"model", "train", "replay"} config objects from a parsed document (absent sections: defaults)."""
     if doc is None:
         doc = {}
     if not isinstance(doc, dict):
@@ -50,13 +50,24 @@ def learner_configs(doc: Any, source: str = "<dict>") -> dict[str, Any]:
     return out
 
 
-def load_learner_config(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Read a learner YAML file into {"model": ModelConfig, "train": TrainConfig, "strategy": StrategyConfig}."""
+def read_yaml(path: str | os.PathLike[str], what: str = "config file") -> Any:
+    """A YAML file parsed with `YamlLoader` (bounded read; one error naming the file)."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: config file not found")
+        raise FileNotFoundError(f"{path}: {what} not found")
     try:
-        doc = yaml.load(read_bounded_text(path, what="config file"), Loader=_Loader)
+        return yaml.load(read_bounded_text(path, what=what), Loader=YamlLoader)
     except (yaml.YAMLError, RecursionError) as exc:
         raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-    return learner_configs(doc, str(path))
+
+
+def read_learner_document(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A learner YAML file as its validated plain sections {"model": {...}, "train": {...}, "replay": {...}}."""
+    doc = read_yaml(path) or {}
+    learner_configs(doc, str(path))
+    return {name: dict(doc.get(name) or {}) for name in SECTIONS if doc.get(name)}
+
+
+def load_learner_config(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a learner YAML file into {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}."""
+    return learner_configs(read_yaml(path), str(path))

@@ -10,19 +10,17 @@ average, at least 0.3 s, plus 0.3 s of holding), and never faster than the veloc
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from experiments.errors import ExperimentError
+
 log = logging.getLogger(__name__)
 LEAD_IN_PEAK = np.pi / 2  # peak / average speed of a cosine ease
 
-
-class ExportError(ValueError):
-    """An export request names an unknown class or a bad value; the message names the field."""
 
 
 def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...], fps: float,
@@ -30,11 +28,11 @@ def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...],
     """(T, J) joint targets -> {names, angleLists (rad), timeLists (s), isAbsolute} for angleInterpolation."""
     q = np.asarray(commanded_rad, dtype=np.float64)
     if q.ndim != 2 or q.shape[1] != len(joints) or q.shape[0] == 0 or not np.isfinite(q).all():
-        raise ExportError(f"field 'commanded_rad': need finite (T, {len(joints)}), got {q.shape}")
+        raise ExperimentError(f"field 'commanded_rad': need finite (T, {len(joints)}), got {q.shape}")
     if not (np.isfinite(fps) and fps > 0):
-        raise ExportError(f"field 'fps': {fps!r} must be positive")
+        raise ExperimentError(f"field 'fps': {fps!r} must be positive")
     if not (np.isfinite(lead_in_s) and lead_in_s > 0):
-        raise ExportError(f"field 'lead_in_s': {lead_in_s!r} must be positive")
+        raise ExperimentError(f"field 'lead_in_s': {lead_in_s!r} must be positive")
     times = [round(lead_in_s + i / fps, 6) for i in range(q.shape[0])]
     return {
         "names": list(joints),
@@ -58,7 +56,7 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
     need = float(np.max(LEAD_IN_PEAK * np.abs(np.asarray(first_rad) - home_vector()) / limit_arrays()["velocity"]))
     shortest = float(np.ceil(need * 100.0) / 100.0)  # whole hundredths, rounded up
     if requested_s is not None and not (np.isfinite(requested_s) and requested_s > 0):
-        raise ExportError(f"field 'lead_in_s': {requested_s!r} must be a positive number of seconds")
+        raise ExperimentError(f"field 'lead_in_s': {requested_s!r} must be a positive number of seconds")
     seconds = max(default_s, shortest) if requested_s is None else float(requested_s)
     stretched = seconds < shortest
     if stretched:
@@ -70,31 +68,17 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
 
 
 def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.ndarray], float, str]:
-    """What an export needs of any run folder (teach, train or grid trial): the learner checkpoint, each class's
-    arm-up flags and the frame rate of its judge or data, and the retargeting (the run's own unless given)."""
-    from experiments.teach import CONFIG_FILE, read_run_config
-    from experiments.teach_eval import Judge
-    from experiments.teach_sources import make_source
-    from experiments.teach_state import LEARNER_DIR, latest_step_dir
-    from experiments.train_run import load_dataset
-    from pepper_sim.bounded_read import read_bounded_text
-    from pepper_sim.retarget import arm_up_from_majority
+    """What an export needs of a run folder (teach, train or grid trial): the learner checkpoint, each class's
+    arm-up flags and the frame rate of its judge, and the retargeting (the run's own unless given)."""
+    from experiments.run.judge import Judge
+    from experiments.run.sources import make_source
+    from experiments.run.state import learner_dir, read_run_config
 
-    if (run_dir / CONFIG_FILE).is_file():
-        cfg = read_run_config(run_dir)
-        method = cfg.retarget if method is None else method
-        source = make_source(cfg.data, cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)
-        judge = Judge.from_motions(source.judge_motions(), source.describe(), method)
-        return latest_step_dir(run_dir) / LEARNER_DIR, judge.arm_up, judge.fps, method
-    report_path = run_dir / "report.json"
-    if not (report_path.is_file() and (run_dir / "checkpoint").is_dir()):
-        raise ExportError(f"{run_dir}: not a run folder (no {CONFIG_FILE}, nor report.json and checkpoint/)")
-    try:
-        data_path = json.loads(read_bounded_text(report_path, what="report"))["data"]
-    except (json.JSONDecodeError, KeyError, TypeError) as exc:
-        raise ExportError(f"{report_path}: field 'data': unreadable ({exc})") from None
-    train = load_dataset(data_path).where(split="train")
-    return run_dir / "checkpoint", arm_up_from_majority(train), train.fps, "3d" if method is None else method
+    cfg = read_run_config(run_dir)
+    method = cfg.retarget if method is None else method
+    source = make_source(cfg, run_dir)
+    judge = Judge.from_motions(source.judge_motions(), source.describe(), method)
+    return learner_dir(run_dir), judge.arm_up, judge.fps, method
 
 
 def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
@@ -115,11 +99,11 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
     if method is not None:
         check_method(method)
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ExportError(f"field 'n': {n!r} must be an integer >= 1")
+        raise ExperimentError(f"field 'n': {n!r} must be an integer >= 1")
     checkpoint, arm_up, fps, method = run_context(run_dir, method)
     learner = Strategy.load(checkpoint)
     if label not in learner.classes:
-        raise ExportError(f"{checkpoint}: field 'label': {label!r} has not been taught (classes {learner.classes})")
+        raise ExperimentError(f"{checkpoint}: field 'label': {label!r} has not been taught (classes {learner.classes})")
     x, lengths = learner.sample(label, n, seed)
     deg = denormalize(x)
     planar = np.concatenate([deg[i, :k] for i, k in enumerate(lengths.tolist())])

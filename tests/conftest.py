@@ -28,3 +28,16 @@ def icdl_dir() -> Path:
 def official_urdf_path() -> Path:
     """SoftBank's full Pepper URDF (118 joints, no meshes)."""
     return _require(official_urdf(), "pepper_official.urdf")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def demonstration_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One cache of synthetic demonstrations for the test session (never the user's); subprocesses inherit it."""
+    path = tmp_path_factory.mktemp("demonstration_cache")
+    before = os.environ.get("PEPPER_IMITATION_CACHE")
+    os.environ["PEPPER_IMITATION_CACHE"] = str(path)
+    yield path
+    if before is None:
+        os.environ.pop("PEPPER_IMITATION_CACHE", None)
+    else:
+        os.environ["PEPPER_IMITATION_CACHE"] = before

@@ -79,8 +79,8 @@ def main() -> int:
                 raise RuntimeError("the second node did not join within 60 s")
             time.sleep(0.2)
         report["nodes"] = sorted(n["NodeManagerAddress"] for n in ray.nodes() if n["Alive"])
-        from experiments.grid import run_grid
-        from experiments.grid_spec import load_grid_spec
+        from experiments.grid.run import run_grid
+        from experiments.grid.spec import load_grid_spec
 
         watcher = threading.Thread(target=_kill_first_trial, args=(killed, stop), daemon=True)
         watcher.start()

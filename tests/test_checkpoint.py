@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
-from vae.checkpoint import CheckpointError
 from vae.config import StrategyConfig
+from vae.errors import VaeError
 from vae.strategies import Strategy, make_strategy
 
 
@@ -24,11 +24,12 @@ def _strategy(name: str) -> Strategy:
     return make_strategy(name, SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), accept=_accept, seed=7)
 
 
-def _write_config(folder: Path, text: str) -> None:
-    """Replace config.json and its manifest entry, as a deliberate edit would (so it reaches the parser)."""
-    (folder / "config.json").write_text(text)
+def _write_config(folder: Path, text: str, name: str = "config.json") -> None:
+    """Replace config.json (or ``name``) and its manifest entry, as a deliberate edit would (so it reaches the
+    parser)."""
+    (folder / name).write_text(text)
     manifest = json.loads((folder / "manifest.json").read_text())
-    manifest["config.json"] = hashlib.sha256((folder / "config.json").read_bytes()).hexdigest()
+    manifest[name] = hashlib.sha256((folder / name).read_bytes()).hexdigest()
     (folder / "manifest.json").write_text(json.dumps(manifest))
 
 
@@ -86,16 +87,16 @@ def test_corrupted_weights_are_detected(tmp_path: Path) -> None:
     path = _saved(tmp_path)
     weights = path / "model.safetensors"
     weights.write_bytes(weights.read_bytes()[:-100])
-    with pytest.raises(CheckpointError, match=r"model\.safetensors.*checksum"):
+    with pytest.raises(VaeError, match=r"model\.safetensors.*checksum"):
         Strategy.load(path)
 
 
 def test_missing_file_is_named(tmp_path: Path) -> None:
     path = _saved(tmp_path)
     (path / "optimizer.safetensors").unlink()
-    with pytest.raises(CheckpointError, match=r"optimizer\.safetensors.*missing"):
+    with pytest.raises(VaeError, match=r"optimizer\.safetensors.*missing"):
         Strategy.load(path)
-    with pytest.raises(CheckpointError, match="not found"):
+    with pytest.raises(VaeError, match="not found"):
         Strategy.load(tmp_path / "nowhere")
 
 
@@ -104,10 +105,10 @@ def test_config_that_does_not_match_the_weights_is_refused(tmp_path: Path) -> No
     config = json.loads((path / "config.json").read_text())
     config["model"]["d_model"] = 32
     (path / "config.json").write_text(json.dumps(config))
-    with pytest.raises(CheckpointError, match=r"config\.json: checksum mismatch"):  # an edit is never used silently
+    with pytest.raises(VaeError, match=r"config\.json: checksum mismatch"):  # an edit is never used silently
         Strategy.load(path)
     _write_config(path, json.dumps(config))
-    with pytest.raises(CheckpointError, match=r"does not match config\.json.*size mismatch"):
+    with pytest.raises(VaeError, match=r"does not match config\.json.*size mismatch"):
         Strategy.load(path)
 
 
@@ -116,10 +117,10 @@ def test_invalid_config_value_names_file_and_field(tmp_path: Path) -> None:
     config = json.loads((path / "config.json").read_text())
     config["train"]["lr"] = -1
     _write_config(path, json.dumps(config))
-    with pytest.raises(CheckpointError, match=r"config\.json.*TrainConfig\.lr"):
+    with pytest.raises(VaeError, match=r"config\.json.*TrainConfig\.lr"):
         Strategy.load(path)
     _write_config(path, "{not json")
-    with pytest.raises(CheckpointError, match="not valid JSON"):
+    with pytest.raises(VaeError, match="not valid JSON"):
         Strategy.load(path)
 
 
@@ -139,5 +140,32 @@ def test_moving_average_is_saved_and_required(tmp_path: Path) -> None:
     config = json.loads((saved / "config.json").read_text())
     config["train"]["ema_decay"] = 0.9  # an average the weights file does not hold
     _write_config(saved, json.dumps(config))
-    with pytest.raises(CheckpointError, match=r"does not match config\.json"):
+    with pytest.raises(VaeError, match=r"does not match config\.json"):
         Strategy.load(saved)
+
+
+def test_a_checkpoint_of_the_earlier_layout_loads_and_resumes_identically(tmp_path: Path) -> None:
+    """Earlier checkpoints spell out the removed switches at their defaults, leave betas and retrain_repetitions
+    unset and have unnamed optimiser groups."""
+    whole = _strategy("replay-after")
+    expected = _teach(whole, PLAN)
+    first = _strategy("replay-after")
+    part = _teach(first, PLAN[:3])
+    path = first.save(tmp_path / "ckpt")
+    config = json.loads((path / "config.json").read_text())
+    config["model"].update(memory_tokens=1, pooling="tokens", encoder_conditioned=False)
+    config["train"].update(free_bits=0.0, betas=None)
+    config["strategy_config"]["retrain_repetitions"] = None
+    _write_config(path, json.dumps(config))
+    state = json.loads((path / "state.json").read_text())
+    for group in state["learners"][0]["optimizer"]["param_groups"]:
+        del group["name"]
+    _write_config(path, json.dumps(state), "state.json")
+    resumed = Strategy.load(path, accept=_accept)
+    assert [g["name"] for g in resumed.learners[0].trainer.optimizer.param_groups] == [
+        "body", "output", "class0", "class1"]
+    assert part + _teach(resumed, PLAN[3:]) == expected
+    config["model"]["pooling"] = "mean"
+    _write_config(path, json.dumps(config))
+    with pytest.raises(VaeError, match=r"config\.json: model: ModelConfig\.pooling: 'mean' is invalid"):
+        Strategy.load(path)

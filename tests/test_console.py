@@ -26,7 +26,7 @@ def test_teach_logs_a_header_and_progress_when_not_on_a_terminal(icdl_dir: Path,
     proc = subprocess.run(args, cwd=REPO, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     log = proc.stderr.splitlines()
-    header = [line for line in log if "INFO experiments.teach: teach " in line]
+    header = [line for line in log if "INFO experiments.run.session: teach " in line]
     assert len(header) == 1 and "classes fly" in header[0] and "seed 3" in header[0]
     assert sum(" fly      demo " in line for line in log) == 2  # one line per demonstration
     assert any("progress: 2/2 demonstrations" in line and "left" in line for line in log)
@@ -42,5 +42,5 @@ def test_quiet_log_keeps_only_warnings_and_verbose_adds_debug(icdl_dir: Path, tm
     assert quiet.returncode == 0 and " INFO " not in quiet.stderr, quiet.stderr
     loud = subprocess.run([*run, "-v", *teach, "--out", str(tmp_path / "v")], cwd=REPO, capture_output=True,
                           text=True, timeout=300)
-    assert loud.returncode == 0 and " INFO experiments.teach: teach " in loud.stderr
-    assert "DEBUG experiments.teach_state: checkpoint " in loud.stderr
+    assert loud.returncode == 0 and " INFO experiments.run.session: teach " in loud.stderr
+    assert "DEBUG experiments.run.state: checkpoint " in loud.stderr

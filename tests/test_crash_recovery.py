@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from experiments.cli import main
-from experiments.teach_state import run_lock
+from experiments.run.state import run_lock
 from tests.crash_points import WritePoints
 
 REPO = Path(__file__).resolve().parents[1]
@@ -125,7 +125,7 @@ def test_a_second_writer_is_refused_with_the_holder_named(icdl_dir, tmp_path, ca
         assert main([*_args(icdl_dir), "--out", str(run)]) == 2
         err = capsys.readouterr().err
         assert f"is being written by pid {os.getpid()} on " in err, err
-    assert not (run / "teach_config.json").exists()
+    assert not (run / "run_config.json").exists()
     assert main([*_args(icdl_dir), "--out", str(run)]) == 0
 
 

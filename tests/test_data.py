@@ -9,7 +9,8 @@ import pytest
 import torch
 
 from pepper_sim.importers import load_icdl2022
-from vae.data import DataError, DemoStream, denormalize, make_batch, normalize
+from vae.data import DemoStream, denormalize, make_batch, normalize
+from vae.errors import VaeError
 
 
 def test_normalize_is_degrees_over_180_and_inverts() -> None:
@@ -21,7 +22,7 @@ def test_normalize_is_degrees_over_180_and_inverts() -> None:
 
 @pytest.mark.parametrize("bad", [[[np.nan, 0, 0, 0]], [[0, 181.0, 0, 0]], [[0, 0, -np.inf, 0]]])
 def test_normalize_refuses_bad_angles(bad: list) -> None:
-    with pytest.raises(DataError, match="angles_deg"):
+    with pytest.raises(VaeError, match="angles_deg"):
         normalize(np.asarray(bad))
 
 
@@ -53,7 +54,7 @@ def test_make_batch_pads_masks_and_keeps_values() -> None:
     ([np.zeros((3, 4))], [-1], "labels"),
 ])
 def test_make_batch_refuses_bad_input(seqs: list, labels: list, field: str) -> None:
-    with pytest.raises(DataError, match=field):
+    with pytest.raises(VaeError, match=field):
         make_batch(seqs, labels)
 
 
@@ -79,9 +80,9 @@ def test_stream_default_class_order_per_class_and_explicit_order() -> None:
     assert DemoStream(seqs, labels).classes == ["wave", "fly", "dance"]
     assert len(DemoStream(seqs, labels, per_class=2)) == 6
     assert DemoStream(seqs, labels, order=[4, 0, 4]).order == [4, 0, 4]
-    with pytest.raises(DataError, match="order"):
+    with pytest.raises(VaeError, match="order"):
         DemoStream(seqs, labels, order=[99])
-    with pytest.raises(DataError, match="class_order"):
+    with pytest.raises(VaeError, match="class_order"):
         DemoStream(seqs, labels, class_order=["jump"])
 
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
-from experiments.commands.demo import DemoArgumentError, parse_split, select_labels
+from experiments.commands.demo import parse_split, select_labels
+from experiments.errors import ExperimentError
 from pepper_sim.motion_file import read_motions
 
 
@@ -52,7 +53,7 @@ def test_parse_split():
     assert parse_split(None, None) == (20, None)
     assert parse_split("20,10", None) == (30, ["train"] * 20 + ["test"] * 10)
     assert parse_split("1,0", 1) == (1, ["train"])
-    with pytest.raises(DemoArgumentError, match="no demonstration"):
+    with pytest.raises(ExperimentError, match="no demonstration"):
         parse_split("0,0", None)
 
 
@@ -80,5 +81,5 @@ def test_all_means_the_classes_of_the_real_data() -> None:
     assert select_labels("all", shipped) == ["dance", "fly", "wave"]
     assert select_labels("all+extra", shipped) == shipped
     assert select_labels("wave, clap", shipped) == ["wave", "clap"]
-    with pytest.raises(DemoArgumentError, match="'jump' is not one of"):
+    with pytest.raises(ExperimentError, match="'jump' is not one of"):
         select_labels("jump", shipped)

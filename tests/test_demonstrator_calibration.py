@@ -1,4 +1,4 @@
-"""Calibration of the synthetic demonstrator against the real ICDL 2022 data (figures: README, demonstrator).
+"""Calibration of the synthetic demonstrator against the real ICDL 2022 data (figures: pepper_sim/README.md).
 
 Everything goes through the pixels: demonstrations are rendered and their angles extracted. The
 intervals are the metrics module's (`evaluation.intervals`), fit on the REAL training split.

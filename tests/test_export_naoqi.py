@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
-from experiments.export_naoqi import ExportError, angle_interpolation_args
+from experiments.errors import ExperimentError
+from experiments.export_naoqi import angle_interpolation_args
 from pepper_sim.joints import ARM_JOINTS
 
 
@@ -32,12 +33,12 @@ def test_args_are_per_joint_lists_with_increasing_times() -> None:
 ])
 def test_bad_arguments_name_the_field(kwargs: dict, needle: str) -> None:
     args = {"commanded_rad": np.zeros((5, 10)), "joints": ARM_JOINTS, "fps": 10.0, "lead_in_s": 1.0} | kwargs
-    with pytest.raises(ExportError, match=needle):
+    with pytest.raises(ExperimentError, match=needle):
         angle_interpolation_args(**args)
 
 
 def test_export_of_a_folder_that_is_no_run_exits_2(tmp_path, capsys) -> None:
     out = tmp_path / "wave.json"
     assert main(["export", str(tmp_path), "--label", "wave", "--out", str(out)]) == 2
-    assert "teach_config.json" in capsys.readouterr().err
+    assert "run_config.json" in capsys.readouterr().err
     assert not out.exists()

@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 
 from experiments.cli import EXPECTED_ERRORS, error_line
 from experiments.config_io import load_learner_config
-from experiments.grid_spec import load_grid_spec
-from experiments.teach_state import TeachState, latest_step_dir, load_state
+from experiments.grid.spec import load_grid_spec
+from experiments.run.state import RunState, latest_step_dir, load_state
 from pepper_sim.importers import load_openpose
 from pepper_sim.safe_pickle import load_array_pickle
 from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
@@ -100,7 +100,7 @@ def test_learner_yaml_extremes(tmp_path: Path, data: bytes) -> None:
 @given(noise=st.binary(max_size=200), cut=st.integers(0, 300), doc=JSON_VALUES)
 def test_learner_yaml(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
     path = tmp_path / "learner.yaml"
-    good = b"model:\n  latent_dim: 8\ntrain:\n  lr: 1e-3\nstrategy:\n  replay_ratio: 2.0\n"
+    good = b"model:\n  latent_dim: 8\ntrain:\n  lr: 1e-3\nreplay:\n  replay_ratio: 2.0\n"
     path.write_bytes(good)
     assert load_learner_config(path)["model"].latent_dim == 8
     _feed(path, [*_mutations(good, noise, cut), *_yaml_docs(doc)], load_learner_config)
@@ -164,12 +164,12 @@ def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: by
 def test_teach_state_and_pointer(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
     step = tmp_path / "checkpoint" / "step_0001"
     step.mkdir(parents=True, exist_ok=True)
-    good_state = json.dumps(TeachState(step=1, demos_seen=1, curve=[{"step": 1}]).to_dict()).encode()
+    good_state = json.dumps(RunState(step=1, demos_seen=1, curve=[{"step": 1}]).to_dict()).encode()
     good_pointer = b'{"step": 1, "dir": "step_0001"}'
     for data in [*_mutations(good_state, noise, cut), _frame(doc), _frame({**json.loads(good_state), "motors": doc}),
                  _frame({**json.loads(good_state), "step": doc})]:
-        (step / "teach_state.json").write_bytes(data)
-        _outcome(load_state, step / "teach_state.json")
+        (step / "run_state.json").write_bytes(data)
+        _outcome(load_state, step / "run_state.json")
     for data in [*_mutations(good_pointer, noise, cut), _frame(doc), _frame({"step": 1, "dir": doc})]:
         (tmp_path / "checkpoint" / "latest.json").write_bytes(data)
         _outcome(lambda p: latest_step_dir(p.parents[1]), tmp_path / "checkpoint" / "latest.json")

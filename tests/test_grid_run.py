@@ -16,9 +16,10 @@ from pathlib import Path
 import pytest
 
 from experiments.cli import main
-from experiments.grid import GridError, run_grid
-from experiments.grid_spec import load_grid_spec
-from experiments.grid_table import GridResultError, result_path
+from experiments.errors import ExperimentError
+from experiments.grid.run import run_grid
+from experiments.grid.spec import load_grid_spec
+from experiments.grid.table import result_path
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = "seeds: [0]\nbase: {strategy: class-specific, classes: [dance], demos: 3}\ngrid: {model.latent_dim: [4, 8]}\n"
@@ -100,7 +101,7 @@ def test_a_grid_trial_run_folder_works_with_sample_evaluate_and_export(local_gri
     assert main(["evaluate", str(run), "--data", str(icdl_dir), "--samples", "4", "--out",
                  str(tmp_path / "e.json")]) == 0
     assert main(["export", str(run), "--label", "dance", "--out", str(tmp_path / "x.json")]) == 0
-    assert json.loads((tmp_path / "x.json").read_text())["checkpoint"] == "checkpoint"
+    assert json.loads((tmp_path / "x.json").read_text())["checkpoint"] == "checkpoint/step_0003/learner"
 
 
 def test_stored_results_that_do_not_fit_are_refused(local_grid: Path, icdl_dir: Path, tmp_path: Path) -> None:
@@ -108,12 +109,12 @@ def test_stored_results_that_do_not_fit_are_refused(local_grid: Path, icdl_dir: 
     spec_path = _write(tmp_path / "tiny.yaml", TINY)
     other = tmp_path / "other_data"
     other.mkdir()
-    with pytest.raises(GridResultError, match=r"field 'data': .* is another dataset"):
+    with pytest.raises(ExperimentError, match=r"field 'data': .* is another dataset"):
         run_grid(load_grid_spec(spec_path, data=other), out, workers=1, log=lambda _: None)
     spec = load_grid_spec(spec_path, data=icdl_dir)
     victim = result_path(out, spec.trials()[0].trial_id)
     victim.write_text('{"params": ')
-    with pytest.raises(GridResultError, match=rf"{victim}: not valid JSON"):
+    with pytest.raises(ExperimentError, match=rf"{victim}: not valid JSON"):
         run_grid(spec, out, workers=1, log=lambda _: None)
 
 
@@ -151,7 +152,7 @@ def test_failed_trial_is_reported_and_the_others_kept(icdl_dir: Path, tmp_path: 
     text = "base: {strategy: class-specific, demos: 2}\ngrid: {classes: [[dance], [jump]]}\n"
     spec = load_grid_spec(_write(tmp_path / "bad.yaml", text), data=icdl_dir)
     jump = next(t for t in spec.trials() if t.params["classes"] == ["jump"])
-    with pytest.raises(GridError, match=rf"1 of 2 trials failed \({jump.trial_id}: .*jump"):
+    with pytest.raises(ExperimentError, match=rf"1 of 2 trials failed \({jump.trial_id}: .*jump"):
         run_grid(spec, tmp_path / "out", workers=2, log=lambda _: None)
     rows = _rows(tmp_path / "out")
     assert [r["classes"] for r in rows] == ["dance"]

@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 
 from experiments.cli import main
-from experiments.grid_spec import GridSpecError, load_grid_spec
-from experiments.reproduce import DEFAULT_CONFIG, load_reproduce_config
-from vae.config import ConfigError
-from vae.strategies import CLASS_SPECIFIC_LATENT, CLASS_SPECIFIC_REPETITIONS
+from experiments.errors import ExperimentError
+from experiments.grid.spec import load_grid_spec
+from experiments.reproduce.run import DEFAULT_CONFIG, load_reproduce_config
+from vae.config import ConfigError, resolve
 
 CONFIGS = Path(__file__).resolve().parents[1] / "experiments" / "configs"
 
@@ -33,16 +33,26 @@ def test_shipped_grids_expand_to_valid_distinct_trials() -> None:
 
 
 def test_ids_hash_parameters_and_defaults_collapse(tmp_path: Path) -> None:
-    latent, reps = CLASS_SPECIFIC_LATENT, CLASS_SPECIFIC_REPETITIONS
+    model, train, _ = resolve("class-specific")
+    latent, reps = model.latent_dim, train.repetitions
     a = load_grid_spec(_spec(tmp_path, "base: {classes: [dance]}\ngrid: {train.batch_size: [1, 5]}\n")).trials()
     b = load_grid_spec(_spec(tmp_path, f"base: {{classes: [dance]}}\ngrid: {{model.latent_dim: [{latent}, 3]}}\n")
                        ).trials()
     # batch size 1 and the class-specific latent size are both defaults: the same trial, the same id.
     assert a[0].trial_id == b[0].trial_id
-    assert a[0].params["model"] == {"latent_dim": latent} and a[0].params["train"] == {"repetitions": reps}
-    assert a[1].params["train"] == {"batch_size": 5, "repetitions": reps}
+    # sections hold the config as the strategy runs it (every per-strategy default spelled out)
+    resolved = {"repetitions": reps, "lr_decay_demos": train.lr_decay_demos, "output_lr_scale": train.output_lr_scale,
+                "betas": list(train.betas)}
+    assert a[0].params["model"] == {"latent_dim": latent} and a[0].params["train"] == resolved
+    assert a[1].params["train"] == {"batch_size": 5, **resolved}
     assert b[1].params["model"] == {"latent_dim": 3}
     assert len({a[1].trial_id, b[1].trial_id, a[0].trial_id}) == 3
+    # every per-strategy default spelled out (betas, lr decay, output lr, retraining updates) is the unset trial
+    b1, b2 = train.betas
+    spelled = (f"base: {{classes: [dance], train: {{repetitions: {reps}, lr_decay_demos: {train.lr_decay_demos}, "
+               f"output_lr_scale: {train.output_lr_scale}, betas: [{b1}, {b2}]}}, "
+               f"replay: {{retrain_repetitions: {reps}}}}}\ngrid: {{train.batch_size: [1]}}\n")
+    assert load_grid_spec(_spec(tmp_path, spelled)).trials()[0].trial_id == a[0].trial_id
     # the id does not depend on where in the grid a trial sits
     c = load_grid_spec(_spec(tmp_path, "base: {classes: [dance]}\ngrid: {train.batch_size: [5]}\n")).trials()
     assert c[0].trial_id == a[1].trial_id
@@ -62,22 +72,22 @@ def test_exponent_floats_read_as_numbers(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("text", "expected"),
     [
-        ("level: hard\n", "field 'level': 'hard'"),
-        ("seeds: [0, 0]\n", "field 'seeds': [0, 0] has duplicates"),
-        ("seeds: [-1]\n", "field 'seeds': [-1]"),
+        ("level: hard\n", "GridSpec.level: 'hard' is invalid"),
+        ("seeds: [0, 0]\n", "GridSpec.seeds: [0, 0] is invalid (must be distinct"),
+        ("seeds: [-1]\n", "GridSpec.seeds: [-1]"),
         ("colour: red\n", "unknown field 'colour'"),
         ("grid: {model.latent: [4]}\n", "unknown field ModelConfig.latent"),
         ("grid: {train.optimizer: [adamw]}\n", "TrainConfig.optimizer: 'adamw'"),
         ("grid: {model.heads: [3]}\n", "ModelConfig.heads: 3"),
         ("grid: {depth: [1]}\n", "axis key 'depth'"),
-        ("grid: {model.layers: []}\n", "model.layers: [] must be a non-empty list"),
-        ("grid: {strategy: [greedy]}\n", "field 'strategy': 'greedy'"),
-        ("base: {classes: []}\n", "field 'classes': []"),
-        ("base: {demos: 0}\n", "field 'demos': 0"),
+        ("grid: {model.layers: []}\n", "model.layers: [] is invalid (must be a non-empty list"),
+        ("grid: {strategy: [greedy]}\n", "TrialSettings.strategy: 'greedy'"),
+        ("base: {classes: []}\n", "TrialSettings.classes: []"),
+        ("base: {demos: 0}\n", "TrialSettings.demos: 0"),
         ("grid: [1, 2]\n", "grid[0]"),
         ("data: nowhere.npz\n", "field 'data'"),
-        ("base: {classes: [../../etc]}\n", "field 'classes': ['../../etc']"),
-        ("base: {classes: [\"wave\\n\"]}\n", "field 'classes'"),
+        ("base: {classes: [../../etc]}\n", "TrialSettings.classes: ['../../etc']"),
+        ("base: {classes: [\"wave\\n\"]}\n", "TrialSettings.classes"),
         ("grid: {train.lr: [" + ", ".join(["1e-3"] * 1000) + "], train.batch_size: [" + ", ".join(["1"] * 1000)
          + "]}\n", "1000000 trials exceed the maximum"),
     ],
@@ -85,7 +95,7 @@ def test_exponent_floats_read_as_numbers(tmp_path: Path) -> None:
 def test_bad_specs_name_file_field_and_value(tmp_path: Path, text: str, expected: str) -> None:
     path = _spec(tmp_path, "")
     path.write_text(("" if text.startswith("data:") else "data: motions.npz\n") + text)
-    with pytest.raises((GridSpecError, ConfigError, FileNotFoundError)) as info:
+    with pytest.raises((ExperimentError, ConfigError, FileNotFoundError)) as info:
         load_grid_spec(path).trials()
     assert str(path) in str(info.value) and expected in str(info.value)
 
@@ -112,10 +122,10 @@ def test_shipped_reproduce_config_covers_the_paper() -> None:
 def test_bad_reproduce_config(tmp_path: Path) -> None:
     path = tmp_path / "r.yaml"
     path.write_text("experiments:\n  fig7: {base: {}, grid: {strategy: [naive]}}\n")
-    with pytest.raises(GridSpecError, match=r"r\.yaml: field 'experiments\.fig7': unknown experiment"):
+    with pytest.raises(ExperimentError, match=r"r\.yaml: field 'experiments\.fig7': Experiment\.name: 'fig7'"):
         load_reproduce_config(path)
     path.write_text("experiments:\n  fig6: {base: {}, grid: {strategy: [naive], seed: [1]}}\n")
-    with pytest.raises(GridSpecError, match="exactly one axis"):
+    with pytest.raises(ExperimentError, match="exactly one axis"):
         load_reproduce_config(path)
 
 
@@ -130,5 +140,5 @@ def test_cli_rejects_bad_counts_and_options(tmp_path: Path, capsys: pytest.Captu
     assert main(["reproduce", "--seeds", "0", "--data", data, "--out", out]) == 2
     assert "seeds: 0 must be >= 1" in capsys.readouterr().err
     assert main(["reproduce", "--demos", "0", "--data", data, "--out", out]) == 2
-    assert "field 'demos': 0" in capsys.readouterr().err
+    assert "ReproduceConfig.demos: 0" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()

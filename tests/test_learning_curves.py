@@ -19,45 +19,46 @@ import numpy as np
 import pytest
 
 from evaluation.forgetting import validate_rows
-from experiments.train_run import run_training
-from pepper_sim.importers import load_icdl2022
-from pepper_sim.motion_file import Motions
+from tests.train_runs import train_report
 
 pytestmark = pytest.mark.slow
 CLASSES = ["dance", "fly", "wave"]
 
 
 @pytest.fixture(scope="module")
-def data(icdl_dir: Path) -> Motions:
-    return load_icdl2022(icdl_dir)
+def run(icdl_dir: Path, tmp_path_factory: pytest.TempPathFactory):
+    """Train a strategy on the real data, seed 0, into a fresh run folder."""
+    def train(strategy: str) -> dict:
+        return train_report(icdl_dir, strategy, tmp_path_factory.mktemp(strategy) / "run", classes=CLASSES, seed=0)
+    return train
 
 
 @pytest.fixture(scope="module")
-def naive(data: Motions) -> dict:
-    return run_training(data, "naive", classes=CLASSES, seed=0)
+def naive(run) -> dict:
+    return run("naive")
 
 
 def _at(report: dict) -> dict[str, dict[str, float]]:
-    return report["summary"]["medium_at"]
+    return {c: v["medium_at"] for c, v in report["summary"]["classes"].items()}
 
 
 def _final(report: dict) -> dict[str, float]:
-    return {c: v["robustness"]["medium"] for c, v in report["summary"]["final"].items()}
+    return {c: v["robustness"]["medium"] for c, v in report["summary"]["classes"].items()}
 
 
 def _spread_at_least(report: dict, diversity: tuple[float, ...], novelty: tuple[float, ...],
                      top_share: float) -> None:
     """The final samples vary (diversity), spread over >= 7 training demos with none nearest to more than
     ``top_share`` of them, and copy none (novelty, degrees): floors per class in CLASSES order."""
-    final = report["summary"]["final"]
+    final = report["summary"]["classes"]
     for label, div, nov in zip(CLASSES, diversity, novelty, strict=True):
         f = final[label]
         assert f["diversity"] >= div and f["novelty"] >= nov, (label, f)
         assert f["coverage"] >= 7 and f["top_share"] <= top_share, (label, f)
 
 
-def test_class_specific_reaches_the_measured_curve(data: Motions) -> None:
-    report = run_training(data, "class-specific", classes=CLASSES, seed=0)
+def test_class_specific_reaches_the_measured_curve(run) -> None:
+    report = run("class-specific")
     validate_rows(report["curve"])
     at = _at(report)
     expected = {"dance": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
@@ -83,12 +84,12 @@ def test_naive_learns_each_class_then_forgets_it(naive: dict) -> None:
     assert final["dance"] <= 0.05 and final["fly"] <= 0.05  # the collapse the paper reports
     assert final["wave"] >= 0.95
     assert naive["summary"]["forgetting"]["dance"] >= 0.9
-    matrix = np.array(naive["summary"]["accuracy_matrix"], dtype=float)
+    matrix = np.array(naive["accuracy_matrix"]["robustness"], dtype=float)
     assert matrix[0, 0] >= 0.9 and matrix[0, 2] <= 0.05  # dance after dance (1.00) vs after wave (0.00)
 
 
-def test_replay_continuous_keeps_every_class(data: Motions, naive: dict) -> None:
-    report = run_training(data, "replay-continuous", classes=CLASSES, seed=0)
+def test_replay_continuous_keeps_every_class(run, naive: dict) -> None:
+    report = run("replay-continuous")
     curve, base = report["curve"], naive["curve"]
     assert curve[:20] == base[:20]  # the first class trains exactly like naive (nothing to replay yet)
     assert curve[20:] != base[20:]  # from the second class on, the replayed samples change the updates
@@ -100,8 +101,8 @@ def test_replay_continuous_keeps_every_class(data: Motions, naive: dict) -> None
     _spread_at_least(report, diversity=(0.65, 0.7, 0.48), novelty=(8.0, 5.5, 6.5), top_share=0.42)
 
 
-def test_replay_after_ends_like_replay_continuous(data: Motions) -> None:
-    report = run_training(data, "replay-after", classes=CLASSES, seed=0)
+def test_replay_after_ends_like_replay_continuous(run) -> None:
+    report = run("replay-after")
     final = _final(report)
     assert min(final.values()) >= 0.93, final  # measured 1.00, 1.00, 0.95
     assert max(report["summary"]["forgetting"].values()) <= 0.07  # measured 0.05 (wave)

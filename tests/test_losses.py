@@ -1,4 +1,4 @@
-"""The ELBO terms: padded frames ignored, known values of l1 / mse / gaussian, KL and free bits."""
+"""The ELBO terms: padded frames ignored, known values of l1 / mse / gaussian, KL and its weight."""
 
 from __future__ import annotations
 
@@ -71,13 +71,14 @@ def test_feature_loss_compares_means_and_sds_over_valid_frames() -> None:
     assert feature_loss(flat, x, mask).item() == pytest.approx(0.25, abs=1e-3)
 
 
-def test_elbo_names_terms_and_free_bits_only_change_the_penalty() -> None:
+def test_elbo_names_terms_and_adds_beta_times_the_kl() -> None:
     recon, x, mask = _case()
     out = {"recon": recon, "mu": torch.zeros(2, 3), "logvar": torch.zeros(2, 3)}
     batch = {"x": x, "mask": mask}
     terms = elbo_loss(out, batch, beta=0.5, kind="mse")
     assert set(terms) == {"rc", "kl", "total"}
-    assert terms["total"].item() == pytest.approx(0.25)
-    free = elbo_loss(out, batch, beta=0.5, kind="mse", free_bits=0.1)
-    assert free["kl"].item() == 0.0
-    assert free["total"].item() == pytest.approx(0.25 + 0.5 * 0.3)
+    assert terms["kl"].item() == 0.0 and terms["total"].item() == pytest.approx(0.25)
+    out["mu"] = torch.ones(2, 3)  # KL 0.5 per latent dimension
+    terms = elbo_loss(out, batch, beta=0.5, kind="mse")
+    assert terms["kl"].item() == pytest.approx(1.5)
+    assert terms["total"].item() == pytest.approx(0.25 + 0.5 * 1.5)

@@ -1,4 +1,4 @@
-"""Keypoints -> the dataset's 8 columns, with the README's formulas and interpolation of missing points."""
+"""Keypoints -> the dataset's 8 columns, with the ICDL 2022 dataset README's formulas, missing points interpolated."""
 
 from __future__ import annotations
 

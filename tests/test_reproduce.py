@@ -11,9 +11,10 @@ import imageio.v3 as iio
 import pytest
 
 from experiments.cli import main
-from experiments.grid_table import result_path
-from vae.strategies import CLASS_SPECIFIC_LATENT
+from experiments.grid.table import result_path
+from vae.config import resolve
 
+CLASS_SPECIFIC_LATENT = resolve("class-specific")[0].latent_dim
 REDUCED = """\
 level: medium
 demos: 5

@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from experiments.reproduce_report import (
+from experiments.reproduce.report import (
     first_reaching,
     old_class_robustness,
     robustness_across_next,

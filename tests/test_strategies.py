@@ -11,7 +11,8 @@ import torch
 from evaluation.diversity import mean_pairwise_distance
 from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
 from vae.config import ConfigError, StrategyConfig, TrainConfig
-from vae.strategies import UnknownClassError, make_strategy
+from vae.errors import VaeError
+from vae.strategies import make_strategy
 
 
 class Recorder:
@@ -36,9 +37,24 @@ def test_paper_defaults_are_resolved_per_strategy() -> None:
     assert (naive.model_cfg.latent_dim, naive.train_cfg.repetitions) == (16, 10)
     assert (cs.train_cfg.lr_decay_demos, naive.train_cfg.lr_decay_demos) == (1.0, 2.0)
     assert (cs.train_cfg.output_lr_scale, naive.train_cfg.output_lr_scale) == (10.0, 3.0)
+    assert (cs.train_cfg.betas, cs.strategy_cfg.retrain_repetitions) == ((0.0, 0.9), 10)
     assert make_strategy("naive", train_cfg=TrainConfig(lr_decay_demos=0.0)).train_cfg.lr_decay_demos == 0.0
     with pytest.raises(ConfigError, match="strategy"):
         make_strategy("ewc")
+
+
+def test_spelled_out_defaults_build_the_same_strategy_as_unset_ones() -> None:
+    unset = make_strategy("replay-after", dataclasses.replace(SMALL_MODEL, latent_dim=None), SMALL_TRAIN, seed=3)
+    spelled = make_strategy("replay-after", dataclasses.replace(SMALL_MODEL, latent_dim=16),
+                            dataclasses.replace(SMALL_TRAIN, lr_decay_demos=2.0, betas=[0, 0.9]),
+                            StrategyConfig(retrain_repetitions=2), seed=3)
+    assert (spelled.model_cfg, spelled.train_cfg, spelled.strategy_cfg) == (
+        unset.model_cfg, unset.train_cfg, unset.strategy_cfg)
+    for s in (unset, spelled):
+        s.observe(demos(0, 1), "wave")
+        s.observe(demos(1, 1, offset=-0.3), "fly")
+        s.end_class("fly")
+    np.testing.assert_array_equal(spelled.sample("wave", 4, seed=1)[0], unset.sample("wave", 4, seed=1)[0])
 
 
 def test_class_specific_keeps_one_vae_per_class() -> None:
@@ -188,7 +204,7 @@ def test_bad_input_is_refused_with_a_clear_error() -> None:
         s.observe([np.full((10, 4), np.nan)], "wave")
     with pytest.raises(ValueError, match="label"):
         s.observe(demos(0, 1), "")
-    with pytest.raises(UnknownClassError, match="dance"):
+    with pytest.raises(VaeError, match="dance"):
         s.sample("dance", 3, seed=0)
     s.observe(demos(0, 1), "wave")
     with pytest.raises(ValueError, match="lengths"):
@@ -201,7 +217,7 @@ def test_learning_rate_decays_over_a_class_demonstrations() -> None:
     lrs = []
     for seed in range(6):
         s.observe(demos(seed, 1), "wave")
-        lrs.append([g["lr"] for g in s.learners[0].trainer.optimizer.param_groups[:2]])
+        lrs.append([g["lr"] for g in s.learners[0].trainer.optimizer.param_groups if g["name"] in ("body", "output")])
     assert lrs[0] == pytest.approx([1e-3, 3e-3])
     assert lrs[5] == pytest.approx([0.5e-3, 1.5e-3])  # 6th demo: 1 / (1 + 5 / 5)
     s.observe(demos(9, 1, offset=-0.3), "fly")  # a new class starts again at the full rate

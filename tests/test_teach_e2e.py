@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
-from experiments.teach import REHEARSAL_BUDGET, SLACK
+from experiments.run.session import REHEARSAL_BUDGET, SLACK
 from pepper_sim.joints import ARM_JOINTS, limit_arrays
 
 REPO = Path(__file__).resolve().parents[1]
@@ -164,6 +164,15 @@ def test_resumed_run_equals_the_uninterrupted_one(runs) -> None:
     assert full[WALL_CLOCK]["resumed_at_step"] is None
     del full[WALL_CLOCK], resumed[WALL_CLOCK]
     assert resumed == full
+
+
+def test_a_run_that_renders_every_demonstration_writes_the_same_report(runs, tmp_path, monkeypatch) -> None:
+    # the runs above read their demonstrations from the cache once the first one filled it
+    monkeypatch.setenv("PEPPER_IMITATION_CACHE", "off")
+    cold = tmp_path / "cold"
+    assert main(["teach", *ARGS, "--out", str(cold)]) == 0
+    a, b = _report(runs["full"]), _report(cold)
+    assert {k: v for k, v in a.items() if k != WALL_CLOCK} == {k: v for k, v in b.items() if k != WALL_CLOCK}
 
 
 def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) -> None:

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
-from experiments.teach_config import TeachConfig, TeachConfigError
-from experiments.teach_sources import derive_seed
-from experiments.teach_state import MotorRange, ResumeError, TeachState, latest_step_dir, load_state
-from experiments.teach_video import side_by_side, stick_figure_clip
+from experiments.errors import ExperimentError
+from experiments.run.config import RunConfig, derive_seed
+from experiments.run.state import MotorRange, RunState, latest_step_dir, load_state
+from experiments.run.video import side_by_side, stick_figure_clip
 from pepper_sim.motion_file import Motions, write_motions
 
 
@@ -23,25 +23,27 @@ from pepper_sim.motion_file import Motions, write_motions
     ("target", 0.0, "target"),
     ("max_demos", 0, "max_demos"),
     ("n_samples", 1, "n_samples"),
-    ("n_executed", 0, "n_executed"),
+    ("n_executed", -1, "n_executed"),
+    ("protocol", "lecture", "protocol"),
+    ("demos", 0, "demos"),
     ("consecutive", True, "consecutive"),
 ])
 def test_config_rejects_bad_values_naming_the_field(field: str, value: object, needle: str) -> None:
-    with pytest.raises(TeachConfigError, match=needle):
-        TeachConfig(**{field: value})
+    with pytest.raises(ExperimentError, match=needle):
+        RunConfig(**{field: value})
 
 
 def test_config_cross_field_rules_and_round_trip() -> None:
-    with pytest.raises(TeachConfigError, match="n_executed"):
-        TeachConfig(n_samples=5, n_executed=6)
-    with pytest.raises(TeachConfigError, match="consecutive"):
-        TeachConfig(max_demos=1, consecutive=2)
-    cfg = TeachConfig(classes=["fly", "wave"], seed=3, data="x.npz")
+    with pytest.raises(ExperimentError, match="n_executed"):
+        RunConfig(n_samples=5, n_executed=6)
+    with pytest.raises(ExperimentError, match="consecutive"):
+        RunConfig(max_demos=1, consecutive=2)
+    cfg = RunConfig(classes=["fly", "wave"], seed=3, data="x.npz")
     assert cfg.classes == ("fly", "wave")
-    again = TeachConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    again = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
     assert again == cfg
-    with pytest.raises(TeachConfigError, match=r"run\.json: field 'speed'"):
-        TeachConfig.from_dict({**cfg.to_dict(), "speed": 2}, "run.json")
+    with pytest.raises(ExperimentError, match=r"run\.json: field 'speed'"):
+        RunConfig.from_dict({**cfg.to_dict(), "speed": 2}, "run.json")
 
 
 def test_cli_bad_settings_exit_2(tmp_path, capsys) -> None:
@@ -49,7 +51,7 @@ def test_cli_bad_settings_exit_2(tmp_path, capsys) -> None:
     assert "target" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
     assert main(["teach", "--resume", str(tmp_path / "none")]) == 2
-    assert "teach_config.json" in capsys.readouterr().err
+    assert "run_config.json" in capsys.readouterr().err
     assert main(["teach", "--resume", str(tmp_path), "--seed", "3"]) == 2
     assert "drop option 'seed'" in capsys.readouterr().err
 
@@ -86,25 +88,25 @@ def test_motor_range_folds_extremes() -> None:
 
 
 def test_state_checkpoint_pointer_errors(tmp_path) -> None:
-    with pytest.raises(ResumeError, match="no checkpoint"):
+    with pytest.raises(ExperimentError, match="no checkpoint"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint").mkdir()
     (tmp_path / "checkpoint" / "latest.json").write_text("{not json")
-    with pytest.raises(ResumeError, match="not valid JSON"):
+    with pytest.raises(ExperimentError, match="not valid JSON"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "../../elsewhere"}')
-    with pytest.raises(ResumeError, match="field 'dir'"):
+    with pytest.raises(ExperimentError, match="field 'dir'"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "step_0001"}')
-    with pytest.raises(ResumeError, match="step_0001"):
+    with pytest.raises(ExperimentError, match="step_0001"):
         latest_step_dir(tmp_path)
     step = tmp_path / "checkpoint" / "step_0001"
     step.mkdir()
-    state = TeachState(step=1, demos_seen=1, curve=[{"step": 1}])
-    (step / "teach_state.json").write_text(json.dumps(state.to_dict()))
+    state = RunState(step=1, demos_seen=1, curve=[{"step": 1}])
+    (step / "run_state.json").write_text(json.dumps(state.to_dict()))
     assert load_state(latest_step_dir(tmp_path)) == state
-    (step / "teach_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
-    with pytest.raises(ResumeError, match="'extra'"):
+    (step / "run_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
+    with pytest.raises(ExperimentError, match="'extra'"):
         load_state(step)
 
 

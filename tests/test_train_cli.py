@@ -17,7 +17,7 @@ from pepper_sim.motion_file import Motions, read_motions, write_motions
 SMALL_YAML = """\
 model: {d_model: 16, ff_size: 32, heads: 2, latent_dim: 4}
 train: {lr: 2e-3, repetitions: 2}
-strategy: {replay_ratio: 1.0}
+replay: {replay_ratio: 1.0}
 """
 
 
@@ -59,10 +59,13 @@ def test_train_writes_report_checkpoint_and_plots(trained: Path) -> None:
     assert set(curve[0]["robustness"]) == {"wave"} and set(curve[-1]["robustness"]) == {"wave", "fly"}
     for key in ("diversity", "class_success", "test_loss"):
         assert set(curve[-1][key]) == {"wave", "fly"}
-    assert report["config"]["model"]["d_model"] == 16 and report["config"]["train"]["repetitions"] == 2
+    assert report["learner"]["model"]["d_model"] == 16 and report["learner"]["train"]["repetitions"] == 2
+    assert report["config"]["protocol"] == "train" and report["config"]["learner"]["model"]["d_model"] == 16
     assert set(report["summary"]["forgetting"]) == {"wave", "fly"}
-    assert len(report["summary"]["accuracy_matrix"]) == 2
-    for name in ("learning_curves.png", "accuracy_matrix.png", "checkpoint/model.safetensors"):
+    assert len(report["accuracy_matrix"]["robustness"]) == 2
+    assert report["summary"]["classes"]["wave"]["demos"] == 3 and report["summary"]["all_reached"] is None
+    for name in ("plots/learning_curves.png", "plots/accuracy_matrix.png", "summary.md", "run_config.json",
+                 "checkpoint/latest.json"):
         assert (trained / name).stat().st_size > 0
 
 
@@ -70,7 +73,7 @@ def test_the_report_page_shows_the_table_and_the_plots(trained: Path, tmp_path: 
     from tests.browser import check_report_page
 
     state = check_report_page(trained / "report.html", tmp_path / "page.png",
-                              images=["accuracy_matrix.png", "learning_curves.png"])
+                              images=["plots/learning_curves.png", "plots/accuracy_matrix.png"])
     assert state["tables"] == [1 + 2]  # header, wave, fly
 
 
@@ -78,7 +81,7 @@ def test_export_takes_a_train_run_folder(trained: Path, tmp_path: Path) -> None:
     out = tmp_path / "wave.json"
     assert main(["export", str(trained), "--label", "wave", "--seed", "2", "--out", str(out)]) == 0
     doc = json.loads(out.read_text())
-    assert doc["checkpoint"] == "checkpoint" and doc["retarget"] == "3d" and doc["fps"] == 10.0
+    assert doc["checkpoint"] == "checkpoint/step_0006/learner" and doc["retarget"] == "3d" and doc["fps"] == 10.0
     q = np.asarray(doc["angleLists"])
     assert q.shape[0] == 10 and q.shape[1] >= 2 and np.isfinite(q).all()
     assert not doc["safety"]["lead_in"]["stretched"]
@@ -156,13 +159,37 @@ def test_bad_input_exits_2_with_one_clear_line(small_data: Path, config: Path, t
     assert not (tmp_path / "a").exists() and not (tmp_path / "s.npz").exists()
 
 
-def test_batches_of_several_demos_are_presented_together(small_data: Path) -> None:
-    from experiments.train_run import run_training
-    from vae.config import ModelConfig, TrainConfig
+def test_batches_of_several_demos_are_presented_together(small_data: Path, tmp_path: Path) -> None:
+    from tests.train_runs import train_report
 
-    report = run_training(read_motions(small_data), "naive", model_cfg=ModelConfig(d_model=16, ff_size=32, heads=2),
-                          train_cfg=TrainConfig(batch_size=2, repetitions=1), classes=["fly", "wave"], seed=0,
-                          n_samples=4)
+    report = train_report(small_data, "naive", tmp_path / "run", classes=["fly", "wave"], seed=0, n_samples=4,
+                          learner={"model": {"d_model": 16, "ff_size": 32, "heads": 2},
+                                   "train": {"batch_size": 2, "repetitions": 1}})
     assert [(r["class"], r["demos_seen"], r["step"]) for r in report["curve"]] == [
         ("fly", 2, 2), ("fly", 3, 3), ("wave", 2, 5), ("wave", 3, 6)]
-    assert report["summary"]["medium_at"] == {"fly": {}, "wave": {}}  # fewer than 5 demos: no milestone
+    # fewer than 5 demos: no milestone
+    assert {c: s["medium_at"] for c, s in report["summary"]["classes"].items()} == {"fly": {}, "wave": {}}
+
+
+def test_an_interrupted_train_run_resumes_to_the_same_report(small_data: Path, config: Path, tmp_path: Path,
+                                                             trained: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from experiments.run import session
+
+    run, steps = tmp_path / "cut", []
+    original = session.Session._step
+
+    def step(self, label: str) -> dict:
+        if len(steps) == 4:  # interrupted after the 4th demonstration's checkpoint
+            raise KeyboardInterrupt
+        steps.append(label)
+        return original(self, label)
+
+    monkeypatch.setattr(session.Session, "_step", step)
+    assert main(["train", str(small_data), "--strategy", "replay-continuous", "--classes", "wave,fly",
+                 "--config", str(config), "--seed", "3", "--samples", "12", "--out", str(run)]) == 130
+    monkeypatch.setattr(session.Session, "_step", original)
+    assert not (run / "report.json").exists() and (run / "checkpoint" / "step_0004").is_dir()
+    assert main(["train", "--resume", str(run)]) == 0
+    a = json.loads((trained / "report.json").read_text())
+    b = json.loads((run / "report.json").read_text())
+    assert a["curve"] == b["curve"] and a["summary"] == b["summary"] and b["timing"]["resumed_at_step"] == 4

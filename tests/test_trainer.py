@@ -10,16 +10,17 @@ import pytest
 import torch
 
 from tests.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
-from vae.config import ConfigError, TrainConfig
+from vae.config import ConfigError, TrainConfig, resolve
 from vae.data import make_batch
+from vae.errors import VaeError
 from vae.model import SequenceVAE
-from vae.trainer import OnlineTrainer, RngState, TrainingDivergedError, loss_terms
+from vae.trainer import OnlineTrainer, RngState, loss_terms
 
 
 def _trainer(seed: int = 0, **train) -> OnlineTrainer:
     torch.manual_seed(seed)
     model = SequenceVAE(SMALL_MODEL, n_classes=1)
-    return OnlineTrainer(model, dataclasses.replace(SMALL_TRAIN, **train), seed=seed)
+    return OnlineTrainer(model, resolve("naive", train=dataclasses.replace(SMALL_TRAIN, **train))[1], seed=seed)
 
 
 def _fixed(seq) -> Callable[[int], dict[str, torch.Tensor]]:
@@ -82,7 +83,7 @@ def test_rng_state_restores_the_callers_stream() -> None:
 def test_add_class_grows_the_optimiser_and_trains_the_new_row() -> None:
     trainer = _trainer()
     row = trainer.add_class()
-    assert row == 1 and len(trainer.optimizer.param_groups) == 4  # shared, output layer, 2 class rows
+    assert row == 1 and [g["name"] for g in trainer.optimizer.param_groups] == ["body", "output", "class0", "class1"]
     before = trainer.model.class_bias[0].detach().clone()
     batch = make_batch(demos(4, 1), [1])
     trainer.present(lambda r: batch, 3)
@@ -108,14 +109,24 @@ def test_a_diverging_update_stops_with_a_clear_error() -> None:
     trainer = _trainer()
     batch = make_batch([demos(2, 1)[0] * 1e30], [0])  # squares overflow float32
     before = trainer.model.embed.weight.detach().clone()
-    with pytest.raises(TrainingDivergedError, match="non-finite loss"):
+    with pytest.raises(VaeError, match="non-finite loss"):
         trainer.present(lambda r: batch, 3)
     assert torch.equal(trainer.model.embed.weight.detach(), before)  # no step was taken
 
 
-def test_an_unresolved_output_lr_is_refused() -> None:
-    with pytest.raises(ConfigError, match="output_lr_scale"):
-        _trainer(output_lr_scale=None)
+@pytest.mark.parametrize("decay", [4.0, 0.0])
+def test_the_schedule_sets_each_named_group_from_the_class_demo_index(decay: float) -> None:
+    trainer = _trainer(lr=2e-3, output_lr_scale=5.0, lr_decay_demos=decay)
+    trainer.add_class()
+    factor = 1.0 if decay == 0 else 1 / (1 + 6 / decay)  # the 7th demonstration of its class
+    seen = []
+    batch = make_batch(demos(4, 1), [1])
+    trainer.present(lambda r: seen.append({g["name"]: g["lr"] for g in trainer.optimizer.param_groups}) or batch, 2,
+                    demo=6)
+    expected = {"body": 2e-3 * factor, "output": 1e-2 * factor, "class0": 2e-3 * factor, "class1": 2e-3 * factor}
+    assert seen == [pytest.approx(expected)] * 2
+    trainer.present(lambda r: batch, 1)  # demo 0: the full rates
+    assert [g["lr"] for g in trainer.optimizer.param_groups] == pytest.approx([2e-3, 1e-2, 2e-3, 2e-3])
 
 
 def test_the_moving_average_follows_the_weights_and_samples() -> None:

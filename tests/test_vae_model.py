@@ -1,4 +1,4 @@
-"""The transformer VAE: shapes, masking, class table growth, pooling and conditioning options."""
+"""The transformer VAE: shapes, masking, class table growth, phase alignment and the config's rules."""
 
 from __future__ import annotations
 
@@ -25,10 +25,9 @@ def _batch(rows=(0, 1, 0)) -> dict[str, torch.Tensor]:
     return make_batch(seqs, list(rows))
 
 
-@pytest.mark.parametrize("pooling", ["tokens", "mean"])
 @pytest.mark.parametrize("time_encoding", ["absolute", "relative"])
-def test_forward_shapes_and_padding_zeroed(pooling: str, time_encoding: str) -> None:
-    model = _model(pooling=pooling, time_encoding=time_encoding, class_statistics=True)
+def test_forward_shapes_and_padding_zeroed(time_encoding: str) -> None:
+    model = _model(time_encoding=time_encoding, class_statistics=True)
     batch = _batch()
     out = model(batch, k_samples=3)
     assert out["mu"].shape == (3, 4) and out["logvar"].shape == (3, 4)
@@ -36,14 +35,13 @@ def test_forward_shapes_and_padding_zeroed(pooling: str, time_encoding: str) -> 
     assert torch.all(out["recon"][:, ~batch["mask"]] == 0)
 
 
-@pytest.mark.parametrize("pooling", ["tokens", "mean"])
-def test_padding_values_do_not_change_the_posterior(pooling: str) -> None:
-    model = _model(pooling=pooling)
+def test_padding_values_do_not_change_the_posterior() -> None:
+    model = _model()
     batch = _batch()
-    mu, logvar = model.encode(batch["x"], batch["y"], batch["mask"])
+    mu, logvar = model.encode(batch["x"], batch["mask"])
     dirty = batch["x"].clone()
     dirty[~batch["mask"]] = 5.0
-    mu2, logvar2 = model.encode(dirty, batch["y"], batch["mask"])
+    mu2, logvar2 = model.encode(dirty, batch["mask"])
     torch.testing.assert_close(mu, mu2)
     torch.testing.assert_close(logvar, logvar2)
 
@@ -70,12 +68,12 @@ def test_decoder_depends_on_the_class_bias_and_on_z() -> None:
 
 
 def test_class_table_grows_and_keeps_old_rows() -> None:
-    model = _model(encoder_conditioned=True)
+    model = _model()
     with torch.no_grad():
         model.class_bias[0].fill_(0.5)
     before = [p.detach().clone() for p in model.class_bias]
-    new = model.add_class()
-    assert model.n_classes == 3 and len(new) == 2  # decoder bias + encoder bias
+    model.add_class()
+    assert model.n_classes == 3 and model.class_bias[2].shape == (model.cfg.d_model,)
     for old, p in zip(before, model.class_bias, strict=False):
         torch.testing.assert_close(old, p.detach())
     assert model.stat_mean.shape == (3, 4)
@@ -115,18 +113,6 @@ def test_phase_moments_grow_with_the_table_and_weigh_recent_shifts_more() -> Non
     assert model.phase_moments.shape == (3, 3) and model.phase_distribution(0) == (0.0, 0.0)
 
 
-def test_encoder_conditioning_changes_the_posterior_only_when_enabled() -> None:
-    batch = _batch((0, 0, 0))
-    for conditioned in (False, True):
-        model = _model(encoder_conditioned=conditioned)
-        if conditioned:
-            with torch.no_grad():
-                model.encoder_bias[1].normal_()
-        mu0, _ = model.encode(batch["x"], torch.zeros(3, dtype=torch.long), batch["mask"])
-        mu1, _ = model.encode(batch["x"], torch.ones(3, dtype=torch.long), batch["mask"])
-        assert torch.allclose(mu0, mu1) != conditioned
-
-
 def test_class_statistics_set_the_decoded_mean_pose() -> None:
     model = _model()  # zero-initialised output layer and z offset: output = class mean pose
     mean = torch.tensor([0.1, -0.2, 0.3, -0.4])
@@ -158,9 +144,9 @@ def test_sinusoidal_encoding_matches_the_formula() -> None:
     np.testing.assert_allclose(frac[0], pe[7], atol=1e-6)
 
 
-@pytest.mark.parametrize("field,value", [("heads", 3), ("pooling", "max"), ("dropout", 1.5), ("d_model", 0),
+@pytest.mark.parametrize("field,value", [("heads", 3), ("activation", "tanh"), ("dropout", 1.5), ("d_model", 0),
                                          ("latent_dim", -1), ("time_encoding", "x"), ("norm_first", 1),
-                                         ("memory_tokens", 0), ("min_scale", 0.0), ("class_bias_init", -1.0),
+                                         ("layers", True), ("min_scale", 0.0), ("class_bias_init", -1.0),
                                          ("phase_frames", float("inf"))])
 def test_model_config_rejects_bad_values(field: str, value: object) -> None:
     with pytest.raises(ConfigError, match=field):
@@ -171,11 +157,6 @@ def test_centered_output_needs_class_statistics() -> None:
     with pytest.raises(ConfigError, match=r"centered_output.*class_statistics"):
         ModelConfig(class_statistics=False)
     ModelConfig(class_statistics=False, centered_output=False)
-
-
-def test_unresolved_latent_size_is_refused() -> None:
-    with pytest.raises(ValueError, match="latent_dim"):
-        SequenceVAE(ModelConfig())
 
 
 def _copy_attention(dst, src) -> None:

@@ -23,14 +23,11 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
+from vae.errors import VaeError
 
 FORMAT = "pepper-imitation-vae/2"  # 2: config.json in the manifest, phase moments stored
 MAX_JSON_BYTES = 64 * 1024 * 1024  # state.json holds the class tables and the stored demonstrations' lengths
 HASHED = ("config.json", "state.json", "model.safetensors", "optimizer.safetensors")
-
-
-class CheckpointError(ValueError):
-    """A checkpoint folder is missing, corrupted or does not match its configuration."""
 
 
 def _sha256(path: Path) -> str:
@@ -105,7 +102,7 @@ def _fill(folder: Path, strategy: Any) -> None:
 def write_checkpoint(directory: Path, strategy: Any) -> Path:
     """Write ``strategy`` to ``directory`` atomically (temporary folder, then rename over the old one)."""
     if directory.exists() and not directory.is_dir():
-        raise CheckpointError(f"{directory}: exists and is not a folder")
+        raise VaeError(f"{directory}: exists and is not a folder")
     directory.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".tmp", dir=directory.parent))
     try:
@@ -128,25 +125,25 @@ def write_checkpoint(directory: Path, strategy: Any) -> Path:
 
 def _read_json(path: Path) -> Any:
     if not path.is_file():  # also refuses a FIFO or a device behind the name
-        raise CheckpointError(f"{path}: missing (not a complete checkpoint folder)")
+        raise VaeError(f"{path}: missing (not a complete checkpoint folder)")
     if path.stat().st_size > MAX_JSON_BYTES:
-        raise CheckpointError(f"{path}: {path.stat().st_size} bytes, more than the {MAX_JSON_BYTES} allowed")
+        raise VaeError(f"{path}: {path.stat().st_size} bytes, more than the {MAX_JSON_BYTES} allowed")
     try:
         return json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise CheckpointError(f"{path}: not valid JSON ({exc})") from None
+        raise VaeError(f"{path}: not valid JSON ({exc})") from None
 
 
 def _load_tensors(path: Path) -> dict[str, torch.Tensor]:
     try:
         return load_file(str(path))
     except (SafetensorError, OSError) as exc:
-        raise CheckpointError(f"{path}: unreadable safetensors file ({exc})") from None
+        raise VaeError(f"{path}: unreadable safetensors file ({exc})") from None
 
 
 def _field(obj: dict, key: str, path: Path) -> Any:
     if not isinstance(obj, dict) or key not in obj:
-        raise CheckpointError(f"{path}: field {key!r} missing")
+        raise VaeError(f"{path}: field {key!r} missing")
     return obj[key]
 
 
@@ -157,30 +154,29 @@ def _with_prefix(weights: dict[str, torch.Tensor], prefix: str) -> dict[str, tor
 def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = None) -> Any:
     """Rebuild the strategy saved in ``directory`` with ``factory`` (``make_strategy``); verify everything."""
     if not directory.is_dir():
-        raise CheckpointError(f"{directory}: checkpoint folder not found")
+        raise VaeError(f"{directory}: checkpoint folder not found")
     cfg_path = directory / "config.json"
     cfg = _read_json(cfg_path)  # the format first: an older checkpoint is named as such, not as corrupted
     if _field(cfg, "format", cfg_path) != FORMAT:
-        raise CheckpointError(f"{cfg_path}: field 'format' is {cfg['format']!r}, expected {FORMAT!r} (a checkpoint "
-                              "of another version of the learner)")
+        raise VaeError(f"{cfg_path}: field 'format' is {cfg['format']!r}, expected {FORMAT!r} (a checkpoint "
+                       "of another version of the learner)")
     manifest = _read_json(directory / "manifest.json")
     if not isinstance(manifest, dict):
-        raise CheckpointError(f"{directory / 'manifest.json'}: must be a JSON object of file -> SHA-256")
+        raise VaeError(f"{directory / 'manifest.json'}: must be a JSON object of file -> SHA-256")
     for name in HASHED:
         path = directory / name
         if not path.is_file():
-            raise CheckpointError(f"{path}: missing (not a complete checkpoint folder)")
+            raise VaeError(f"{path}: missing (not a complete checkpoint folder)")
         if _sha256(path) != manifest.get(name):
-            raise CheckpointError(f"{path}: checksum mismatch with manifest.json (corrupted or truncated)")
+            raise VaeError(f"{path}: checksum mismatch with manifest.json (corrupted or truncated)")
+    model_cfg = ModelConfig.from_dict(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
+    train_cfg = TrainConfig.from_dict(_field(cfg, "train", cfg_path), f"{cfg_path}: train")
+    strategy_cfg = StrategyConfig.from_dict(_field(cfg, "strategy_config", cfg_path), f"{cfg_path}: strategy_config")
     try:
-        model_cfg = ModelConfig.from_dict(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
-        train_cfg = TrainConfig.from_dict(_field(cfg, "train", cfg_path), f"{cfg_path}: train")
-        strategy_cfg = StrategyConfig.from_dict(_field(cfg, "strategy_config", cfg_path),
-                                                f"{cfg_path}: strategy_config")
         strategy = factory(_field(cfg, "strategy", cfg_path), model_cfg, train_cfg, strategy_cfg,
                            accept=accept, seed=int(_field(cfg, "seed", cfg_path)))
     except ConfigError as exc:
-        raise CheckpointError(str(exc)) from None
+        raise ConfigError(f"{cfg_path}: {exc}") from None
     state_path = directory / "state.json"
     state = _read_json(state_path)
     weights = _load_tensors(directory / "model.safetensors")
@@ -196,11 +192,11 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
             learner.model.load_state_dict(_with_prefix(weights, prefix))
             if learner.trainer.average is not None:
                 learner.trainer.average.load_state_dict(_with_prefix(weights, f"average{i}."))
-            learner.trainer.optimizer.load_state_dict(_join_optimizer(saved["optimizer"], optim))
+            learner.trainer.load_optimizer(_join_optimizer(saved["optimizer"], optim))
             learner.trainer.rng.state = optim[f"rng.learner{i}"]
         strategy.init_rng.state = optim["rng.init"]
         strategy.load_extra_state(_field(state, "extra", state_path), weights)
     except (RuntimeError, KeyError, ValueError, TypeError) as exc:
         detail = " ".join(str(exc).split("\n")[:2]).replace("\t", "")
-        raise CheckpointError(f"{directory}: does not match config.json ({type(exc).__name__}: {detail})") from None
+        raise VaeError(f"{directory}: does not match config.json ({type(exc).__name__}: {detail})") from None
     return strategy

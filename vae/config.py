@@ -1,279 +1,179 @@
-"""Configuration dataclasses of the learner, validated on construction.
+"""Configuration dataclasses of the learner, validated on construction (`vae.validation`), and `resolve`.
 
 Defaults are the paper's final choice (1 layer, 4 heads, Adam, batch size 1, latent 12 class-specific /
-16 multi-class, 10 repetitions multi-class) except where a note says otherwise. The values the paper does
-not give (lr, beta, K, ff size, d_model, dropout, pooling, reconstruction loss) were chosen by seeded
-measurement on the ICDL 2022 data; each choice is noted at its default.
+16 multi-class, 10 repetitions multi-class) except where a note says "Deviation". The values the paper does
+not give (lr, beta, K, ff size, d_model, dropout, reconstruction loss) were chosen by seeded measurement on the
+ICDL 2022 data; the measurements are in vae/README.md.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, fields
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, ClassVar
 
-POOLINGS = ("tokens", "mean")
+from vae.errors import ConfigError
+from vae.validation import Validated, boolean, checked, choice, integer, number, numbers, optional
+
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
 STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
-# Latent (and phase) spread of the samples: 1 = the fitted distributions. On the real data 1.25 keeps the medium
-# robustness (diversity 0.61 -> 0.72 class-specific) but in the default teaching run wave then misses its target
-# in 2 of 5 seeds, so 1.0 is the best trade-off measured (README, learner section).
+# Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.25: with
+# 1.25 the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
 
 
-class ConfigError(ValueError):
-    """A configuration field has an invalid value; the message names the field and the value."""
-
-
-def _check(ok: bool, cls: str, name: str, value: Any, rule: str) -> None:
-    if not ok:
-        raise ConfigError(f"{cls}.{name}: {value!r} is invalid ({rule})")
-
-
-# Upper bounds of the integer sizes: far above any useful setting, low enough that a typo cannot exhaust memory.
-SIZE_LIMITS = {"d_model": 2048, "ff_size": 8192, "layers": 32, "heads": 64, "latent_dim": 1024, "memory_tokens": 256,
-               "n_features": 64, "max_len": 1000, "batch_size": 4096, "k_samples": 100_000, "threads": 1024,
-               "repetitions": 10_000, "candidates_per_sample": 1000, "retrain_repetitions": 10_000}
-
-
-def _positive_int(obj: Any, *names: str) -> None:
-    for name in names:
-        v = getattr(obj, name)
-        high = SIZE_LIMITS.get(name, 1_000_000)
-        ok = isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= high
-        _check(ok, type(obj).__name__, name, v, f"must be an integer in 1..{high}")
-
-
-def _finite(obj: Any, name: str, low: float, high: float, *, low_open: bool = False) -> None:
-    v = getattr(obj, name)
-    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-    ok = ok and (v > low if low_open else v >= low) and v <= high
-    bracket = "(" if low_open else "["
-    _check(ok, type(obj).__name__, name, v, f"must be a finite number in {bracket}{low}, {high}]")
-
-
-class _Serializable:
-    """`to_dict` / `from_dict` shared by the config dataclasses (unknown keys are an error)."""
-
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as a JSON-ready dict."""
-        return asdict(self)  # type: ignore[call-overload]
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Any:
-        """Build from a dict; an unknown key raises ConfigError naming the source and key."""
-        if not isinstance(data, dict):
-            raise ConfigError(f"{source}: {cls.__name__} must be a mapping, got {type(data).__name__}")
-        known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ConfigError(f"{source}: unknown field {cls.__name__}.{unknown[0]} (known: {sorted(known)})")
-        try:
-            return cls(**data)
-        except ConfigError as exc:
-            raise ConfigError(f"{source}: {exc}") from None
-
-
 @dataclass(frozen=True)
-class ModelConfig(_Serializable):
-    """Architecture of the ACTOR-style conditional transformer VAE."""
+class ModelConfig(Validated):
+    """Architecture of the ACTOR-style conditional transformer VAE.
+
+    The sizes' upper bounds are far above any useful setting, low enough that a typo cannot exhaust memory.
+    """
+
+    retired: ClassVar[dict[str, Any]] = {"memory_tokens": 1, "pooling": "tokens", "encoder_conditioned": False}
 
     # Angles per frame (the dataset's 4 planar columns).
-    n_features: int = 4
-    # Latent size; None resolves to the paper's 12 (class-specific) or 16 (multi-class) in make_strategy.
-    latent_dim: int | None = None
-    # Transformer width (not given in the paper). Measured: 64 (128 with ff 256 no better online, slower).
-    d_model: int = 64
-    # Feed-forward width. Measured: 128 (the paper code 2048 is slower: see benchmarks/bench_train.py).
-    ff_size: int = 128
-    # Tokens the decoder's memory holds, each its own projection of z plus the class bias (ACTOR: 1).
-    memory_tokens: int = 1
+    n_features: int = checked(4, integer(1, 64))
+    # Latent size; None: the strategy's (`resolve`).
+    latent_dim: int | None = checked(None, optional(integer(1, 1024)))
+    # Transformer width (not given in the paper; measured in vae/README.md).
+    d_model: int = checked(64, integer(1, 2048))
+    # Feed-forward width (the paper's code: 2048, slower and no better; measured in vae/README.md).
+    ff_size: int = checked(128, integer(1, 8192))
     # Transformer layers in the encoder and in the decoder (paper: 1).
-    layers: int = 1
+    layers: int = checked(1, integer(1, 32))
     # Attention heads (paper: 4); must divide d_model.
-    heads: int = 4
-    # Dropout in the transformer layers. Deviation: 0.0 (ACTOR 0.1); with 5 updates per demo it only slows learning.
-    dropout: float = 0.0
+    heads: int = checked(4, integer(1, 64))
+    # Dropout in the transformer layers. Deviation: 0.0 (ACTOR 0.1): with few updates per demo it only slows learning.
+    dropout: float = checked(0.0, number(0.0, 0.9))
     # Activation of the feed-forward layers (ACTOR: gelu).
-    activation: str = "gelu"
-    # Posterior pooling: "tokens" (ACTOR's mu/sigma query tokens) or "mean" (the paper's code: masked mean).
-    pooling: str = "tokens"
-    # Also feed the class to the encoder (a learned class bias added to its input); the paper does not.
-    encoder_conditioned: bool = False
+    activation: str = checked("gelu", choice("gelu", "relu"))
     # Longest sequence the positional encoding covers (frames).
-    max_len: int = 1000
-    # Pre-layer-norm transformer layers. Deviation: True (ACTOR/torch post-norm learns slower online, measured).
-    norm_first: bool = True
+    max_len: int = checked(1000, integer(1, 1000))
+    # Pre-layer-norm transformer layers. Deviation: True (ACTOR/torch post-norm learns slower online).
+    norm_first: bool = checked(True, boolean())
     # Positional encoding of frame t: "absolute" (t, ACTOR) or "relative" (t * reference_frames / length).
-    # Deviation: relative - demos differ in speed; stretched to one length their periods line up (measured better).
-    time_encoding: str = "relative"
+    # Deviation: relative - demos differ in speed; stretched to one length their periods line up.
+    time_encoding: str = checked("relative", choice(*TIME_ENCODINGS))
     # Length the relative encoding stretches every sequence to (about the dataset's 27-33 frames).
-    reference_frames: float = 30.0
-    # Decoder output = class mean pose + class per-angle scale * linear output (running statistics of the
-    # demos seen, zero-initialised output layer; encoder input standardised by the pooled statistics).
-    # Deviation from the paper/ACTOR: True - without it the narrow mean intervals of still joints are missed.
-    class_statistics: bool = True
-    # Centre the decoded pattern over each sample's valid frames and add a learned linear offset of z, so a
-    # sample's mean pose is the class mean (+ what z encodes). Needs class_statistics.
-    # Deviation: True - online, the decoded mean pose drifted out of the narrow intervals (measured).
-    centered_output: bool = True
-    # Inferred phase: each presented demo is aligned to the class's current decoded template by the time shift
-    # (within +- this many reference frames, `SequenceVAE.align`) that fits it best; the decoder is trained with
-    # that shift added to its frame positions, and samples draw their shift from a Gaussian fitted on the shifts
-    # of the demos seen (per class, ex-post density estimation on the phase). 0 = off.
-    # Deviation (not in ACTOR/the paper): 10 - without it z is ignored and the samples are one template per class
-    # (class-specific, seeds 0-4, S20 diversity dance/fly/wave 0.08/0.07/0.07 off, 0.63/0.61/0.61 on, medium
-    # 1.0/1.0/0.99 either way). 0 (with decoder_self_attention) is the paper's model (benchmarks/bench_train.py).
-    phase_frames: float = 10.0
-    # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is then decoded from its
-    # own position and z alone, so a phase shift moves the motion without changing its amplitude. Measured with the
-    # inferred phase, seeds 0-4, wave medium robustness mean | worst: class-specific 0.99 | 0.98 vs 0.96 | 0.94 with
-    # it, replay-continuous 0.93 | 0.83 vs 0.85 | 0.59.
-    decoder_self_attention: bool = False
-    # SD of the random initial class bias (0 = zeros). Deviation: 1.0 - zero-initialised rows grow too slowly to
-    # separate the classes of a multi-class VAE, whose samples then average two classes' patterns (replay-continuous
-    # seed 0, dance after 20 fly demos: 0.08 with zeros, 0.98 with 1.0).
-    class_bias_init: float = 1.0
+    reference_frames: float = checked(30.0, number(1.0, 1000.0))
+    # Decoder output = class mean pose + class per-angle scale * a zero-initialised linear output; encoder input
+    # standardised by the pooled statistics. Deviation: True - else the narrow intervals of still joints are missed.
+    class_statistics: bool = checked(True, boolean())
+    # Centre the decoded pattern and add a linear offset of z, so a sample's mean pose is the class mean (+ what z
+    # encodes); needs class_statistics. Deviation: True - online, the decoded mean pose drifted out of the intervals.
+    centered_output: bool = checked(True, boolean())
+    # Inferred phase: the time shift (+- this many reference frames, `SequenceVAE.align`) that fits each demo to its
+    # class's template, with a per-class Gaussian on the shifts that samples draw from; 0 = off (the paper's model).
+    # Deviation: 10 - without it z is ignored and the samples are one template per class (measured in vae/README.md).
+    phase_frames: float = checked(10.0, number(0.0, 1000.0))
+    # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is decoded from its
+    # position and z alone, so a phase shift moves the motion without changing its amplitude.
+    decoder_self_attention: bool = checked(False, boolean())
+    # SD of the random initial class bias (0 = zeros). Deviation: 1.0 - zero rows grow too slowly to separate the
+    # classes of a multi-class VAE, whose samples then average two classes' patterns.
+    class_bias_init: float = checked(1.0, number(0.0, 100.0))
     # Floor of the per-angle scale (normalised units; 0.02 = 3.6 degrees) so still joints keep a usable scale.
-    min_scale: float = 0.02
+    min_scale: float = checked(0.02, number(0.0, 10.0, low_open=True))
 
-    def __post_init__(self) -> None:
-        _positive_int(self, "memory_tokens", "n_features", "d_model", "ff_size", "layers", "heads", "max_len")
-        if self.latent_dim is not None:
-            _positive_int(self, "latent_dim")
-        _check(self.d_model % self.heads == 0, "ModelConfig", "heads", self.heads,
-               f"must divide d_model={self.d_model}")
-        _finite(self, "dropout", 0.0, 0.9)
-        _check(self.activation in ("gelu", "relu"), "ModelConfig", "activation", self.activation,
-               "must be 'gelu' or 'relu'")
-        _check(self.pooling in POOLINGS, "ModelConfig", "pooling", self.pooling, f"must be one of {POOLINGS}")
-        _finite(self, "min_scale", 0.0, 10.0, low_open=True)
-        _finite(self, "class_bias_init", 0.0, 100.0)
-        _finite(self, "phase_frames", 0.0, 1000.0)
-        _check(self.class_statistics or not self.centered_output, "ModelConfig", "centered_output",
-               self.centered_output, "needs class_statistics")
-        for name in ("encoder_conditioned", "norm_first", "class_statistics", "centered_output",
-                     "decoder_self_attention"):
-            _check(isinstance(getattr(self, name), bool), "ModelConfig", name, getattr(self, name),
-                   "must be true or false")
-        _check(self.time_encoding in TIME_ENCODINGS, "ModelConfig", "time_encoding", self.time_encoding,
-               f"must be one of {TIME_ENCODINGS}")
-        _finite(self, "reference_frames", 1.0, 1000.0)
+    def check(self) -> None:
+        self.require(self.d_model % self.heads == 0, "heads", f"must divide d_model={self.d_model}")
+        self.require(self.class_statistics or not self.centered_output, "centered_output", "needs class_statistics")
 
 
 @dataclass(frozen=True)
-class TrainConfig(_Serializable):
+class TrainConfig(Validated):
     """The online optimisation: what one presented batch of demonstrations does to the weights."""
 
+    retired: ClassVar[dict[str, Any]] = {"free_bits": 0.0}
+
     # Optimiser: adam (paper), sgd or adabelief (pytorch_optimizer.AdaBelief).
-    optimizer: str = "adam"
-    # Learning rate. Measured: 1e-3 (the paper's code 1e-4 learns almost nothing in 100 online updates).
-    lr: float = 1e-3
-    # Learning-rate multiplier of the decoder's output layer (zero-initialised with class_statistics, it must
-    # grow to O(1) weights within a few updates). None resolves to 10 (class-specific) or 3 (multi-class) in
-    # make_strategy. Measured (medium, mean | worst of seeds 0-4, without ema_decay): class-specific wave S10
-    # with 10: 0.97 | 0.93, with 6: 0.94 | 0.84, with 3: 0.83 | 0.68 (S20 1.0 / 1.0 / 0.96); replay-continuous
-    # final dance with 3: 0.96, with 6: 0.95, with 10: 0.88 (forgetting 0.12). Earlier: 1, 3, 10, 30, 50, 150 tried.
-    output_lr_scale: float | None = None
-    # Learning-rate decay over a class's demonstrations: lr / (1 + k / lr_decay_demos) for the k-th (from 0)
-    # demo of the class, so later demos refine an average instead of replacing it. 0 = constant lr. None resolves
-    # to 1 (class-specific) or 2 (multi-class) in make_strategy. Deviation (not in the paper): with a constant lr
-    # the last demo dominates. Measured (medium, mean of seeds 0-4, without ema_decay): class-specific S15/S20
-    # with 1: dance 1.0/1.0, fly 1.0/1.0, wave 1.0/0.96 vs with 2: 0.92/1.0, 0.85/0.90, 0.86/0.98; replay-continuous
-    # final with 2: 0.96/0.99/0.99 (forgetting 0.04/0.01/0.01) vs with 1: 1.0/1.0/0.93 (forgetting 0/0/0.07), with 5:
-    # 1.0/0.80/0.84.
-    lr_decay_demos: float | None = None
-    # Decay of an exponential moving average of the weights (Polyak averaging), which samples, reconstructs and
-    # becomes the replay snapshot; 0 = use the trained weights themselves. Deviation (not in the paper): 0.9 -
-    # one demo's updates swing every sample's oscillation SD across an interval edge (robustness 1.0 -> 0.0 from
-    # one demo to the next). Measured (medium, mean | worst of seeds 0-4) with 0.9 vs 0: class-specific S10
-    # wave 1.0 | 0.99 vs 0.97 | 0.93; replay-continuous final 1.0/1.0/0.99 vs 0.96/0.99/0.99, forgetting
-    # 0/0/0.01 vs 0.04/0.01/0.01; 0.97 learns too slowly (S5 dance 0.0).
-    ema_decay: float = 0.9
+    optimizer: str = checked("adam", choice(*OPTIMIZERS))
+    # Learning rate (the paper's code: 1e-4, which learns almost nothing online; measured in vae/README.md).
+    lr: float = checked(1e-3, number(0.0, 10.0, low_open=True))
+    # Learning-rate multiplier of the decoder's output layer, zero-initialised with class_statistics, which must grow
+    # to O(1) weights within a few updates. None: the strategy's (`resolve`).
+    output_lr_scale: float | None = checked(None, optional(number(0.0, 1e4, low_open=True)))
+    # Learning-rate decay over a class's demos: lr / (1 + k / lr_decay_demos) for its k-th (from 0); 0 = constant.
+    # None: the strategy's (`resolve`). Deviation (not in the paper): with a constant lr the last demo dominates.
+    lr_decay_demos: float | None = checked(None, optional(number(0.0, 1e6)))
+    # Decay of an exponential moving average of the weights, which samples, reconstructs and becomes the replay
+    # snapshot; 0 = the trained weights. Deviation: 0.9 - one demo's updates otherwise swing every sample's
+    # oscillation across an interval edge (measured in vae/README.md).
+    ema_decay: float = checked(0.9, number(0.0, 0.9999))
     # L2 weight decay of the optimiser.
-    weight_decay: float = 0.0
-    # Adam / AdaBelief moment decays; None: (0.0, 0.9) for adam, AdaBelief's own (0.9, 0.999) for adabelief
-    # (beta1 = 0 makes its belief term vanish). Deviation for adam: momentum 0.9 spans two demos and averages
-    # their phases away; (0.0, 0.9) measured better than (0.9, 0.999) and (0.5, 0.9).
-    betas: tuple[float, float] | None = None
+    weight_decay: float = checked(0.0, number(0.0, 1.0))
+    # Adam / AdaBelief moment decays; None: the optimiser's (`BETAS`).
+    betas: tuple[float, float] | None = checked(None, optional(numbers(2, 0.0, 1.0, high_open=True)))
     # SGD momentum (ignored by adam / adabelief).
-    momentum: float = 0.9
+    momentum: float = checked(0.9, number(0.0, 0.999))
     # Demonstrations presented together (paper: 1).
-    batch_size: int = 1
-    # Updates on each presented batch; None resolves to 10 for every strategy. Deviation: the paper uses 5 for
-    # class-specific VAEs (it found 5 <= N <= 10 best); 10 measured better here (S10 dance 0.99 -> 1.0, wave
-    # 0.65 -> 0.86, 3 seeds).
-    repetitions: int | None = None
-    # KL weight beta of the ELBO (rc is a per-frame standardised mean). Measured: 1e-2 (1e-5..1e-1 tried);
-    # smaller values leave prior samples off the posterior (their SD overshoots).
-    beta: float = 1e-2
-    # Posterior samples K per input in the reconstruction term (the paper's code: 10). Measured: 2
-    # (class-specific mean robustness over S5..S20, 5 seeds: K=1 0.90, 2 0.94, 4 0.92-0.95; K=2 costs ~20 %).
-    k_samples: int = 2
+    batch_size: int = checked(1, integer(1, 4096))
+    # Updates on each presented batch; None: the strategy's (`resolve`).
+    repetitions: int | None = checked(None, optional(integer(1, 10_000)))
+    # KL weight beta of the ELBO (rc is a per-frame standardised mean; measured in vae/README.md).
+    beta: float = checked(1e-2, number(0.0, 1e3))
+    # Posterior samples K per input in the reconstruction term (the paper's code: 10; measured in vae/README.md).
+    k_samples: int = checked(2, integer(1, 100_000))
     # Reconstruction term over valid frames: l1 (the paper's code), mse (ACTOR) or gaussian (learned scale).
-    recon: str = "mse"
-    # Free bits: nats per latent dimension below which the KL is not penalised (0 = the plain ELBO).
-    free_bits: float = 0.0
+    recon: str = checked("mse", choice(*RECON_LOSSES))
     # Weight of the moment-matching term (per-joint mean and SD of reconstruction vs input) added to rc.
-    # Deviation (beyond the paper): 2.0 - keeps the oscillation amplitude that phase averaging shrinks
-    # (0, 1, 2, 3, 5 tried).
-    feature_weight: float = 2.0
+    # Deviation (beyond the paper): 2.0 - keeps the oscillation amplitude that phase averaging shrinks.
+    feature_weight: float = checked(2.0, number(0.0, 1e3))
     # Reconstruction error divided by the class's per-angle scale (needs class_statistics): every joint counts.
     # Deviation: True - still joints have tiny errors in degrees but narrow intervals.
-    standardized_loss: bool = True
+    standardized_loss: bool = checked(True, boolean())
     # Gradient-norm clip (0 = off).
-    grad_clip: float = 1.0
+    grad_clip: float = checked(1.0, number(0.0, 1e6))
     # torch intra-op threads set by the trainer: 1 makes CPU runs reproducible and is fastest for batch 1.
-    threads: int = 1
-
-    def __post_init__(self) -> None:
-        _check(self.optimizer in OPTIMIZERS, "TrainConfig", "optimizer", self.optimizer,
-               f"must be one of {OPTIMIZERS}")
-        _finite(self, "lr", 0.0, 10.0, low_open=True)
-        _finite(self, "weight_decay", 0.0, 1.0)
-        _finite(self, "ema_decay", 0.0, 0.9999)
-        if self.output_lr_scale is not None:
-            _finite(self, "output_lr_scale", 0.0, 1e4, low_open=True)
-        if self.lr_decay_demos is not None:
-            _finite(self, "lr_decay_demos", 0.0, 1e6)
-        _finite(self, "momentum", 0.0, 0.999)
-        betas = self.betas
-        if betas is not None:
-            ok = isinstance(betas, tuple | list) and len(betas) == 2 and all(
-                isinstance(b, int | float) and not isinstance(b, bool) and 0.0 <= b < 1.0 for b in betas)
-            _check(ok, "TrainConfig", "betas", betas, "must be two numbers in [0, 1)")
-            object.__setattr__(self, "betas", tuple(float(b) for b in betas))
-        _positive_int(self, "batch_size", "k_samples", "threads")
-        if self.repetitions is not None:
-            _positive_int(self, "repetitions")
-        _finite(self, "beta", 0.0, 1e3)
-        _finite(self, "free_bits", 0.0, 100.0)
-        _finite(self, "feature_weight", 0.0, 1e3)
-        _check(self.recon in RECON_LOSSES, "TrainConfig", "recon", self.recon, f"must be one of {RECON_LOSSES}")
-        _finite(self, "grad_clip", 0.0, 1e6)
-        _check(isinstance(self.standardized_loss, bool), "TrainConfig", "standardized_loss", self.standardized_loss,
-               "must be true or false")
+    threads: int = checked(1, integer(1, 1024))
 
 
 @dataclass(frozen=True)
-class StrategyConfig(_Serializable):
+class StrategyConfig(Validated):
     """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
 
     # Replayed samples per old class for each new demonstration in an update's batch.
-    replay_ratio: float = 1.0
+    replay_ratio: float = checked(1.0, number(0.0, 100.0))
     # Candidates drawn from the snapshot per replayed sample wanted; the accept filter keeps the valid ones.
-    candidates_per_sample: int = 4
+    candidates_per_sample: int = checked(4, integer(1, 1000))
     # Level of the intervals the injected accept filter applies (the paper: medium).
-    accept_level: str = "medium"
-    # Updates per stored demonstration in the replay-after retraining (None: the training repetitions).
-    retrain_repetitions: int | None = None
+    accept_level: str = checked("medium", choice("difficult", "medium", "easy"))
+    # Updates per stored demonstration in the replay-after retraining; None: the training repetitions.
+    retrain_repetitions: int | None = checked(None, optional(integer(1, 10_000)))
 
-    def __post_init__(self) -> None:
-        _finite(self, "replay_ratio", 0.0, 100.0)
-        _positive_int(self, "candidates_per_sample")
-        _check(self.accept_level in ("difficult", "medium", "easy"), "StrategyConfig", "accept_level",
-               self.accept_level, "must be difficult, medium or easy")
-        if self.retrain_repetitions is not None:
-            _positive_int(self, "retrain_repetitions")
+
+# The values of the fields left None, per kind of strategy: (class-specific, multi-class: every other strategy).
+PER_STRATEGY: dict[str, dict[str, tuple[Any, Any]]] = {
+    "model": {"latent_dim": (12, 16)},  # the paper's
+    "train": {
+        "repetitions": (10, 10),  # Deviation: the paper uses 5 class-specific; 10 measured better (vae/README.md)
+        "lr_decay_demos": (1.0, 2.0),  # measured (vae/README.md)
+        "output_lr_scale": (10.0, 3.0),  # measured (vae/README.md)
+    },
+}
+# Moment decays of an unset TrainConfig.betas, per optimiser (sgd ignores them). Deviation for adam: (0.0, 0.9) -
+# momentum spans two demos and averages their phases away. AdaBelief's own (beta1 = 0 makes its belief term vanish).
+BETAS = {"adam": (0.0, 0.9), "adabelief": (0.9, 0.999), "sgd": (0.0, 0.9)}
+
+
+def resolve(strategy: str, model: ModelConfig | None = None, train: TrainConfig | None = None,
+            replay: StrategyConfig | None = None) -> tuple[ModelConfig, TrainConfig, StrategyConfig]:
+    """The configs ``strategy`` runs with (None: the defaults): no field left None. A field given explicitly at its
+    resolved value gives the same result as leaving it unset."""
+    if strategy not in STRATEGIES:
+        raise ConfigError(f"strategy: {strategy!r} is not one of {STRATEGIES}")
+    kind = int(strategy != "class-specific")
+    model, train, replay = model or ModelConfig(), train or TrainConfig(), replay or StrategyConfig()
+    model = replace(model, **_unset(model, "model", kind))
+    train = replace(train, **_unset(train, "train", kind))
+    if train.betas is None:
+        train = replace(train, betas=BETAS[train.optimizer])
+    if replay.retrain_repetitions is None:
+        replay = replace(replay, retrain_repetitions=train.repetitions)
+    return model, train, replay
+
+
+def _unset(cfg: ModelConfig | TrainConfig, section: str, kind: int) -> dict[str, Any]:
+    """The per-strategy values (`PER_STRATEGY`) of the fields ``cfg`` leaves None."""
+    return {name: values[kind] for name, values in PER_STRATEGY[section].items() if getattr(cfg, name) is None}

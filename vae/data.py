@@ -11,22 +11,20 @@ from typing import Any, NamedTuple
 import numpy as np
 import torch
 
+from vae.errors import VaeError
+
 SCALE_DEG = 180.0  # the paper: degrees / 180, so planar angles in [-180, 180] map into [-1, 1]
 N_ANGLES = 4
-
-
-class DataError(ValueError):
-    """Learner input is malformed; the message names the field and the value."""
 
 
 def normalize(deg: np.ndarray) -> np.ndarray:
     """Planar degrees -> learner units (deg / 180) as float32; refuses non-finite or |deg| > 180."""
     a = np.asarray(deg, dtype=np.float64)
     if not np.isfinite(a).all():
-        raise DataError(f"field 'angles_deg': non-finite value at index {tuple(np.argwhere(~np.isfinite(a))[0])}")
+        raise VaeError(f"field 'angles_deg': non-finite value at index {tuple(np.argwhere(~np.isfinite(a))[0])}")
     if a.size and np.abs(a).max() > SCALE_DEG:
         idx = np.unravel_index(np.argmax(np.abs(a)), a.shape)
-        raise DataError(f"field 'angles_deg': value {a[idx]} at index {tuple(int(i) for i in idx)} outside ±180")
+        raise VaeError(f"field 'angles_deg': value {a[idx]} at index {tuple(int(i) for i in idx)} outside ±180")
     return (a / SCALE_DEG).astype(np.float32)
 
 
@@ -42,11 +40,11 @@ def _as_sequence(s: np.ndarray | torch.Tensor, i: int) -> np.ndarray:
         s = s.detach().cpu().numpy()
     a = np.asarray(s)
     if a.dtype.kind not in "fiu":
-        raise DataError(f"field 'sequences[{i}]': non-numeric dtype {a.dtype}")
+        raise VaeError(f"field 'sequences[{i}]': non-numeric dtype {a.dtype}")
     if a.ndim != 2 or a.shape[1] != N_ANGLES or a.shape[0] == 0:
-        raise DataError(f"field 'sequences[{i}]': shape must be (T>=1, {N_ANGLES}), got {a.shape}")
+        raise VaeError(f"field 'sequences[{i}]': shape must be (T>=1, {N_ANGLES}), got {a.shape}")
     if not np.isfinite(a).all():
-        raise DataError(f"field 'sequences[{i}]': non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
+        raise VaeError(f"field 'sequences[{i}]': non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
     return a.astype(np.float32)
 
 
@@ -56,13 +54,13 @@ def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[
     ``mask`` is True on valid frames; padding is zero.
     """
     if len(sequences) == 0:
-        raise DataError("field 'sequences': empty batch")
+        raise VaeError("field 'sequences': empty batch")
     if len(labels) != len(sequences):
-        raise DataError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
+        raise VaeError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
     arrays = [_as_sequence(s, i) for i, s in enumerate(sequences)]
     y = np.asarray(labels)
     if y.dtype.kind not in "iu" or (y < 0).any():
-        raise DataError(f"field 'labels': must be non-negative integers, got {y.tolist()}")
+        raise VaeError(f"field 'labels': must be non-negative integers, got {y.tolist()}")
     lengths = np.array([len(a) for a in arrays], dtype=np.int64)
     x = np.zeros((len(arrays), int(lengths.max()), N_ANGLES), dtype=np.float32)
     for i, a in enumerate(arrays):
@@ -97,26 +95,26 @@ class DemoStream:
                  class_order: Sequence[str] | None = None, order: Sequence[int] | None = None,
                  per_class: int | None = None) -> None:
         if len(sequences) != len(labels):
-            raise DataError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
+            raise VaeError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
         if len(sequences) == 0:
-            raise DataError("field 'sequences': empty stream")
+            raise VaeError("field 'sequences': empty stream")
         self._sequences = [_as_sequence(s, i) for i, s in enumerate(sequences)]
         self._labels = [str(label) for label in labels]
         present = list(dict.fromkeys(self._labels))
         if order is not None:
             if class_order is not None or per_class is not None:
-                raise DataError("field 'order': an explicit order excludes class_order and per_class")
+                raise VaeError("field 'order': an explicit order excludes class_order and per_class")
             bad = [i for i in order if not 0 <= int(i) < len(self._sequences)]
             if bad:
-                raise DataError(f"field 'order': index {bad[0]} outside 0..{len(self._sequences) - 1}")
+                raise VaeError(f"field 'order': index {bad[0]} outside 0..{len(self._sequences) - 1}")
             self._order = [int(i) for i in order]
             return
         classes = list(class_order) if class_order is not None else present
         unknown = [c for c in classes if c not in present]
         if unknown:
-            raise DataError(f"field 'class_order': class {unknown[0]!r} has no demonstrations (have {present})")
+            raise VaeError(f"field 'class_order': class {unknown[0]!r} has no demonstrations (have {present})")
         if per_class is not None and per_class < 1:
-            raise DataError(f"field 'per_class': must be >= 1, got {per_class}")
+            raise VaeError(f"field 'per_class': must be >= 1, got {per_class}")
         rng = np.random.default_rng(seed)
         labels_arr = np.asarray(self._labels)
         self._order = []
@@ -130,7 +128,7 @@ class DemoStream:
         x = np.asarray(x)
         lengths = np.asarray(lengths)
         if x.ndim != 3 or lengths.shape != (x.shape[0],):
-            raise DataError(f"field 'lengths': shape {lengths.shape} does not match x {x.shape}")
+            raise VaeError(f"field 'lengths': shape {lengths.shape} does not match x {x.shape}")
         return cls([x[i, : int(n)] for i, n in enumerate(lengths)], labels, **kwargs)
 
     @property

@@ -1,7 +1,7 @@
 """Lean transformer layers: the math of torch's TransformerEncoderLayer / TransformerDecoderLayer
 (multi-head attention, feed-forward, residuals, layer norms, pre- or post-norm), written with
-``scaled_dot_product_attention`` and one fused q/k/v projection. A batch-1 update costs about a quarter
-less than with the torch modules, whose training path runs many small Python-level ops.
+``scaled_dot_product_attention`` and one fused q/k/v projection: a batch-1 update is cheaper than with the torch
+modules, whose training path runs many small Python-level ops (measured in vae/README.md).
 """
 
 from __future__ import annotations

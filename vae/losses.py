@@ -67,15 +67,13 @@ def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
 
 def elbo_loss(out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor], *, beta: float, kind: str,
               log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None,
-              free_bits: float = 0.0, feature_weight: float = 0.0) -> dict[str, torch.Tensor]:
+              feature_weight: float = 0.0) -> dict[str, torch.Tensor]:
     """Named terms ``rc``, ``kl`` and ``total = rc + beta * kl`` of a forward pass on ``batch``.
 
-    With ``free_bits`` > 0 the penalised KL of each latent dimension is max(KL_d, free_bits) (``kl`` reports
-    the true KL). With ``feature_weight`` > 0, ``rc`` also holds that weight times `feature_loss`.
+    With ``feature_weight`` > 0, ``rc`` also holds that weight times `feature_loss`.
     """
     rc = reconstruction(out["recon"], batch["x"], batch["mask"], kind, log_sigma, scale)
     if feature_weight > 0:
         rc = rc + feature_weight * feature_loss(out["recon"], batch["x"], batch["mask"], scale)
-    per_dim = kl_per_dim(out["mu"], out["logvar"])
-    penalised = per_dim.clamp_min(free_bits).sum() if free_bits > 0 else per_dim.sum()
-    return {"rc": rc, "kl": per_dim.sum(), "total": rc + beta * penalised}
+    kl = kl_per_dim(out["mu"], out["logvar"]).sum()
+    return {"rc": rc, "kl": kl, "total": rc + beta * kl}

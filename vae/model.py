@@ -1,11 +1,10 @@
 """ACTOR-style conditional transformer VAE over variable-length planar arm-angle sequences.
 
 Encoder: linear embedding + sinusoidal positional encoding, a TransformerEncoder with a key-padding
-mask (`vae.layers`: the math of torch's), then either ACTOR's learnable mu/sigma query tokens or a masked
-mean (the paper's code). The encoder is not told the class unless ``encoder_conditioned``. Decoder:
-memory = projected z + a learned class bias; queries = positional encodings of the T output steps; a
-TransformerDecoder and a linear layer to the 4 angles; padded frames are zeroed. The class table grows
-(new rows appended, old rows kept).
+mask (`vae.layers`: the math of torch's) over ACTOR's learnable mu/sigma query tokens and the frames; it is
+not told the class. Decoder: memory = projected z + a learned class bias; queries = positional encodings of
+the T output steps; a TransformerDecoder and a linear layer to the 4 angles; padded frames are zeroed. The
+class table grows (new rows appended, old rows kept).
 """
 
 from __future__ import annotations
@@ -19,12 +18,11 @@ from vae.config import ModelConfig
 from vae.layers import Stack
 
 PHASE_COARSE, PHASE_STEP = 2.0, 0.5  # frames between the coarse, then the fine phase shifts `SequenceVAE.align` tries
-# Weight of the earlier phase shifts per presented batch (about the last 5 demos count). Measured, class-specific,
-# seeds 0-4, wave medium robustness mean | worst at S20: no decay 0.92 | 0.78, 0.85 0.96 | 0.92, 0.8 0.98 | 0.95.
+# Weight of the earlier phase shifts per presented batch (about the last 5 demos count): the template's phase
+# drifts while it trains, so early shifts go stale (measured in vae/README.md).
 PHASE_DECAY = 0.8
-# SD (frames) of the Gaussian prior on a demo's shift around its class's mean shift: the alignment is the posterior
-# mode (standardised squared error as a unit-variance Gaussian likelihood). Without it an early, poor template of a
-# new class in a multi-class VAE sent its second demo to the edge of the range and the class's phase stayed there.
+# SD (frames) of the Gaussian prior on a demo's shift around its class's mean shift (the alignment is the posterior
+# mode): keeps an early, poor template of a new class from sending its next demo to the edge of the range.
 PHASE_PRIOR_SD = 3.0
 
 
@@ -41,8 +39,6 @@ class SequenceVAE(nn.Module):
 
     def __init__(self, cfg: ModelConfig, n_classes: int = 0) -> None:
         super().__init__()
-        if cfg.latent_dim is None:
-            raise ValueError("ModelConfig.latent_dim must be resolved (an int) before building the model")
         self.cfg = cfg
         d = cfg.d_model
         self.register_buffer("pe", sinusoidal_encoding(torch.arange(cfg.max_len), d), persistent=False)
@@ -50,13 +46,10 @@ class SequenceVAE(nn.Module):
         block = {"d_model": d, "heads": cfg.heads, "ff_size": cfg.ff_size, "dropout": cfg.dropout,
                  "activation": cfg.activation, "norm_first": cfg.norm_first}
         self.encoder = Stack(cfg.layers, cross=False, **block)
-        if cfg.pooling == "tokens":
-            self.dist_tokens = nn.Parameter(torch.randn(2, d) * 0.02)
+        self.dist_tokens = nn.Parameter(torch.randn(2, d) * 0.02)
         self.to_mu = nn.Linear(d, cfg.latent_dim)
         self.to_logvar = nn.Linear(d, cfg.latent_dim)
-        self.from_z = nn.Linear(cfg.latent_dim, d * cfg.memory_tokens)
-        if cfg.memory_tokens > 1:
-            self.memory_pos = nn.Parameter(torch.randn(cfg.memory_tokens, d) * 0.02)
+        self.from_z = nn.Linear(cfg.latent_dim, d)
         self.decoder = Stack(cfg.layers, cross=True, self_attention=cfg.decoder_self_attention, **block)
         self.out = nn.Linear(d, cfg.n_features)
         if cfg.class_statistics:
@@ -78,7 +71,6 @@ class SequenceVAE(nn.Module):
         # Per-angle log-scale of the gaussian reconstruction likelihood (used only by recon="gaussian").
         self.log_sigma = nn.Parameter(torch.zeros(cfg.n_features))
         self.class_bias = nn.ParameterList()
-        self.encoder_bias = nn.ParameterList()
         for _ in range(n_classes):
             self.add_class()
         # (mask, y, k, constants) of the last batch `forward` saw: the repetitions of a presented batch reuse them.
@@ -89,18 +81,13 @@ class SequenceVAE(nn.Module):
         """Rows of the class table."""
         return len(self.class_bias)
 
-    def add_class(self) -> list[nn.Parameter]:
-        """Append a class row (old rows are kept); returns the new parameters for the optimiser."""
+    def add_class(self) -> None:
+        """Append a class row (old rows are kept): its statistics and its class bias (`class_bias`)."""
         f = self.cfg.n_features
         self.stat_mean = torch.cat([self.stat_mean, torch.zeros(1, f)])
         self.stat_scale = torch.cat([self.stat_scale, torch.ones(1, f)])
         self.phase_moments = torch.cat([self.phase_moments, torch.zeros(1, 3)])
-        new = [nn.Parameter(torch.randn(self.cfg.d_model) * self.cfg.class_bias_init)]
-        self.class_bias.append(new[0])
-        if self.cfg.encoder_conditioned:
-            new.append(nn.Parameter(torch.zeros(self.cfg.d_model)))
-            self.encoder_bias.append(new[1])
-        return new
+        self.class_bias.append(nn.Parameter(torch.randn(self.cfg.d_model) * self.cfg.class_bias_init))
 
     def set_statistics(self, row: int, mean: torch.Tensor, scale: torch.Tensor, pooled_mean: torch.Tensor,
                        pooled_scale: torch.Tensor) -> None:
@@ -158,10 +145,11 @@ class SequenceVAE(nn.Module):
         """(B, F) per-angle scales of the classes y (ones unless ``class_statistics``)."""
         return self.stat_scale[y] if self.cfg.class_statistics else torch.ones(len(y), self.cfg.n_features)
 
-    def _rows(self, table: nn.ParameterList, y: torch.Tensor) -> torch.Tensor:
-        if int(y.max()) >= len(table) or int(y.min()) < 0:
-            raise IndexError(f"class index {y.tolist()} outside the class table of {len(table)} rows")
-        return torch.stack(list(table))[y]
+    def _class_rows(self, y: torch.Tensor) -> torch.Tensor:
+        """(B, d_model) class biases of the rows y."""
+        if int(y.max()) >= self.n_classes or int(y.min()) < 0:
+            raise IndexError(f"class index {y.tolist()} outside the class table of {self.n_classes} rows")
+        return torch.stack(list(self.class_bias))[y]
 
     def positional(self, mask: torch.Tensor, shift: torch.Tensor | None = None) -> torch.Tensor:
         """(B, T, d_model) encodings of the frames: absolute frame index, or index rescaled to the length.
@@ -179,7 +167,7 @@ class SequenceVAE(nn.Module):
             positions = positions + shift
         return sinusoidal_encoding(positions, self.cfg.d_model)
 
-    def encode(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor,
+    def encode(self, x: torch.Tensor, mask: torch.Tensor,
                pe: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Posterior mean and log-variance (B, latent) of the sequences x (B, T, F) with valid-frame mask.
 
@@ -188,18 +176,11 @@ class SequenceVAE(nn.Module):
         if self.cfg.class_statistics:
             x = (x - self.input_mean) / self.input_scale * mask[..., None].to(x.dtype)
         h = self.embed(x) + (self.positional(mask) if pe is None else pe)
-        if self.cfg.encoder_conditioned:
-            h = h + self._rows(self.encoder_bias, y)[:, None]
-        if self.cfg.pooling == "tokens":
-            tokens = self.dist_tokens.expand(x.shape[0], -1, -1)
-            h = torch.cat([tokens, h], dim=1)
-            pad = torch.cat([mask.new_ones(x.shape[0], 2), mask], dim=1)
-            h = self.encoder(h, pad)
-            return self.to_mu(h[:, 0]), self.to_logvar(h[:, 1])
-        h = self.encoder(h, mask)
-        w = mask.to(h.dtype)[..., None]
-        pooled = (h * w).sum(1) / w.sum(1).clamp_min(1.0)
-        return self.to_mu(pooled), self.to_logvar(pooled)
+        tokens = self.dist_tokens.expand(x.shape[0], -1, -1)
+        h = torch.cat([tokens, h], dim=1)
+        pad = torch.cat([mask.new_ones(x.shape[0], 2), mask], dim=1)
+        h = self.encoder(h, pad)
+        return self.to_mu(h[:, 0]), self.to_logvar(h[:, 1])
 
     def decode(self, z: torch.Tensor, y: torch.Tensor, mask: torch.Tensor,
                pe: torch.Tensor | None = None, shift: torch.Tensor | None = None) -> torch.Tensor:
@@ -208,9 +189,7 @@ class SequenceVAE(nn.Module):
         ``pe``: the frames' unshifted `positional` encodings, if already computed (unused with a shift).
         ``shift`` (B,): phase shifts (frames) added to the frame positions (`ModelConfig.phase_frames`).
         """
-        memory = self.from_z(z).reshape(len(z), self.cfg.memory_tokens, -1) + self._rows(self.class_bias, y)[:, None]
-        if self.cfg.memory_tokens > 1:
-            memory = memory + self.memory_pos
+        memory = (self.from_z(z) + self._class_rows(y))[:, None]
         if shift is not None:
             queries = self.positional(mask, shift[:, None])
         else:
@@ -232,7 +211,7 @@ class SequenceVAE(nn.Module):
         ``recon`` has shape (K, B, T, F). A batch's ``shift`` (B,), if present, is its sequences' phase shifts.
         """
         pe, y, mask, pe_k = self._constants(batch, k_samples)
-        mu, logvar = self.encode(batch["x"], batch["y"], batch["mask"], pe)
+        mu, logvar = self.encode(batch["x"], batch["mask"], pe)
         b = mu.shape[0]
         eps = torch.randn((k_samples, *mu.shape), generator=generator, dtype=mu.dtype)
         z = (mu + eps * torch.exp(0.5 * logvar)).reshape(k_samples * b, -1)

@@ -16,28 +16,20 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from vae.checkpoint import read_checkpoint, write_checkpoint
-from vae.config import DEFAULT_TEMPERATURE, ConfigError, ModelConfig, StrategyConfig, TrainConfig
+from vae.config import DEFAULT_TEMPERATURE, ModelConfig, StrategyConfig, TrainConfig, resolve
 from vae.data import make_batch
+from vae.errors import VaeError
 from vae.model import SequenceVAE
 from vae.trainer import OnlineTrainer, RngState, loss_terms
 
 Accept = Callable[[str, np.ndarray, np.ndarray], np.ndarray]
-MULTI_CLASS_LATENT, CLASS_SPECIFIC_LATENT = 16, 12
-MULTI_CLASS_REPETITIONS = 10
-CLASS_SPECIFIC_REPETITIONS = 10  # the paper: 5; see TrainConfig.repetitions
-MULTI_CLASS_LR_DECAY, CLASS_SPECIFIC_LR_DECAY = 2.0, 1.0  # see TrainConfig.lr_decay_demos
-MULTI_CLASS_OUTPUT_LR, CLASS_SPECIFIC_OUTPUT_LR = 3.0, 10.0  # see TrainConfig.output_lr_scale
-
-
-class UnknownClassError(ValueError):
-    """A label the strategy has not been taught."""
 
 
 def check_sequences(sequences: list[np.ndarray], max_len: int) -> list[np.ndarray]:
@@ -75,7 +67,7 @@ class Learner:
         try:
             return self.labels.index(label)
         except ValueError:
-            raise UnknownClassError(f"class {label!r} has not been taught (known: {self.labels})") from None
+            raise VaeError(f"class {label!r} has not been taught (known: {self.labels})") from None
 
     def add(self, label: str) -> None:
         """Grow the class table with ``label``."""
@@ -122,17 +114,15 @@ def draw_lengths(seen: list[int], n: int) -> np.ndarray:
 
 
 class Strategy:
-    """Common machinery; subclasses decide which learner a class uses and what each update's batch holds."""
+    """Common machinery; subclasses decide which learner a class uses and what each update's batch holds.
+
+    The configs are resolved ones (`vae.config.resolve`; `make_strategy` resolves them).
+    """
 
     name = ""
-    multi_class = True
 
     def __init__(self, model_cfg: ModelConfig, train_cfg: TrainConfig, strategy_cfg: StrategyConfig,
                  accept: Accept | None = None, seed: int = 0) -> None:
-        unresolved = (model_cfg.latent_dim, train_cfg.repetitions, train_cfg.lr_decay_demos, train_cfg.output_lr_scale)
-        if None in unresolved:
-            raise ConfigError("latent_dim, repetitions, lr_decay_demos and output_lr_scale must be resolved: build "
-                              "strategies with make_strategy")
         self.model_cfg, self.train_cfg, self.strategy_cfg = model_cfg, train_cfg, strategy_cfg
         self.accept = accept
         self.seed = int(seed)
@@ -158,7 +148,7 @@ class Strategy:
         for learner in self.learners:
             if label in learner.labels:
                 return learner
-        raise UnknownClassError(f"class {label!r} has not been taught (known: {self.classes})")
+        raise VaeError(f"class {label!r} has not been taught (known: {self.classes})")
 
     def start_class(self, label: str) -> Learner:
         """Register a new label; returns the learner that will train it."""
@@ -181,13 +171,13 @@ class Strategy:
             raise ValueError(f"label: expected a non-empty str, got {label!r}")
         learner = self.learner_of(label) if label in self.classes else self.start_class(label)
         row = learner.row(label)
-        factor = self.lr_factor(len(learner.lengths[row]))
+        demo = len(learner.lengths[row])
         learner.record(row, seqs)
         shifts = self.align(learner, seqs, row)
         if shifts is not None:
             learner.model.record_phase(row, shifts)
         build = self.builder(learner, seqs, row, shifts)
-        return learner.trainer.present(build, self.train_cfg.repetitions, factor)
+        return learner.trainer.present(build, self.train_cfg.repetitions, demo)
 
     def align(self, learner: Learner, seqs: list[np.ndarray], row: int) -> torch.Tensor | None:
         """The sequences' phase shifts against the class's current template (None without an inferred phase)."""
@@ -195,11 +185,6 @@ class Strategy:
             return None
         batch = self.batch(seqs, [row] * len(seqs))
         return learner.trainer.sampler.eval().align(batch["x"], batch["y"], batch["mask"])
-
-    def lr_factor(self, seen: int) -> float:
-        """Learning-rate factor for a batch after ``seen`` demonstrations of its class (TrainConfig.lr_decay_demos)."""
-        decay = self.train_cfg.lr_decay_demos
-        return 1.0 if decay == 0 else 1.0 / (1.0 + seen / decay)
 
     def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
                 shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
@@ -245,7 +230,7 @@ class Strategy:
         row = learner.row(label)
         batch = self.batch(seqs, [row] * len(seqs), self.align(learner, seqs, row))
         model = learner.trainer.sampler.eval()
-        mu, logvar = model.encode(batch["x"], batch["y"], batch["mask"])
+        mu, logvar = model.encode(batch["x"], batch["mask"])
         recon = model.decode(mu, batch["y"], batch["mask"], shift=batch.get("shift"))
         return learner, batch, {"mu": mu, "logvar": logvar, "recon": recon}
 
@@ -287,7 +272,6 @@ class ClassSpecific(Strategy):
     """A new VAE per class."""
 
     name = "class-specific"
-    multi_class = False
 
     def start_class(self, label: str) -> Learner:
         learner = self.new_learner()
@@ -349,7 +333,8 @@ class Replay(Strategy):
                  per_update: int = 2) -> int:
         """Up to ``updates`` extra updates of the earlier class ``label``: each on the demonstrations ``sequences``
         of the class ``current`` being taught (so that it keeps learning) plus ``per_update`` fresh accepted snapshot
-        samples of ``label``, at ``label``'s decayed learning rate; stops early when the snapshot yields none.
+        samples of ``label``, at the learning rate of ``label``'s next demonstration; stops early when the snapshot
+        yields none.
         Returns the updates made (0 when the snapshot does not hold ``label``)."""
         if self.snapshot is None or label not in self.snapshot_labels:
             return 0
@@ -357,7 +342,7 @@ class Replay(Strategy):
         row, snap_row, now = learner.row(label), self.snapshot_labels.index(label), learner.row(current)
         seqs = check_sequences(sequences, self.model_cfg.max_len)
         aligned = self.align(learner, seqs, now)
-        factor = self.lr_factor(len(learner.lengths[row]))
+        demo = len(learner.lengths[row])
         made = 0
         for _ in range(updates):
             with learner.trainer.rng.active():
@@ -365,7 +350,7 @@ class Replay(Strategy):
             if not old:
                 break
             batch = self.joined(seqs, [now] * len(seqs), aligned, old, [row] * len(old), old_shifts)
-            learner.trainer.present(lambda r, b=batch: b, 1, factor)
+            learner.trainer.present(lambda r, b=batch: b, 1, demo)
             made += 1
         return made
 
@@ -430,10 +415,10 @@ class ReplayAfter(Replay):
         learner = self.learner_of(label)
         if self.snapshot is None or not self.stored or label != learner.labels[-1]:
             return {}
-        reps = self.strategy_cfg.retrain_repetitions or self.train_cfg.repetitions
+        reps = self.strategy_cfg.retrain_repetitions
         row = learner.row(label)
-        factor = self.lr_factor(len(learner.lengths[row]) - len(self.stored[-1]))
-        terms = [learner.trainer.present(self.mixed(learner, seqs, row, self.align(learner, seqs, row)), reps, factor)
+        last = len(learner.lengths[row]) - len(self.stored[-1])  # the class's last demo: its learning rate
+        terms = [learner.trainer.present(self.mixed(learner, seqs, row, self.align(learner, seqs, row)), reps, last)
                  for seqs in self.stored]
         self.stored = []
         return {k: float(np.mean([t[k] for t in terms])) for k in terms[0]}
@@ -460,17 +445,6 @@ _STRATEGIES: dict[str, type[Strategy]] = {
 def make_strategy(name: str, model_cfg: ModelConfig | None = None, train_cfg: TrainConfig | None = None,
                   strategy_cfg: StrategyConfig | None = None, accept: Accept | None = None,
                   seed: int = 0) -> Strategy:
-    """Build a strategy by name, resolving the per-strategy defaults (latent size, repetitions, lr decay, output lr)."""
-    if name not in _STRATEGIES:
-        raise ConfigError(f"strategy: {name!r} is not one of {sorted(_STRATEGIES)}")
-    cls = _STRATEGIES[name]
-    model_cfg = model_cfg or ModelConfig()
-    train_cfg = train_cfg or TrainConfig()
-    if model_cfg.latent_dim is None:
-        model_cfg = replace(model_cfg, latent_dim=MULTI_CLASS_LATENT if cls.multi_class else CLASS_SPECIFIC_LATENT)
-    per_strategy = {"repetitions": (MULTI_CLASS_REPETITIONS, CLASS_SPECIFIC_REPETITIONS),
-                    "lr_decay_demos": (MULTI_CLASS_LR_DECAY, CLASS_SPECIFIC_LR_DECAY),
-                    "output_lr_scale": (MULTI_CLASS_OUTPUT_LR, CLASS_SPECIFIC_OUTPUT_LR)}
-    unset = {k: v[0] if cls.multi_class else v[1] for k, v in per_strategy.items() if getattr(train_cfg, k) is None}
-    train_cfg = replace(train_cfg, **unset)
-    return cls(model_cfg, train_cfg, strategy_cfg or StrategyConfig(), accept=accept, seed=seed)
+    """Build a strategy by name (`vae.config.STRATEGIES`) with its resolved configs (`vae.config.resolve`)."""
+    configs = resolve(name, model_cfg, train_cfg, strategy_cfg)
+    return _STRATEGIES[name](*configs, accept=accept, seed=seed)

@@ -14,10 +14,10 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
 import torch
-from pytorch_optimizer import AdaBelief
 from torch import nn
 
-from vae.config import ConfigError, TrainConfig
+from vae.config import TrainConfig
+from vae.errors import VaeError
 from vae.losses import elbo_loss
 from vae.model import SequenceVAE
 
@@ -27,7 +27,7 @@ def loss_terms(model: SequenceVAE, out: dict[str, torch.Tensor], batch: dict[str
     """The configured ELBO terms of a forward pass (standardised by the class scales if configured)."""
     scale = model.scale_of(batch["y"]) if cfg.standardized_loss else None
     return elbo_loss(out, batch, beta=cfg.beta, kind=cfg.recon, log_sigma=model.log_sigma, scale=scale,
-                     free_bits=cfg.free_bits, feature_weight=cfg.feature_weight)
+                     feature_weight=cfg.feature_weight)
 
 
 class RngState:
@@ -49,23 +49,17 @@ class RngState:
             torch.set_rng_state(outer)
 
 
-ADAM_BETAS = (0.0, 0.9)  # measured (see TrainConfig.betas)
-ADABELIEF_BETAS = (0.9, 0.999)  # AdaBelief's defaults
-
-
-class TrainingDivergedError(ArithmeticError):
-    """An update produced a non-finite loss; training stops instead of writing NaN weights."""
-
-
 def make_optimizer(groups: list[dict], cfg: TrainConfig) -> torch.optim.Optimizer:
-    """The configured optimiser over parameter groups (dicts with "params" and optionally "lr")."""
+    """The configured optimiser over parameter groups (dicts with "params" and "name"; `OnlineTrainer` sets the
+    learning rates)."""
     if cfg.optimizer == "adam":
-        # fused: one kernel for all parameters (7x faster than the default per-tensor loop for these ~45 tensors)
-        return torch.optim.Adam(groups, lr=cfg.lr, betas=cfg.betas or ADAM_BETAS, weight_decay=cfg.weight_decay,
-                                fused=True)
+        # fused: one kernel for all parameters instead of a loop over the ~45 tensors (measured in vae/README.md)
+        return torch.optim.Adam(groups, lr=cfg.lr, betas=cfg.betas, weight_decay=cfg.weight_decay, fused=True)
     if cfg.optimizer == "sgd":
         return torch.optim.SGD(groups, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay, foreach=True)
-    return AdaBelief(groups, lr=cfg.lr, betas=cfg.betas or ADABELIEF_BETAS, weight_decay=cfg.weight_decay)
+    from pytorch_optimizer import AdaBelief  # here: the package pulls in much of torch (half a second to import)
+
+    return AdaBelief(groups, lr=cfg.lr, betas=cfg.betas, weight_decay=cfg.weight_decay)
 
 
 def flatten_parameters(module: nn.Module, with_grad: bool) -> tuple[torch.Tensor, torch.Tensor | None]:
@@ -89,25 +83,26 @@ def flatten_parameters(module: nn.Module, with_grad: bool) -> tuple[torch.Tensor
 
 
 class OnlineTrainer:
-    """One model, its optimiser and its random stream; ``present`` makes N updates on one batch.
+    """One model, its optimiser, its learning-rate schedule and its random stream; ``present`` makes N updates on
+    one batch.
 
-    Optimiser groups: 0 the shared weights, 1 the output layer (lr * output_lr_scale), then one per class row.
+    Optimiser groups, by name: "body" (the shared weights), "output" (the output layer), then "class0", "class1",
+    ... (the class rows); `learning_rate` gives each its rate. The config must be resolved (`vae.config.resolve`).
     With ``ema_decay`` > 0, ``average`` holds a moving average of the weights (and the model's statistics),
     updated after every step and restarted from the weights when a class row is added.
     """
 
     def __init__(self, model: SequenceVAE, cfg: TrainConfig, seed: int) -> None:
-        if cfg.output_lr_scale is None:
-            raise ConfigError("TrainConfig.output_lr_scale: None must be resolved first (make_strategy does)")
         torch.set_num_threads(cfg.threads)
         self.model = model
         self.cfg = cfg
         head = list(model.out.parameters())
-        special = {id(p) for p in [*model.class_bias, *model.encoder_bias, *head]}
-        shared = [p for p in model.parameters() if id(p) not in special]
-        groups = [{"params": shared}, {"params": head, "lr": cfg.lr * cfg.output_lr_scale}]
-        groups += [{"params": self._class_group(i)} for i in range(model.n_classes)]
+        special = {id(p) for p in [*model.class_bias, *head]}
+        body = [p for p in model.parameters() if id(p) not in special]
+        groups = [{"name": "body", "params": body}, {"name": "output", "params": head}]
+        groups += [self._class_group(i) for i in range(model.n_classes)]
         self.optimizer = make_optimizer(groups, cfg)
+        self._schedule(0)
         self.rng = RngState(seed)
         self._track()
 
@@ -135,23 +130,42 @@ class OnlineTrainer:
             for mine, theirs in self._buffer_pairs:
                 mine.copy_(theirs)
 
-    def _class_group(self, i: int) -> list[nn.Parameter]:
-        m = self.model
-        return [m.class_bias[i], *([m.encoder_bias[i]] if m.cfg.encoder_conditioned else [])]
+    def _class_group(self, row: int) -> dict:
+        return {"name": f"class{row}", "params": [self.model.class_bias[row]]}
 
     def add_class(self) -> int:
         """Grow the class table by one row (trained from now on); returns the new row's index."""
         with self.rng.active():
-            self.optimizer.add_param_group({"params": self.model.add_class()})
+            self.model.add_class()
+        row = self.model.n_classes - 1
+        self.optimizer.add_param_group(self._class_group(row))
         self._track()
-        return self.model.n_classes - 1
+        return row
+
+    def learning_rate(self, group: str, demo: int) -> float:
+        """The learning rate of parameter group ``group`` while a class's ``demo``-th (from 0) demonstration trains:
+        lr (times output_lr_scale for "output") / (1 + demo / lr_decay_demos), constant when lr_decay_demos is 0."""
+        decay = self.cfg.lr_decay_demos
+        factor = 1.0 if decay == 0 else 1.0 / (1.0 + demo / decay)
+        return self.cfg.lr * (self.cfg.output_lr_scale if group == "output" else 1.0) * factor
+
+    def _schedule(self, demo: int) -> None:
+        for group in self.optimizer.param_groups:
+            group["lr"] = self.learning_rate(group["name"], demo)
+
+    def load_optimizer(self, state: dict) -> None:
+        """Restore a saved optimiser state dict; the groups keep their names (checkpoints may lack them)."""
+        names = [group["name"] for group in self.optimizer.param_groups]
+        self.optimizer.load_state_dict(state)
+        for group, name in zip(self.optimizer.param_groups, names, strict=True):
+            group["name"] = name
 
     def _update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         out = self.model(batch, self.cfg.k_samples)
         terms = loss_terms(self.model, out, batch, self.cfg)
         if not torch.isfinite(terms["total"]):
             rc, kl = terms["rc"].detach().item(), terms["kl"].detach().item()
-            raise TrainingDivergedError(f"non-finite loss (rc={rc}, kl={kl}): lower TrainConfig.lr={self.cfg.lr}")
+            raise VaeError(f"non-finite loss (rc={rc}, kl={kl}): lower TrainConfig.lr={self.cfg.lr}")
         self._grad.zero_()
         terms["total"].backward()
         if self.cfg.grad_clip > 0:  # as nn.utils.clip_grad_norm_, over the flat gradient
@@ -161,14 +175,13 @@ class OnlineTrainer:
         return {k: float(v.detach()) for k, v in terms.items()}
 
     def present(self, build: Callable[[int], dict[str, torch.Tensor]], repetitions: int,
-                lr_factor: float = 1.0) -> dict[str, float]:
-        """``repetitions`` updates, update r on the batch ``build(r)`` (built on this trainer's random stream).
+                demo: int = 0) -> dict[str, float]:
+        """``repetitions`` updates, update r on the batch ``build(r)`` (built on this trainer's random stream), at
+        the learning rates of a class's ``demo``-th (from 0) demonstration (`learning_rate`).
 
-        Every group's learning rate is its configured one times ``lr_factor`` for these updates.
         Returns the mean over the updates of rc, kl and total.
         """
-        for i, group in enumerate(self.optimizer.param_groups):
-            group["lr"] = self.cfg.lr * (self.cfg.output_lr_scale if i == 1 else 1.0) * lr_factor
+        self._schedule(demo)
         self.model.train()
         totals = {"rc": 0.0, "kl": 0.0, "total": 0.0}
         with self.rng.active():

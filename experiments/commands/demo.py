@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-
-class DemoArgumentError(ValueError):
-    """A `demo` option is malformed; the message names the option and the value."""
+from experiments.errors import ExperimentError
 
 
 def parse_split(text: str | None, n: int | None) -> tuple[int, list[str] | None]:
@@ -15,12 +13,12 @@ def parse_split(text: str | None, n: int | None) -> tuple[int, list[str] | None]
         return (20 if n is None else n), None
     parts = text.split(",")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise DemoArgumentError(f"field '--split': {text!r} is not TRAIN,TEST (two non-negative integers)")
+        raise ExperimentError(f"field '--split': {text!r} is not TRAIN,TEST (two non-negative integers)")
     train, test = (int(p) for p in parts)
     if train + test < 1:
-        raise DemoArgumentError(f"field '--split': {text!r} asks for no demonstration")
+        raise ExperimentError(f"field '--split': {text!r} asks for no demonstration")
     if n is not None and n != train + test:
-        raise DemoArgumentError(f"field '-n': {n} differs from --split {text!r} ({train + test} per class)")
+        raise ExperimentError(f"field '-n': {n} differs from --split {text!r} ({train + test} per class)")
     return train + test, ["train"] * train + ["test"] * test
 
 
@@ -33,22 +31,22 @@ def select_labels(text: str, classes: list[str]) -> list[str]:
     if text == "all":
         real = [c for c in classes if c in ICDL_CLASSES]
         if not real:
-            raise DemoArgumentError(f"field '--label': 'all' means {ICDL_CLASSES}, none of which has a spec here; "
+            raise ExperimentError(f"field '--label': 'all' means {ICDL_CLASSES}, none of which has a spec here; "
                                     "use 'all+extra' for every spec")
         return real
     labels = [s.strip() for s in text.split(",")]
     unknown = [x for x in labels if x not in classes]
     if unknown:
-        raise DemoArgumentError(f"field '--label': {unknown[0]!r} is not one of {classes}, 'all' or 'all+extra'")
+        raise ExperimentError(f"field '--label': {unknown[0]!r} is not one of {classes}, 'all' or 'all+extra'")
     return labels
 
 
 def check_outputs(out: str, video: str | None, video_suffixes: tuple[str, ...]) -> None:
     """The motion file must be ``.npz`` and the video one of ``video_suffixes``, before any work is done."""
     if not out.endswith(".npz"):
-        raise DemoArgumentError(f"{out}: field '--out': the motion file must end in '.npz'")
+        raise ExperimentError(f"{out}: field '--out': the motion file must end in '.npz'")
     if video is not None and not video.lower().endswith(video_suffixes):
-        raise DemoArgumentError(f"{video}: field '--video': suffix must be one of {video_suffixes}")
+        raise ExperimentError(f"{video}: field '--video': suffix must be one of {video_suffixes}")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -84,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_outputs(args.out, args.video, VIDEO_SUFFIXES)
     if args.n is not None and args.n < 1:
-        raise DemoArgumentError(f"field '-n': {args.n} is not a positive integer")
+        raise ExperimentError(f"field '-n': {args.n} is not a positive integer")
     n, split = parse_split(args.split, args.n)
     demonstrator = Demonstrator(seed=args.seed, specs=args.specs)
     labels = select_labels(args.label, demonstrator.classes)

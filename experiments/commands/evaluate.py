@@ -9,7 +9,7 @@ import json
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``evaluate`` subcommand."""
     p = subparsers.add_parser("evaluate", help="score a trained run on a dataset (robustness, diversity, ...)")
-    p.add_argument("run", help="train or teach run folder (with checkpoint/) or a checkpoint folder")
+    p.add_argument("run", help="run folder (of teach, train or a grid trial) or a learner checkpoint folder")
     p.add_argument("--data", required=True, help="ICDL 2022 folder or motion file with a train/test split")
     p.add_argument("--samples", type=int, default=100, help="prior samples per class")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
@@ -20,14 +20,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Judge the learner's classes against the data's training intervals and test demos."""
     from evaluation.intervals import Intervals
-    from experiments.commands.sample import checkpoint_dir
-    from experiments.learner_eval import LearnerEvaluator
-    from experiments.train_run import load_dataset
+    from experiments.run.judge import LearnerEvaluator
+    from experiments.run.sources import load_dataset
+    from experiments.run.state import learner_dir
     from pepper_sim.atomic_io import write_json
     from vae.strategies import Strategy
 
     data = load_dataset(args.data)
-    learner = Strategy.load(checkpoint_dir(args.run))
+    learner = Strategy.load(learner_dir(args.run))
     train, test = data.where(split="train"), data.where(split="test")
     missing = [c for c in learner.classes if c not in train.classes]
     if missing:

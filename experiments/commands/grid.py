@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from experiments.grid_cli import add_backend_arguments, backend_options
+from experiments.grid.options import add_backend_arguments, backend_options
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -25,9 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from experiments.grid import run_grid
-    from experiments.grid_spec import load_grid_spec
-    from experiments.grid_table import format_best
+    from experiments.grid.run import run_grid
+    from experiments.grid.spec import load_grid_spec
+    from experiments.grid.table import format_best
 
     options = backend_options(args)
     spec = load_grid_spec(args.config, data=args.data)

@@ -67,7 +67,7 @@ def picture_summary(errors: list) -> dict:
 
 def _run(args: argparse.Namespace) -> int:
 
-    from experiments.progress import progress_bar
+    from experiments.run.progress import progress_bar
     from pepper_sim.atomic_io import write_json
     from pepper_sim.execute import measured_motions, retarget_motions
     from pepper_sim.motion_file import read_motions, write_motions

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from experiments.grid_cli import add_backend_arguments, backend_options
+from experiments.grid.options import add_backend_arguments, backend_options
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -32,8 +32,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from experiments.grid_spec import resolve_data
-    from experiments.reproduce import load_reproduce_config, reproduce
+    from experiments.grid.spec import resolve_data
+    from experiments.reproduce.run import load_reproduce_config, reproduce
 
     options = backend_options(args)
     config = load_reproduce_config(args.config, demos=args.demos)

@@ -4,7 +4,6 @@ degrees)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from vae.config import DEFAULT_TEMPERATURE
 
@@ -12,7 +11,7 @@ from vae.config import DEFAULT_TEMPERATURE
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``sample`` subcommand."""
     p = subparsers.add_parser("sample", help="draw class-conditioned samples from a trained run into a motion file")
-    p.add_argument("run", help="train or teach run folder (with checkpoint/) or a checkpoint folder")
+    p.add_argument("run", help="run folder (of teach, train or a grid trial) or a learner checkpoint folder")
     p.add_argument("--label", required=True, help="class to sample")
     p.add_argument("-n", type=int, default=100, help="number of samples")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
@@ -23,21 +22,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def checkpoint_dir(run_dir: str) -> Path:
-    """The learner checkpoint of a run folder: a teach run's latest step (``RUN/checkpoint/latest.json``), a
-    train run's ``RUN/checkpoint``, else RUN itself (a checkpoint folder)."""
-    from experiments.teach_state import CHECKPOINT_DIR, LEARNER_DIR, POINTER, latest_step_dir
-
-    path = Path(run_dir)
-    if (path / CHECKPOINT_DIR / POINTER).is_file():
-        return latest_step_dir(path) / LEARNER_DIR
-    return path / CHECKPOINT_DIR if (path / CHECKPOINT_DIR).is_dir() else path
-
-
 def run(args: argparse.Namespace) -> int:
     """Load the checkpoint, sample, write degrees."""
     import numpy as np
 
+    from experiments.run.state import learner_dir
     from pepper_sim.motion_file import Motions, write_motions
     from vae.data import denormalize
     from vae.strategies import Strategy
@@ -46,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"-n: must be >= 1, got {args.n}")
     if not 0.0 <= args.temperature <= 10.0:
         raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
-    learner = Strategy.load(checkpoint_dir(args.run))
+    learner = Strategy.load(learner_dir(args.run))
     x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
     motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),
                       source=args.out)

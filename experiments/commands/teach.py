@@ -6,11 +6,12 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
-from experiments.teach_config import STRATEGIES, TeachConfig
+from experiments.run.config import RunConfig
 from pepper_sim.retarget_methods import METHODS
+from vae.config import STRATEGIES
 
-_DEFAULTS = {f.name: f.default for f in fields(TeachConfig)}
-# CLI option -> TeachConfig field (options left out keep the config's default).
+_DEFAULTS = {f.name: f.default for f in fields(RunConfig)}
+# CLI option -> RunConfig field (options left out keep the config's default).
 _OPTIONS = {
     "classes": "classes",
     "strategy": "strategy",
@@ -21,7 +22,6 @@ _OPTIONS = {
     "executed": "n_executed",
     "seed": "seed",
     "data": "data",
-    "config": "learner_config",
     "retarget": "retarget",
 }
 
@@ -49,7 +49,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, help=f"seed of the whole run (default {d['seed']})")
     p.add_argument("--data", metavar="DIR|motions.npz",
                    help="real demonstrations (ICDL 2022 folder or motion file with a split), in their order")
-    p.add_argument("--config", metavar="LEARNER.yaml", help="learner settings (model/train/strategy sections)")
+    p.add_argument("--config", metavar="LEARNER.yaml", help="learner settings (model/train/replay sections)")
     p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
                    help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
                    f"out (default {d['reference_demos']},{d['heldout_demos']})")
@@ -60,7 +60,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help=f"size of each video panel (default {d['video_width']}x{d['video_height']})")
     p.add_argument("--no-video", action="store_true", help="skip the videos")
     p.add_argument("--out", metavar="RUN", help="run folder (default runs/<timestamp>)")
-    p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
+    p.add_argument("--resume", metavar="RUN", help="continue an interrupted run (of teach or train) with its own "
+                   "settings")
     p.add_argument("--quiet", action="store_true", help="no progress bar (the summary is still printed)")
     p.set_defaults(func=_run)
 
@@ -79,28 +80,31 @@ def _pair(kind: type, sep: str):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from experiments.teach import default_run_dir, resume_teach, run_teach
+    from experiments.run.session import default_run_dir, resume_run, start_run
 
     given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
-    for opt, field in (("data", "data"), ("config", "learner_config")):
-        if getattr(args, opt) is not None:
-            given[field] = str(Path(getattr(args, opt)).resolve())  # a resumed run finds it from any folder
+    if args.data is not None:
+        given["data"] = str(Path(args.data).resolve())  # a resumed run finds it from any folder
+    if args.config is not None:
+        from experiments.config_io import read_learner_document
+
+        given["learner"] = read_learner_document(args.config)
     if args.judge_demos is not None:
         given["reference_demos"], given["heldout_demos"] = args.judge_demos
     if args.video_size is not None:
         given["video_width"], given["video_height"] = args.video_size
     if args.resume:
-        extra = sorted(given) + (["out"] if args.out else []) + (["no_video"] if args.no_video else [])
+        extra = sorted(given) + [opt for opt in ("out", "no_video") if getattr(args, opt)]
         if extra:
             raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop option {extra[0]!r}")
         run_dir = args.resume
-        report = resume_teach(run_dir, progress=not args.quiet)
+        report = resume_run(run_dir, progress=not args.quiet)
     else:
         if args.no_video:
             given["videos"] = False
-        cfg = TeachConfig(**given)
+        cfg = RunConfig(**given)
         run_dir = args.out or default_run_dir()
-        report = run_teach(cfg, run_dir, progress=not args.quiet)
+        report = start_run(cfg, run_dir, progress=not args.quiet)
     print(report["summary"]["table"])
     print(f"run folder: {run_dir}")
     return 0

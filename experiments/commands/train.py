@@ -1,8 +1,10 @@
-"""`pepper-imitate train DATA --strategy S [--classes a,b] [--config cfg.yaml] [--seed N] --out RUN`."""
+"""`pepper-imitate train DATA --strategy S [--classes a,b] [--config cfg.yaml] [--seed N] --out RUN`: the paper's
+learning-curve protocol in the session loop (every training demonstration, judged after each)."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from vae.config import STRATEGIES
 
@@ -10,34 +12,49 @@ from vae.config import STRATEGIES
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``train`` subcommand."""
     p = subparsers.add_parser("train", help="train a learner on a dataset's train split, evaluating after each demo")
-    p.add_argument("data", help="ICDL 2022 folder or motion file (.npz) with a train/test split")
-    p.add_argument("--strategy", required=True, choices=STRATEGIES, help="incremental strategy")
+    p.add_argument("data", nargs="?", help="ICDL 2022 folder or motion file (.npz) with a train/test split")
+    p.add_argument("--strategy", choices=STRATEGIES, help="incremental strategy")
     p.add_argument("--classes", default=None, help="comma-separated class order (default: the data's order)")
-    p.add_argument("--config", default=None, help="learner YAML (sections model, train, strategy)")
+    p.add_argument("--config", default=None, help="learner YAML (sections model, train, replay)")
     p.add_argument("--seed", type=int, default=0, help="seed of initialisation, demo order and evaluation")
     p.add_argument("--samples", type=int, default=100, help="prior samples per class for robustness (paper: 100)")
+    p.add_argument("-k", "--executed", type=int, default=0,
+                   help="of those, how many are replayed in MuJoCo and scored as executed (default 0)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--out", required=True, help="run folder: report.json, checkpoint/, plots")
+    p.add_argument("--out", help="run folder: report.json, summary.md, report.html, checkpoint/, plots/")
+    p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Load the data and config, run the training, print the summary."""
-    from experiments.config_io import load_learner_config
-    from experiments.train_run import load_dataset, run_training, summary_table
+    """Check the data and settings, run the curriculum, print the summary."""
+    import time
 
-    data = load_dataset(args.data)
-    configs = load_learner_config(args.config) if args.config else {}
-    classes = [c.strip() for c in args.classes.split(",") if c.strip()] if args.classes else None
-    if classes is not None:
+    from experiments.config_io import read_learner_document
+    from experiments.run.config import RunConfig
+    from experiments.run.session import resume_run, start_run
+    from experiments.run.sources import load_dataset
+
+    start = time.perf_counter()
+    if args.resume:
+        if args.data or args.out or args.strategy:
+            raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop DATA, --strategy, --out")
+        report = resume_run(args.resume, progress=False)
+        out = args.resume
+    else:
+        if not (args.data and args.strategy and args.out):
+            raise ValueError("train: DATA, --strategy and --out are needed (or --resume RUN)")
+        data = load_dataset(args.data)
+        classes = [c.strip() for c in args.classes.split(",") if c.strip()] if args.classes else data.classes
         missing = [c for c in classes if c not in data.classes]
         if missing:
             raise ValueError(f"--classes: {missing[0]!r} is not a class of {args.data} (classes {data.classes})")
-    if args.samples < 2:
-        raise ValueError(f"--samples: must be >= 2 (diversity needs pairs), got {args.samples}")
-    report = run_training(data, args.strategy, model_cfg=configs.get("model"), train_cfg=configs.get("train"),
-                          strategy_cfg=configs.get("strategy"), classes=classes, seed=args.seed, out=args.out,
-                          n_samples=args.samples, plots=not args.no_plots)
-    print(summary_table(report))
-    print(f"wrote {args.out}/report.json ({report['timing']['wall_s']:.1f} s)")
+        cfg = RunConfig(protocol="train", data=str(Path(args.data).resolve()), classes=tuple(classes),
+                        strategy=args.strategy, seed=args.seed, n_samples=args.samples, n_executed=args.executed,
+                        videos=False, plots=not args.no_plots,
+                        learner={} if args.config is None else read_learner_document(args.config))
+        report = start_run(cfg, args.out, progress=False)
+        out = args.out
+    print(report["summary"]["table"])
+    print(f"wrote {out}/report.json ({time.perf_counter() - start:.1f} s)")
     return 0

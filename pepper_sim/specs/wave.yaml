@@ -1,7 +1,7 @@
 # Wave: the person's right arm (the robot-left columns) raised to the side, the forearm swinging
 # up and down about twice, the other arm hanging. Templates follow the real training data's
 # time-normalised means (ICDL 2022, 20 demos); ranges are set so the synthetic features fill the
-# real per-class intervals (see README, section demonstrator).
+# real per-class intervals (see pepper_sim/README.md, section Synthetic demonstrator).
 label: wave
 description: one arm up, the forearm oscillating (two swings), the other arm down
 frames: [27, 33]          # poses at 10 fps, as in the paper

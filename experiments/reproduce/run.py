@@ -1,14 +1,14 @@
 """Reproduce the paper's Table I and Fig. 4, 5, 6 on the real dataset, as mean +- std over seeds.
 
 Each experiment of `experiments/configs/reproduce.yaml` varies one axis over the paper's final
-setting; all of them run as one grid (`experiments.grid.run_trials`, so trials shared by two
+setting; all of them run as one grid (`experiments.grid.run.run_trials`, so trials shared by two
 experiments run once and an interrupted reproduction resumes). The seeds' learning curves are then
 aggregated per experiment and axis value, and written under the output folder:
 
 - ``reproduction.json``: every aggregated figure and curve (mean and population SD over seeds);
 - ``table1.md``; ``fig4.png``, ``fig5.png``, ``fig6.png``;
 - ``tradeoff.png``: robustness (medium) against diversity over sampling temperatures for class-specific and
-  replay-continuous, with the real test demonstrations as a point (`experiments.reproduce_tradeoff`);
+  replay-continuous, with the real test demonstrations as a point (`experiments.reproduce.tradeoff`);
 - ``paper_comparison.md``: our numbers beside the paper's, and the differences that stay;
 - ``trials/``, ``results.csv``, ``results.json``: the underlying grid.
 """
@@ -17,61 +17,65 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from evaluation.intervals import LEVELS
-from experiments.grid import run_trials
-from experiments.grid_metrics import CHECKPOINTS
-from experiments.grid_spec import SECTIONS, GridSpec, GridSpecError, Trial, read_yaml_mapping
+from experiments.errors import ExperimentError
+from experiments.grid.run import run_trials
+from experiments.grid.spec import SECTIONS, GridSpec, Trial, read_yaml_mapping
+from experiments.run.outputs import MILESTONES
 from pepper_sim.atomic_io import write_json
+from vae.validation import REQUIRED, Rule, Validated, checked, choice, integer, optional
 
 EXPERIMENTS = ("table1", "fig4_optimizer", "fig4_latent", "fig5", "fig6")
-DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "reproduce.yaml"
+DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "configs" / "reproduce.yaml"
+
+
+def _values(value: Any) -> bool:
+    return isinstance(value, tuple | list) and len(value) > 0
 
 
 @dataclass(frozen=True)
-class Experiment:
+class Experiment(Validated):
     """One of the paper's experiments: a single axis varied over fixed base settings."""
 
-    # Which experiment (one of EXPERIMENTS); decides the table or figure it feeds.
-    name: str
-    # Settings shared by its trials (strategy, classes, config sections), as in a grid spec's `base`.
-    base: dict[str, Any]
+    error = ExperimentError
+
+    # Which experiment; decides the table or figure it feeds.
+    name: str = checked(REQUIRED, choice(*EXPERIMENTS))
     # The varied key (a grid-spec axis key, e.g. "train.batch_size").
-    axis: str
+    axis: str = checked(REQUIRED, Rule(lambda v: isinstance(v, str), "must be an axis key"))
     # The values the axis takes.
-    values: tuple[Any, ...]
+    values: tuple[Any, ...] = checked(REQUIRED, Rule(_values, "must be a non-empty list", tuple))
+    # Settings shared by its trials (strategy, classes, config sections), as in a grid spec's `base`.
+    base: Mapping[str, Any] = checked(None, Rule(lambda v: isinstance(v, dict), "must be a mapping"), factory=dict)
 
 
 @dataclass(frozen=True)
-class ReproduceConfig:
+class ReproduceConfig(Validated):
     """Which experiments to reproduce, judged at which level, on how many demonstrations."""
 
+    error = ExperimentError
+
     # The experiments, in file order.
-    experiments: tuple[Experiment, ...]
+    experiments: tuple[Experiment, ...] = checked(REQUIRED, Rule(_values, "must name one or more experiments",
+                                                                 tuple))
     # Robustness level of the tables (the figures show all three where the paper does).
-    level: str = "medium"
+    level: str = checked("medium", choice(*LEVELS))
     # Training demonstrations per class (None: all of the dataset's, 20 in ICDL 2022).
-    demos: int | None = None
+    demos: int | None = checked(None, optional(integer(1)))
     # Where the config came from (for error messages).
     source: str = "<memory>"
-    # Names of the experiments, for lookups.
-    names: tuple[str, ...] = field(init=False)
 
-    def __post_init__(self) -> None:
-        if self.level not in LEVELS:
-            raise GridSpecError(f"{self.source}: field 'level': {self.level!r} is not one of {sorted(LEVELS)}")
-        if self.demos is not None and (not isinstance(self.demos, int) or isinstance(self.demos, bool)
-                                       or self.demos < 1):
-            raise GridSpecError(f"{self.source}: field 'demos': {self.demos!r} must be null or an integer >= 1")
-        if not self.experiments:
-            raise GridSpecError(f"{self.source}: field 'experiments': empty")
-        object.__setattr__(self, "names", tuple(e.name for e in self.experiments))
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the experiments, in file order."""
+        return tuple(e.name for e in self.experiments)
 
     def spec(self, name: str, data: Path, seeds: int) -> GridSpec:
         """The grid spec of experiment `name`: its axis over its base, seeds 0..seeds-1."""
@@ -89,23 +93,19 @@ def load_reproduce_config(path: str | os.PathLike[str] | None = None, demos: int
     src = str(path)
     raw = read_yaml_mapping(path, "reproduce config", ("demos", "experiments", "level"))
     if not isinstance(raw.get("experiments"), dict):
-        raise GridSpecError(f"{src}: field 'experiments': must be a mapping of experiment name -> {{base, grid}}")
+        raise ExperimentError(f"{src}: field 'experiments': must be a mapping of experiment name -> {{base, grid}}")
     experiments = []
     for name, body in raw["experiments"].items():
         where = f"{src}: field 'experiments.{name}'"
-        if name not in EXPERIMENTS:
-            raise GridSpecError(f"{where}: unknown experiment (known: {', '.join(EXPERIMENTS)})")
-        if not isinstance(body, dict) or set(body) - {"base", "grid"}:
-            raise GridSpecError(f"{where}: must be a mapping with 'base' and 'grid', got {body!r}")
-        grid = body.get("grid")
-        if not isinstance(grid, dict) or len(grid) != 1:
-            raise GridSpecError(f"{where}.grid: must map exactly one axis to its values, got {grid!r}")
+        grid = body.get("grid") if isinstance(body, dict) else None
+        if not isinstance(grid, dict) or len(grid) != 1 or set(body) - {"base", "grid"}:
+            raise ExperimentError(f"{where}: must be a mapping with 'base' and a 'grid' of exactly one axis, got "
+                                  f"{body!r}")
         (axis, values), = grid.items()
-        if not isinstance(values, list) or not values:
-            raise GridSpecError(f"{where}.grid.{axis}: {values!r} must be a non-empty list")
-        experiments.append(Experiment(name=name, base=dict(body.get("base") or {}), axis=axis, values=tuple(values)))
-    return ReproduceConfig(experiments=tuple(experiments), level=raw.get("level", "medium"),
-                           demos=demos if demos is not None else raw.get("demos"), source=src)
+        experiments.append(Experiment.from_dict({"name": name, "base": dict(body.get("base") or {}), "axis": axis,
+                                                 "values": values}, where))
+    return ReproduceConfig.from_dict({"experiments": experiments, "level": raw.get("level", "medium"),
+                                      "demos": demos if demos is not None else raw.get("demos"), "source": src}, src)
 
 
 def reproduce(
@@ -121,8 +121,8 @@ def reproduce(
 ) -> dict[str, Any]:
     """Run every experiment of `config` over `seeds` seeds on `data`; write the tables, figures and comparison."""
     from evaluation.report_page import ReportPage, write_report_page
-    from experiments.reproduce_plots import plot_fig4, plot_fig5, plot_fig6, plot_tradeoff
-    from experiments.reproduce_report import table1_lines, write_paper_comparison, write_table1
+    from experiments.reproduce.plots import plot_fig4, plot_fig5, plot_fig6, plot_tradeoff
+    from experiments.reproduce.report import table1_lines, write_paper_comparison, write_table1
 
     if seeds < 1:
         raise ValueError(f"seeds: {seeds} must be >= 1")
@@ -147,9 +147,8 @@ def reproduce(
     }
     runs = tradeoff_runs(per_exp, outcome.results)
     if runs:
-        from experiments.grid_trial import first_demos
-        from experiments.reproduce_tradeoff import tradeoff
-        from experiments.train_run import load_dataset
+        from experiments.reproduce.tradeoff import tradeoff
+        from experiments.run.sources import first_demos, load_dataset
 
         summary["tradeoff"] = tradeoff(runs, first_demos(load_dataset(data), config.demos))
         plot_tradeoff(out / "tradeoff.png", summary["tradeoff"])
@@ -210,7 +209,7 @@ def aggregate_seeds(results: list[dict[str, Any]]) -> dict[str, Any]:
     for label in classes:
         figs = [r["summary"]["per_class"][label] for r in results]
         points = {}
-        for point in [*(f"S{k}" for k in CHECKPOINTS), "final"]:
+        for point in [*(f"S{k}" for k in MILESTONES), "final"]:
             present = [f[point] for f in figs if f[point] is not None]
             if not present:
                 points[point] = None

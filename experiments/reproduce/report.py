@@ -12,7 +12,7 @@ import itertools
 from pathlib import Path
 from typing import Any
 
-from experiments.grid_metrics import CHECKPOINTS
+from experiments.run.outputs import MILESTONES
 from pepper_sim.atomic_io import write_text
 
 # Table I of the paper: dance, class-specific, after S5, S10, S15, S20 demonstrations.
@@ -36,7 +36,7 @@ METHOD_NOTES = (
     "The intervals are the min/max of the 20 training demonstrations of each class, widened by 0/15/25 % of "
     "their width on each side (our reading of section V-B).",
     "The learner's unpublished hyperparameters (learning rate, KL weight, widths) were chosen by measurement "
-    "on this data (see the learner section of the README); the paper's are unknown.",
+    "on this data (see vae/README.md); the paper's are unknown.",
     "Fig. 4-6 values are not printed in the paper; the comparison checks what its text says about them.",
 )
 
@@ -48,8 +48,8 @@ def write_table1(path: Path, table1: dict[str, Any], level: str) -> Path:
 
 def table1_lines(table1: dict[str, Any], level: str, *, with_paper: bool) -> list[str]:
     """Table I's markdown rows; with the paper's value in brackets after each of ours when `with_paper`."""
-    lines = ["| Batch size | Metric | " + " | ".join(f"S{k}" for k in CHECKPOINTS) + " |",
-             "|---|---|" + "---|" * len(CHECKPOINTS)]
+    lines = ["| Batch size | Metric | " + " | ".join(f"S{k}" for k in MILESTONES) + " |",
+             "|---|---|" + "---|" * len(MILESTONES)]
     for batch, agg in table1["values"].items():
         points = agg["classes"]["dance"]["points"]
         paper = PAPER_TABLE1.get(batch) if with_paper else None
@@ -57,7 +57,7 @@ def table1_lines(table1: dict[str, Any], level: str, *, with_paper: bool) -> lis
                               ("diversity", "Diversity (not in the paper)")):
             cells = [_pm(_point(points, k, metric, level))
                      + (f" ({paper[metric][i]:.2f})" if paper and metric in paper else "")
-                     for i, k in enumerate(CHECKPOINTS)]
+                     for i, k in enumerate(MILESTONES)]
             lines.append(f"| {batch} | {title} | " + " | ".join(cells) + " |")
     if with_paper:
         lines.append("| 1 | Robustness, the paper's code run here | "
@@ -119,7 +119,7 @@ def _fig4_optimizer_section(fig: dict[str, Any], level: str, claims: list) -> li
     start = len(claims)
     adam, belief, sgd = (fig["values"].get(o, {}).get("classes", {}).get("dance") for o in ("adam", "adabelief", "sgd"))
     pairs = [(_mean(adam, f"S{k}", "robustness", level), _mean(belief, f"S{k}", "robustness", level))
-             for k in CHECKPOINTS] if adam and belief else []
+             for k in MILESTONES] if adam and belief else []
     pairs = [(a, b) for a, b in pairs if a is not None and b is not None]
     if pairs:
         wins = sum(a >= b - 1e-9 for a, b in pairs)
@@ -164,7 +164,7 @@ def _fig5_section(fig: dict[str, Any], level: str, claims: list) -> list[str]:
         cls = agg["classes"][label]
         reach[label] = first_reaching(cls["curve"], "easy", FULL)
         medium = first_reaching(cls["curve"], "medium", HIGH)
-        cells = [_pm(_point(cls["points"], k, "robustness", level)) for k in CHECKPOINTS]
+        cells = [_pm(_point(cls["points"], k, "robustness", level)) for k in MILESTONES]
         final = cls["points"].get("final") or {}
         lines.append(f"| {label} | " + " | ".join(cells) + f" | {_opt(reach[label])} | {_opt(medium)} | "
                      f"{_pm(final.get('test_loss'))} | {_pm(final.get('diversity'))} |")
@@ -259,11 +259,11 @@ def robustness_across_next(agg: dict[str, Any], level: str) -> tuple[float, floa
 
 
 def _checkpoint_table(fig: dict[str, Any], title: str, label: str, level: str) -> list[str]:
-    lines = [f"| {title} | " + " | ".join(f"S{k}" for k in CHECKPOINTS) + " | final diversity |",
-             "|---|" + "---|" * (len(CHECKPOINTS) + 1)]
+    lines = [f"| {title} | " + " | ".join(f"S{k}" for k in MILESTONES) + " | final diversity |",
+             "|---|" + "---|" * (len(MILESTONES) + 1)]
     for value, agg in fig["values"].items():
         points = agg["classes"][label]["points"]
-        cells = [_pm(_point(points, k, "robustness", level)) for k in CHECKPOINTS]
+        cells = [_pm(_point(points, k, "robustness", level)) for k in MILESTONES]
         div = (points.get("final") or {}).get("diversity")
         lines.append(f"| {value} | " + " | ".join(cells) + f" | {_pm(div)} |")
     return lines

@@ -1,17 +1,18 @@
-"""Where the teaching loop's demonstrations and its judge come from.
+"""Where a run's demonstrations and its judge come from.
 
 Two sources, one interface (`DemoSource`: `count`, `demo`, `judge_motions`, `clip`, `describe`):
 
-- **recorded** (`--data DIR|motions.npz`): the training split of each class, in file order, is the
-  stream of demonstrations; the judge's intervals are fit on that training split (the paper) and
-  class success / test loss use the test split.
+- **recorded** (`--data DIR|motions.npz`): the training split of each class is the stream of
+  demonstrations, in file order or (train runs) shuffled within each class by the seed; the judge's
+  intervals are fit on that training split (the paper) and class success / test loss use the test split.
 - **synthetic** (the default): the built-in demonstrator performs each demonstration, seeded by
   (run seed, class, demonstration index), so a resumed run sees exactly the demonstrations an
   uninterrupted one would. The judge is a separate seeded batch of synthetic demonstrations made
   up front (``reference_demos`` per class for the intervals, ``heldout_demos`` for class success),
-  saved as ``RUN/judge_demos.npz`` and read back on resume. The demonstrator is calibrated so that
-  these intervals agree with the real dataset's (see its README section); a fresh laptop needs no
-  shared data, and a run's judge never depends on whether the shared data happens to be present.
+  saved as ``RUN/judge_demos.npz`` and read back on resume. Both are kept in `experiments.run.cache`, so a
+  second run with the same seed renders nothing it rendered before. The demonstrator is calibrated so that
+  these intervals agree with the real dataset's (pepper_sim/README.md, Synthetic demonstrator); a fresh laptop
+  needs no shared data, and a run's judge never depends on whether the shared data happens to be present.
 """
 
 from __future__ import annotations
@@ -21,17 +22,12 @@ from typing import Protocol
 
 import numpy as np
 
-from experiments.teach_config import TeachConfigError
+from experiments.errors import ExperimentError
+from experiments.run.cache import cached_motions
+from experiments.run.config import JUDGE_TAG, STREAM_TAG, RunConfig, derive_seed
 from pepper_sim.motion_file import MotionFileError, Motions, read_motions, write_motions
 
 JUDGE_FILE = "judge_demos.npz"
-# Tags that keep the seeds of the different random streams of a run apart.
-STREAM_TAG, JUDGE_TAG, VIDEO_TAG, EVAL_TAG = 1, 2, 3, 4
-
-
-def derive_seed(seed: int, *keys: int) -> int:
-    """A 32-bit seed for one (run seed, keys...) stream; stable across numpy versions."""
-    return int(np.random.SeedSequence([seed, *keys]).generate_state(1)[0])
 
 
 class DemoSource(Protocol):
@@ -67,27 +63,52 @@ def check_judge_motions(motions: Motions, classes: tuple[str, ...]) -> Motions:
     return motions
 
 
+def load_dataset(path: str | Path) -> Motions:
+    """An ICDL 2022 folder or a motion file; it must have a ``split`` with train and test sequences."""
+    from pepper_sim.importers import load_motions
+
+    motions = load_motions(path)
+    if motions.split is None:
+        raise MotionFileError(f"{path}: field 'split' is absent (train/test split needed)")
+    return motions
+
+
+def first_demos(motions: Motions, demos: int | None) -> Motions:
+    """Keep the first ``demos`` training demonstrations of each class (file order) and the whole test split."""
+    if demos is None:
+        return motions
+    keep = np.zeros(len(motions), dtype=bool)
+    for label in motions.classes:
+        train = np.flatnonzero((motions.labels == label) & (motions.split == "train"))
+        keep[train[:demos]] = True
+    keep |= motions.split == "test"
+    return motions.select(keep)
+
+
 class RecordedDemos:
     """Real demonstrations from an ICDL 2022 folder or a motion file with a train/test split."""
 
-    def __init__(self, data: str | Path, classes: tuple[str, ...]) -> None:
-        from pepper_sim.importers import load_motions
-
-        motions = load_motions(data)
+    def __init__(self, data: str | Path, classes: tuple[str, ...], demos: int | None = None,
+                 order_seed: int | None = None) -> None:
+        motions = first_demos(load_dataset(data), demos)
         if not np.isin(classes, motions.labels).all():
             missing = [c for c in classes if c not in motions.classes]
             raise MotionFileError(f"{motions.source}: field 'labels': no class {missing[0]!r} "
                                   f"(the data holds {motions.classes})")
         self._motions = check_judge_motions(motions.select(np.isin(motions.labels, classes)), classes)
         self._train = {label: motions.where(label=label, split="train") for label in classes}
+        # file order, or each class shuffled in curriculum order by one generator (as `vae.data.DemoStream` does)
+        rng = None if order_seed is None else np.random.default_rng(order_seed)
+        self._order = {label: np.arange(len(m)) if rng is None else rng.permutation(np.arange(len(m)))
+                       for label, m in self._train.items()}
 
     def count(self, label: str) -> int | None:
         """Training demonstrations of the class."""
         return len(self._train[label])
 
     def demo(self, label: str, index: int) -> Motions:
-        """The class's index-th training demonstration, in file order."""
-        return self._train[label].select([index])
+        """The class's index-th training demonstration in the stream's order."""
+        return self._train[label].select([int(self._order[label][index])])
 
     def judge_motions(self) -> Motions:
         """The data itself: its own split."""
@@ -100,9 +121,9 @@ class RecordedDemos:
 
     def clip(self, label: str) -> list[np.ndarray]:
         """A stick figure of the first training demonstration, drawn from its planar angles."""
-        from experiments.teach_video import stick_figure_clip
+        from experiments.run.video import stick_figure_clip
 
-        first = self._train[label].select([0])
+        first = self.demo(label, 0)
         n = int(first.lengths[0])
         return stick_figure_clip(first.sequence(0), None if first.arm_up is None else first.arm_up[0, :n])
 
@@ -123,7 +144,7 @@ class SyntheticDemos:
         self._demonstrator = Demonstrator(seed=self._stream_seed)
         missing = [c for c in classes if c not in self._demonstrator.classes]
         if missing:
-            raise TeachConfigError(f"field 'classes': the synthetic demonstrator has no class {missing[0]!r} "
+            raise ExperimentError(f"field 'classes': the synthetic demonstrator has no class {missing[0]!r} "
                              f"(it performs {self._demonstrator.classes})")
 
     def count(self, label: str) -> int | None:
@@ -140,17 +161,24 @@ class SyntheticDemos:
         """Demonstration ``index`` of the class for the run's stream seed (independent of all others)."""
         from pepper_sim.demonstrator import takes_to_motions
 
-        return takes_to_motions(label, self._takes(label, self._stream_seed, range(index, index + 1)))
+        return cached_motions("demos", {"seed": self._stream_seed, "label": label, "index": index},
+                              lambda: takes_to_motions(label, self._takes(label, self._stream_seed,
+                                                                          range(index, index + 1))))
 
-    def judge_motions(self) -> Motions:
-        """Read RUN/judge_demos.npz, or perform the seeded reference and held-out batches and write it."""
+    def _judge_batch(self) -> Motions:
         from pepper_sim.demonstrator import takes_to_motions
 
+        split = ["train"] * self._reference + ["test"] * self._heldout
+        return Motions.concatenate([takes_to_motions(label, self._takes(label, self._judge_seed, range(len(split))),
+                                                     split) for label in self._classes])
+
+    def judge_motions(self) -> Motions:
+        """Read RUN/judge_demos.npz, or perform the seeded reference and held-out batches (or read them from the
+        cache) and write it."""
         if not self._judge_path.is_file():
-            split = ["train"] * self._reference + ["test"] * self._heldout
-            parts = [takes_to_motions(label, self._takes(label, self._judge_seed, range(len(split))), split)
-                     for label in self._classes]
-            write_motions(self._judge_path, Motions.concatenate(parts))
+            key = {"seed": self._judge_seed, "classes": list(self._classes), "reference": self._reference,
+                   "heldout": self._heldout}
+            write_motions(self._judge_path, cached_motions("judge", key, self._judge_batch))
         return check_judge_motions(read_motions(self._judge_path), self._classes)
 
     def describe(self) -> str:
@@ -166,9 +194,8 @@ class SyntheticDemos:
         return draw_detections(take.frames, take.keypoints)
 
 
-def make_source(data: str | None, seed: int, classes: tuple[str, ...], reference_demos: int, heldout_demos: int,
-                run_dir: Path) -> DemoSource:
-    """Recorded demonstrations when `data` is given, else the synthetic demonstrator."""
-    if data is not None:
-        return RecordedDemos(data, classes)
-    return SyntheticDemos(seed, classes, reference_demos, heldout_demos, run_dir)
+def make_source(cfg: RunConfig, run_dir: Path) -> DemoSource:
+    """Recorded demonstrations when ``cfg.data`` is given, else the synthetic demonstrator."""
+    if cfg.data is not None:
+        return RecordedDemos(cfg.data, cfg.classes, cfg.demos, cfg.seed if cfg.protocol == "train" else None)
+    return SyntheticDemos(cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)

@@ -1,37 +1,65 @@
-"""A train run's learning curve -> the figures a grid trial is judged by (S5/S10/S15/S20, final, forgetting).
+"""One grid trial: a train run in the session loop (`experiments.run.session`), summarised for the results table.
 
-Curve rows are the learning-curve format of `evaluation.forgetting`: one per presented demonstration, with
-``class``, ``demos_seen``, ``robustness`` {label: {difficult, medium, easy}}, ``diversity``, ``coverage``,
-``top_share``, ``novelty``, ``class_success`` and ``test_loss`` {label: float}. "S_k of class c" is the state after
-the k-th demonstration of c: the last row of c with ``demos_seen <= k`` (None when c never got k demonstrations).
+`run_trial` runs in a worker process (local pool) or a Ray trial; it takes and returns JSON-ready
+dicts only, so it crosses process and machine boundaries unchanged. The run's own outputs (report.json,
+checkpoints) go to the payload's `run_dir`, and a killed attempt is resumed there; per-trial plots are
+skipped (the grid's tables replace them).
+
+The summary holds per class the figures at each S_k (`experiments.run.outputs.row_at`) and at the end,
+and the class means the results table shows.
 """
 
 from __future__ import annotations
 
 import math
+import time
+from pathlib import Path
 from typing import Any
 
 from evaluation.forgetting import forgetting
 from evaluation.intervals import LEVELS
+from experiments.run.outputs import MILESTONES, row_at
 
-CHECKPOINTS = (5, 10, 15, 20)
 SAMPLE_FIGURES = ("diversity", "coverage", "top_share", "novelty")  # how the samples spread (evaluation.coverage)
 
 
-def row_at(curve: list[dict[str, Any]], label: str, k: int) -> dict[str, Any] | None:
-    """The curve row that holds class `label`'s state after its k-th demonstration, or None."""
-    rows = [r for r in curve if r["class"] == label]
-    if not rows or max(int(r["demos_seen"]) for r in rows) < k:
-        return None
-    before = [r for r in rows if int(r["demos_seen"]) <= k]
-    return before[-1] if before else None
+def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
+    """Train with `payload["params"]` on `payload["data"]` into `payload["run_dir"]`; return the trial's result."""
+    import torch
+
+    from experiments.run.config import RunConfig
+    from experiments.run.session import resume_run, start_run
+    from experiments.run.state import CONFIG_FILE
+
+    torch.set_num_threads(1)
+    params = payload["params"]
+    t0 = time.perf_counter()
+    run_dir = Path(payload["run_dir"])
+    if (run_dir / CONFIG_FILE).is_file():  # what a killed earlier attempt of this trial left
+        report = resume_run(run_dir, progress=False)
+    else:
+        cfg = RunConfig(protocol="train", data=str(payload["data"]), demos=params["demos"],
+                        classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
+                        learner={s: params[s] for s in ("model", "train", "replay") if params[s]},
+                        n_executed=0, videos=False, plots=False)
+        report = start_run(cfg, run_dir, progress=False)
+    curve = report["curve"]
+    return {
+        "trial_id": payload["trial_id"],
+        "params": params,
+        "data": payload["data"],
+        "summary": summarize_curve(curve, params["classes"], payload["level"]),
+        "curve": curve,
+        "time_s": round(time.perf_counter() - t0, 3),
+        "run_dir": payload["run_dir"],
+    }
 
 
 def class_figures(curve: list[dict[str, Any]], label: str) -> dict[str, Any]:
     """Per-class figures: robustness (3 levels), class success, diversity, coverage, top share, novelty, test loss at
     each S_k and at the end."""
     out: dict[str, Any] = {}
-    for k in CHECKPOINTS:
+    for k in MILESTONES:
         row = row_at(curve, label, k)
         out[f"S{k}"] = None if row is None else _figures(row, label)
     out["final"] = _figures(curve[-1], label) if label in curve[-1]["robustness"] else None
@@ -47,7 +75,7 @@ def summarize_curve(curve: list[dict[str, Any]], classes: list[str], level: str)
     per_class = {c: class_figures(curve, c) for c in classes}
     table: dict[str, float | None] = {}
     for name, lv in (("robustness", level), ("class_success", None), ("diversity", None)):
-        for k in CHECKPOINTS:
+        for k in MILESTONES:
             table[f"{name}_S{k}"] = _mean([_get(per_class[c][f"S{k}"], name, lv) for c in classes])
     for lv in LEVELS:
         table[f"final_robustness_{lv}"] = _mean([_get(per_class[c]["final"], "robustness", lv) for c in classes])

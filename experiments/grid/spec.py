@@ -25,35 +25,26 @@ import itertools
 import json
 import math
 import os
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from evaluation.intervals import LEVELS
-from experiments.config_io import _Loader as YamlLoader  # the learner YAML's loader: reads 1e-3 as a float
-from pepper_sim.bounded_read import read_bounded_text
-from pepper_sim.labels import LABEL_RULE, is_label
+from experiments.config_io import SECTIONS, read_yaml
+from experiments.errors import ExperimentError
+from experiments.run.config import labels_rule
 from pepper_sim.shared_data import icdl2022_dir
-from vae.config import STRATEGIES, ModelConfig, StrategyConfig, TrainConfig
-from vae.strategies import (
-    CLASS_SPECIFIC_LATENT,
-    CLASS_SPECIFIC_REPETITIONS,
-    MULTI_CLASS_LATENT,
-    MULTI_CLASS_REPETITIONS,
-)
+from vae.config import STRATEGIES, resolve
+from vae.validation import Rule, Validated, checked, choice, integer, optional
 
-# Spec section -> the learner's config dataclass. `replay` is what a learner YAML calls `strategy`
-# (`experiments.config_io`); here `strategy` names the strategy itself.
-SECTIONS = {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}
+# Spec sections are the learner YAML's (`experiments.config_io.SECTIONS`); `strategy` names the strategy itself.
 TOP_KEYS = ("strategy", "classes", "demos")
 MAX_TRIALS = 100_000  # the paper's full grid is 10368
+# The data's own class order (the ICDL folder's), the order of the paper's learning-curve figures; a teaching run
+# uses the order the paper names them in (`experiments.run.config.DEFAULT_CLASSES`).
 DEFAULT_CLASSES = ("dance", "fly", "wave")
 
-
-class GridSpecError(ValueError):
-    """A grid spec is malformed; the message names the file, the field and the value."""
 
 
 @dataclass(frozen=True)
@@ -72,39 +63,70 @@ class Trial:
         return _digest({k: v for k, v in self.params.items() if k != "seed"})
 
 
+def _seeds(value: Any) -> bool:
+    return (isinstance(value, tuple | list) and len(value) > 0 and len(set(value)) == len(value)
+            and all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value))
+
+
+def _settings(value: Any) -> bool:
+    """Base settings: top keys and sections (mappings of fields); the values are checked per trial."""
+    if not isinstance(value, dict):
+        return False
+    for key, item in value.items():
+        if key not in (*TOP_KEYS, *SECTIONS) or (key in SECTIONS and not isinstance(item, dict)):
+            raise ExperimentError(f"GridSpec.base: {key}: {item!r} is invalid (keys: {[*TOP_KEYS, *SECTIONS]}, "
+                                  "sections mappings of fields)")
+    return True
+
+
+def _axes(value: Any) -> bool:
+    """Axes: mappings of an axis key to a non-empty list of values."""
+    if not isinstance(value, tuple | list):
+        return False
+    for i, axes in enumerate(value):
+        where = f"GridSpec.grid[{i}]"
+        if not isinstance(axes, dict):
+            raise ExperimentError(f"{where}: {axes!r} is invalid (must be a mapping of key -> list of values)")
+        for key, values in axes.items():
+            if not isinstance(values, list) or not values:
+                raise ExperimentError(f"{where}.{key}: {values!r} is invalid (must be a non-empty list of values)")
+            _split_key(key, where)
+    return True
+
+
 @dataclass(frozen=True)
-class GridSpec:
+class TrialSettings(Validated):
+    """What one trial runs besides its seed and learner sections."""
+
+    error = ExperimentError
+
+    # The incremental strategy: class-specific by default, the learner of the paper's hyperparameter search (Table I,
+    # Fig. 4-5); a teaching run defaults to replay-continuous, its best learner of a whole curriculum.
+    strategy: str = checked("class-specific", choice(*STRATEGIES))
+    # The curriculum (the data's own order by default: `DEFAULT_CLASSES`).
+    classes: tuple[str, ...] = checked(DEFAULT_CLASSES, labels_rule())
+    # Training demonstrations per class (None: all of the data's).
+    demos: int | None = checked(None, optional(integer(1)))
+
+
+@dataclass(frozen=True)
+class GridSpec(Validated):
     """A validated grid: fixed base settings, axes to vary, seeds, and the ranking level."""
 
+    error = ExperimentError
+
     # Dataset every trial trains and evaluates on (ICDL folder or motion file with a split).
-    data: Path
+    data: Path = checked(None, Rule(lambda v: isinstance(v, Path), "must be a path"))
     # Robustness level ("difficult", "medium", "easy") that ranks configs for the best-per-strategy table.
-    level: str = "medium"
+    level: str = checked("medium", choice(*LEVELS))
     # Seeds; every config runs once per seed.
-    seeds: tuple[int, ...] = (0,)
+    seeds: tuple[int, ...] = checked((0,), Rule(_seeds, "must be distinct non-negative integers", tuple))
     # Settings shared by all trials: strategy, classes, demos and the config sections.
-    base: dict[str, Any] = field(default_factory=dict)
+    base: Mapping[str, Any] = checked(None, Rule(_settings, "must be a mapping"), factory=dict)
     # Axes: a list of {key: [values]} mappings; each is a cartesian product, the grid is their union.
-    grid: tuple[dict[str, list[Any]], ...] = ()
+    grid: tuple[dict[str, list[Any]], ...] = checked((), Rule(_axes, "must be a list of mappings", tuple))
     # Where the spec came from (for error messages).
     source: str = "<memory>"
-
-    def __post_init__(self) -> None:
-        if self.level not in LEVELS:
-            raise GridSpecError(f"{self.source}: field 'level': {self.level!r} is not one of {sorted(LEVELS)}")
-        if not self.seeds or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in self.seeds):
-            raise GridSpecError(f"{self.source}: field 'seeds': {list(self.seeds)!r} must be non-negative integers")
-        if len(set(self.seeds)) != len(self.seeds):
-            raise GridSpecError(f"{self.source}: field 'seeds': {list(self.seeds)!r} has duplicates")
-        _check_settings(self.base, f"{self.source}: field 'base'")
-        for i, axes in enumerate(self.grid):
-            where = f"{self.source}: field 'grid[{i}]'"
-            if not isinstance(axes, dict):
-                raise GridSpecError(f"{where}: must be a mapping of key -> list of values, got {axes!r}")
-            for key, values in axes.items():
-                if not isinstance(values, list) or not values:
-                    raise GridSpecError(f"{where}.{key}: {values!r} must be a non-empty list of values")
-                _split_key(key, where)
 
     def size(self) -> int:
         """How many (config, seed) points the grid spells out, counted without expanding it."""
@@ -113,7 +135,8 @@ class GridSpec:
     def trials(self) -> list[Trial]:
         """Every (config, seed) of the grid once, in spec order; configs are built and validated here."""
         if self.size() > MAX_TRIALS:
-            raise GridSpecError(f"{self.source}: field 'grid': {self.size()} trials exceed the maximum of {MAX_TRIALS}")
+            raise ExperimentError(f"{self.source}: field 'grid': {self.size()} trials exceed the maximum of "
+                                  f"{MAX_TRIALS}")
         seen: dict[str, Trial] = {}
         for i, axes in enumerate(self.grid or ({},)):
             keys = list(axes)
@@ -133,38 +156,23 @@ def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | 
     src = str(path)
     raw = read_yaml_mapping(path, "grid spec", ("base", "data", "grid", "level", "seeds"))
     grid = raw.get("grid") or []
-    if isinstance(grid, dict):
-        grid = [grid]
-    if not isinstance(grid, list):
-        raise GridSpecError(f"{src}: field 'grid': must be a mapping or a list of mappings, got {grid!r}")
-    base = raw.get("base") or {}
-    if not isinstance(base, dict):
-        raise GridSpecError(f"{src}: field 'base': must be a mapping, got {base!r}")
-    seeds = raw.get("seeds", [0])
-    if not isinstance(seeds, list):
-        raise GridSpecError(f"{src}: field 'seeds': must be a list of integers, got {seeds!r}")
-    return GridSpec(
-        data=resolve_data(data, Path.cwd(), "--data") if data is not None else resolve_data(raw.get("data"),
-                                                                                             path.parent, src),
-        level=raw.get("level", "medium"),
-        seeds=tuple(seeds),
-        base=base,
-        grid=tuple(grid),
-        source=src,
-    )
+    fields = {**raw, "grid": [grid] if isinstance(grid, dict) else grid, "base": raw.get("base") or {},
+              "data": resolve_data(data, Path.cwd(), "--data") if data is not None
+              else resolve_data(raw.get("data"), path.parent, src), "source": src}
+    try:
+        return GridSpec.from_dict(fields, src)
+    except ExperimentError as exc:
+        raise ExperimentError(str(exc) if src in str(exc) else f"{src}: {exc}") from None
 
 
 def read_yaml_mapping(path: Path, what: str, known: tuple[str, ...]) -> dict[str, Any]:
     """A YAML file's top-level mapping (1e-3 read as a float); missing file, bad YAML or unknown keys raise."""
-    try:
-        raw = yaml.load(read_bounded_text(path, what=what), Loader=YamlLoader)
-    except (yaml.YAMLError, RecursionError) as exc:
-        raise GridSpecError(f"{path}: not valid YAML ({exc})") from None
+    raw = read_yaml(path, what)
     if not isinstance(raw, dict):
-        raise GridSpecError(f"{path}: top level must be a mapping, got {type(raw).__name__}")
+        raise ExperimentError(f"{path}: top level must be a mapping, got {type(raw).__name__}")
     unknown = sorted(set(raw) - set(known))
     if unknown:
-        raise GridSpecError(f"{path}: unknown field {unknown[0]!r} (known: {', '.join(known)})")
+        raise ExperimentError(f"{path}: unknown field {unknown[0]!r} (known: {', '.join(known)})")
     return raw
 
 
@@ -177,7 +185,7 @@ def resolve_data(value: Any, relative_to: Path, source: str) -> Path:
                                     "(set PEPPER_IMITATION_SHARED or give --data)")
         return found
     if not isinstance(value, str | os.PathLike):
-        raise GridSpecError(f"{source}: field 'data': {value!r} must be a path")
+        raise ExperimentError(f"{source}: field 'data': {value!r} must be a path")
     path = (relative_to / Path(value)).resolve()
     if not path.exists():
         raise FileNotFoundError(f"{source}: field 'data': {str(path)!r} does not exist")
@@ -185,57 +193,31 @@ def resolve_data(value: Any, relative_to: Path, source: str) -> Path:
 
 
 def resolve_params(settings: dict[str, Any], seed: int, where: str) -> dict[str, Any]:
-    """Complete one trial's parameters and validate them by building the learner's config dataclasses."""
-    strategy = settings.get("strategy", "class-specific")
-    if strategy not in STRATEGIES:
-        raise GridSpecError(f"{where}: field 'strategy': {strategy!r} is not one of {STRATEGIES}")
-    classes = settings.get("classes", list(DEFAULT_CLASSES))
-    if not isinstance(classes, list) or not classes or not all(is_label(c) for c in classes):
-        raise GridSpecError(f"{where}: field 'classes': {classes!r} must be a non-empty list of labels "
-                            f"(ASCII {LABEL_RULE})")
-    demos = settings.get("demos")
-    if demos is not None and (not isinstance(demos, int) or isinstance(demos, bool) or demos < 1):
-        raise GridSpecError(f"{where}: field 'demos': {demos!r} must be null or an integer >= 1")
-    params: dict[str, Any] = {"strategy": strategy, "classes": list(classes), "demos": demos, "seed": seed}
-    implied = strategy_defaults(strategy)
-    for section, cls in SECTIONS.items():
-        full = cls.from_dict(dict(settings.get(section) or {}), source=f"{where}: section '{section}'").to_dict()
-        for name, value in implied.get(section, {}).items():
-            full[name] = value if full[name] is None else full[name]
+    """Complete one trial's parameters and validate them: the trial settings and the learner's configs as the
+    strategy runs them (`vae.config.resolve`), each section holding the fields that differ from the learner's
+    defaults, so that a spelled-out default and an unset one are the same trial."""
+    top = TrialSettings.from_dict({k: v for k, v in settings.items() if k in TOP_KEYS}, where)
+    configs = {name: cls.from_dict(dict(settings.get(name) or {}), source=f"{where}: section '{name}'")
+               for name, cls in SECTIONS.items()}
+    resolved = dict(zip(SECTIONS, resolve(top.strategy, configs["model"], configs["train"], configs["replay"]),
+                        strict=True))
+    params: dict[str, Any] = {"strategy": top.strategy, "classes": list(top.classes), "demos": top.demos,
+                              "seed": seed}
+    for name, cls in SECTIONS.items():
         defaults = cls().to_dict()
-        params[section] = {k: v for k, v in sorted(full.items()) if v != defaults[k]}
-    return params
-
-
-def strategy_defaults(strategy: str) -> dict[str, dict[str, int]]:
-    """The values the learner gives unset (None) fields for `strategy`: the paper's latent size and repetitions.
-
-    Trial parameters spell them out, so a trial that leaves them unset and one that gives the same values
-    explicitly are the same trial (one id, run once).
-    """
-    if strategy == "class-specific":
-        return {"model": {"latent_dim": CLASS_SPECIFIC_LATENT}, "train": {"repetitions": CLASS_SPECIFIC_REPETITIONS}}
-    return {"model": {"latent_dim": MULTI_CLASS_LATENT}, "train": {"repetitions": MULTI_CLASS_REPETITIONS}}
-
-
-def _check_settings(settings: dict[str, Any], where: str) -> None:
-    for key, value in settings.items():
-        if key in SECTIONS:
-            if not isinstance(value, dict):
-                raise GridSpecError(f"{where}.{key}: must be a mapping of fields, got {value!r}")
-        elif key not in TOP_KEYS:
-            raise GridSpecError(f"{where}: unknown key {key!r} (known: {[*TOP_KEYS, *SECTIONS]})")
+        params[name] = {k: v for k, v in sorted(resolved[name].to_dict().items()) if v != defaults[k]}
+    return json.loads(json.dumps(params))  # JSON-ready as stored (tuples as lists)
 
 
 def _split_key(key: Any, where: str) -> tuple[str | None, str]:
     """`"model.latent_dim"` -> ("model", "latent_dim"); `"strategy"` -> (None, "strategy")."""
     if not isinstance(key, str):
-        raise GridSpecError(f"{where}: axis key {key!r} must be a string")
+        raise ExperimentError(f"{where}: axis key {key!r} must be a string")
     if key in TOP_KEYS:
         return None, key
     section, _, name = key.partition(".")
     if section not in SECTIONS or not name:
-        raise GridSpecError(f"{where}: axis key {key!r} must be one of {TOP_KEYS} or SECTION.FIELD with SECTION "
+        raise ExperimentError(f"{where}: axis key {key!r} must be one of {TOP_KEYS} or SECTION.FIELD with SECTION "
                             f"in {list(SECTIONS)}")
     return section, name
 

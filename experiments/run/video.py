@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 
-from experiments.teach_sources import VIDEO_TAG, derive_seed
-from pepper_sim.atomic_io import path_inside
+from experiments.run.config import VIDEO_TAG, RunConfig, derive_seed
+from experiments.run.state import MotorRange
 from pepper_sim.render import draw_caption
+from pepper_sim.simulator import PepperSimulator
 
 PANELS = ("demonstration (mirrored)", "robot: its reconstruction", "robot: a new sample")
-
-if TYPE_CHECKING:
-    from experiments.teach import TeachSession
-    from experiments.teach_state import MotorRange
 
 # Stick figure of a recorded demonstration (pixels on a 320 x 240 canvas, image y down).
 _CANVAS = (240, 320)
@@ -87,42 +85,63 @@ def side_by_side(clips: list[list[np.ndarray]], width: int, height: int, caption
             for i in range(max(len(c) for c in clips))]
 
 
-def _performed(session: TeachSession, planar: np.ndarray, label: str, motors: MotorRange) -> list[np.ndarray]:
-    """The robot performing ``planar`` (retargeted, through the safety layer), from its first frame on."""
+def _performed(sim: PepperSimulator, planar: np.ndarray, arm_up: np.ndarray, fps: float, cfg: RunConfig,
+               motors: MotorRange) -> list[np.ndarray]:
+    """The robot performing ``planar`` (retargeted, through the safety layer), from its first frame on; shadows
+    are left out (they would cost the software renderer more than the rest of the picture)."""
     from pepper_sim.execute import execute_planar
     from pepper_sim.render import iter_replay_frames
 
-    cfg = session.cfg
-    result = execute_planar(planar, session.judge.arm_up[label], fps=session.judge.fps, sim=session.sim,
-                            method=cfg.retarget)
+    result = execute_planar(planar, arm_up, fps=fps, sim=sim, method=cfg.retarget)
     motors.add(result.commanded_rad)
-    return list(iter_replay_frames(session.sim, result, "front", cfg.video_width, cfg.video_height,
-                                   start_s=result.lead_in_s))
+    return list(iter_replay_frames(sim, result, "front", cfg.video_width, cfg.video_height,
+                                   start_s=result.lead_in_s, shadows=False))
 
 
-def write_class_video(session: TeachSession, label: str, motors: MotorRange) -> dict[str, Any]:
-    """RUN/videos/<label>.mp4, three panels in step: the class's first demonstration | the robot performing the
-    final model's reconstruction of it | the robot performing a new sample of the class.
+def class_video_frames(cfg: RunConfig, label: str, learner: Any, first_demo: np.ndarray, clip: list[np.ndarray],
+                       arm_up: np.ndarray, fps: float, sim: PepperSimulator,
+                       motors: MotorRange) -> tuple[list[np.ndarray], dict[str, Any]]:
+    """The frames of RUN/videos/<label>.mp4 and its report entry: three panels in step, the class's first
+    demonstration ``first_demo`` (planar degrees; ``clip`` its camera frames) | the robot performing the learner's
+    reconstruction of it | the robot performing a new sample of the class.
 
     Both robot panels start at the action's first frame (the lead-in from home is left out), so frame i of every
     panel is time i / fps; their commands join ``motors``.
     """
-    from pepper_sim.render import write_video
     from vae.data import denormalize, normalize
 
-    cfg = session.cfg
-    first = session.source.demo(label, 0)
-    rx, rlengths = session.learner.reconstruct([normalize(first.sequence(0))], label)
-    reconstruction = _performed(session, denormalize(rx)[0, : int(rlengths[0])], label, motors)
-    x, lengths = session.learner.sample(label, 1, derive_seed(cfg.seed, VIDEO_TAG, cfg.classes.index(label)))
-    sample = _performed(session, denormalize(x)[0, : int(lengths[0])], label, motors)
+    rx, rlengths = learner.reconstruct([normalize(first_demo)], label)
+    reconstruction = _performed(sim, denormalize(rx)[0, : int(rlengths[0])], arm_up, fps, cfg, motors)
+    x, lengths = learner.sample(label, 1, derive_seed(cfg.seed, VIDEO_TAG, cfg.classes.index(label)))
+    sample = _performed(sim, denormalize(x)[0, : int(lengths[0])], arm_up, fps, cfg, motors)
     # Pepper imitates like a mirror (its left arm does what the person's right arm did). Seen from the camera in
     # front of the robot, that arm is on the image's right, while Pepper's camera saw the person's right arm on
     # the left: the demonstrator is shown mirrored so that both moving arms are on the same side.
-    demo = [np.ascontiguousarray(f[:, ::-1]) for f in session.source.clip(label)]
+    demo = [np.ascontiguousarray(f[:, ::-1]) for f in clip]
     frames = side_by_side([demo, reconstruction, sample], cfg.video_width, cfg.video_height, list(PANELS))
-    rel = f"videos/{label}.mp4"
-    write_video(path_inside(session.run_dir, rel), frames, fps=session.judge.fps)
-    return {"path": rel, "frames": len(frames), "demo_frames": len(demo), "reconstruction_frames": len(reconstruction),
-            "sample_frames": len(sample), "panels": list(PANELS), "width": len(PANELS) * cfg.video_width,
-            "height": cfg.video_height}
+    entry = {"path": f"videos/{label}.mp4", "frames": len(frames), "demo_frames": len(demo),
+             "reconstruction_frames": len(reconstruction), "sample_frames": len(sample), "panels": list(PANELS),
+             "width": len(PANELS) * cfg.video_width, "height": cfg.video_height}
+    return frames, entry
+
+
+def write_class_videos(run_dir: Path, cfg: RunConfig, learner: Any, source: Any, arm_up: dict[str, np.ndarray],
+                       fps: float, sim: PepperSimulator, motors: MotorRange) -> dict[str, dict[str, Any]]:
+    """RUN/videos/<label>.mp4 of every class (`class_video_frames`, demonstrations from ``source``); each is encoded
+    by a thread of its own while the next one is rendered. Returns the report entries per class."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from pepper_sim.atomic_io import path_inside
+    from pepper_sim.render import write_video
+
+    videos = {}
+    with ThreadPoolExecutor(max_workers=len(cfg.classes)) as pool:
+        jobs = []
+        for label in cfg.classes:
+            first = source.demo(label, 0)
+            frames, videos[label] = class_video_frames(cfg, label, learner, first.sequence(0), source.clip(label),
+                                                       arm_up[label], fps, sim, motors)
+            jobs.append(pool.submit(write_video, path_inside(run_dir, videos[label]["path"]), frames, fps))
+        for job in jobs:
+            job.result()
+    return videos

@@ -18,7 +18,7 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def backend_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The parsed backend options as keyword arguments of `experiments.grid.run_trials`."""
+    """The parsed backend options as keyword arguments of `experiments.grid.run.run_trials`."""
     if args.address is not None and args.backend != "ray":
         raise ValueError(f"--address {args.address!r} needs --backend ray")
     return {"backend": args.backend, "workers": args.workers, "address": args.address}

@@ -8,21 +8,21 @@ diversity against the training demonstrations.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from evaluation.diversity import diversity
 from evaluation.intervals import Intervals
-from experiments.grid_spec import Trial
+from experiments.grid.spec import Trial
+from experiments.run.state import learner_dir
 from pepper_sim.motion_file import Motions
 from vae.data import denormalize
 from vae.strategies import Strategy
 
 TEMPERATURES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0)
 TRADEOFF_LEVEL = "medium"
-N_SAMPLES = 100  # as the learner evaluation (`experiments.learner_eval.LearnerEvaluator`)
+N_SAMPLES = 100  # as the learner evaluation (`experiments.run.judge.LearnerEvaluator`)
 
 
 def tradeoff(runs: dict[str, list[tuple[Trial, dict[str, Any]]]], data: Motions,
@@ -37,7 +37,7 @@ def tradeoff(runs: dict[str, list[tuple[Trial, dict[str, Any]]]], data: Motions,
     for name, members in runs.items():
         points = {t: {"robustness": [], "diversity": []} for t in temperatures}
         for trial, result in members:
-            learner = Strategy.load(Path(result["run_dir"]) / "checkpoint")
+            learner = Strategy.load(learner_dir(result["run_dir"]))
             for label in trial.params["classes"]:
                 ref = reference[label]
                 for t in temperatures:

@@ -17,13 +17,11 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from experiments.grid_metrics import CHECKPOINTS, SAMPLE_FIGURES
-from experiments.grid_spec import SECTIONS, Trial
+from experiments.errors import ExperimentError
+from experiments.grid.spec import SECTIONS, Trial
+from experiments.grid.trial import SAMPLE_FIGURES
+from experiments.run.outputs import MILESTONES
 from pepper_sim.atomic_io import write_json, write_text
-
-
-class GridResultError(ValueError):
-    """A stored trial result is unreadable or belongs to other parameters; the message names the file."""
 
 
 def result_path(out: Path, trial_id: str) -> Path:
@@ -41,12 +39,12 @@ def load_finished(out: Path, trials: list[Trial], data: Path) -> dict[str, dict[
         try:
             result = json.loads(path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise GridResultError(f"{path}: not valid JSON ({exc}); delete it to rerun the trial") from None
+            raise ExperimentError(f"{path}: not valid JSON ({exc}); delete it to rerun the trial") from None
         if not isinstance(result, dict) or result.get("params") != trial.params:
-            raise GridResultError(f"{path}: field 'params' does not match trial {trial.trial_id}; "
+            raise ExperimentError(f"{path}: field 'params' does not match trial {trial.trial_id}; "
                                   "delete it to rerun the trial")
         if result.get("data") != str(data):
-            raise GridResultError(f"{path}: field 'data': {result.get('data')!r} is another dataset than "
+            raise ExperimentError(f"{path}: field 'data': {result.get('data')!r} is another dataset than "
                                   f"{str(data)!r}; use another output folder")
         done[trial.trial_id] = result
     return done
@@ -142,7 +140,7 @@ def format_best(best: dict[str, Any], level: str) -> str:
 
 
 def _figure_keys() -> list[str]:
-    keys = [f"{name}_S{k}" for name in ("robustness", "class_success", "diversity") for k in CHECKPOINTS]
+    keys = [f"{name}_S{k}" for name in ("robustness", "class_success", "diversity") for k in MILESTONES]
     keys += [f"final_robustness_{lv}" for lv in ("difficult", "medium", "easy")]
     return [*keys, "final_class_success", *(f"final_{name}" for name in SAMPLE_FIGURES), "final_test_loss",
             "forgetting", "time_s"]

@@ -1,6 +1,6 @@
 """Where grid trials run: `local` (a process pool over the cores) or `ray` (Ray Tune, local or a cluster).
 
-Both take JSON-ready trial payloads, run `experiments.grid_trial.run_trial` on each with one torch
+Both take JSON-ready trial payloads, run `experiments.grid.trial.run_trial` on each with one torch
 thread per worker, and hand every finished result to `on_done` in the driver as soon as it arrives (so
 an interrupted grid keeps what finished). They return the failures as (trial_id, message) pairs.
 """
@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from experiments.grid_trial import run_trial
+from experiments.grid.trial import run_trial
 
 BACKENDS = ("local", "ray")
 # A Ray trial whose worker or node dies is restarted this many times (from scratch: a trial is deterministic).

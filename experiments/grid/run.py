@@ -2,7 +2,7 @@
 
 `run_grid(spec, out)` is what `pepper-imitate grid` calls (`reproduce` calls `run_trials` on the union
 of its experiments' trials). Every trial
-is one train run (`experiments.grid_trial.run_trial`); its result is stored under
+is one train run (`experiments.grid.trial.run_trial`); its result is stored under
 ``out/trials/<trial_id>/`` the moment it finishes, so a grid that was interrupted resumes where it
 stopped: trials with a stored result are not run again (their ids hash their parameters).
 """
@@ -17,13 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.grid_backends import BACKENDS, run_local, run_ray
-from experiments.grid_spec import SECTIONS, GridSpec, Trial
-from experiments.grid_table import best_per_strategy, load_finished, table_rows, write_result, write_tables
-
-
-class GridError(ValueError):
-    """Some trials of a grid failed; the finished ones are stored and the tables written."""
+from experiments.errors import ExperimentError
+from experiments.grid.backends import BACKENDS, run_local, run_ray
+from experiments.grid.spec import SECTIONS, GridSpec, Trial
+from experiments.grid.table import best_per_strategy, load_finished, table_rows, write_result, write_tables
 
 
 @dataclass(frozen=True)
@@ -98,7 +95,7 @@ def run_trials(
     write_tables(out, rows, best, meta)
     if failures:
         listed = "; ".join(f"{tid}: {msg}" for tid, msg in failures[:5])
-        raise GridError(f"{out}: {len(failures)} of {len(pending)} trials failed ({listed}); rerun to retry them")
+        raise ExperimentError(f"{out}: {len(failures)} of {len(pending)} trials failed ({listed}); rerun to retry them")
     return GridOutcome(rows=rows, best=best, ran=len(pending), skipped=len(trials) - len(pending), results=results)
 
 

@@ -1,0 +1,1 @@
+"""Reproduction of the paper's figures and tables from one grid of train runs."""

@@ -1,0 +1,1 @@
+"""The session loop shared by `teach` and `train`: config, sources, judge, state, outputs, videos."""

@@ -1,0 +1,212 @@
+"""What a finished run leaves in its folder: report.json, summary.md, report.html, plots, videos.
+
+One format for teaching and training runs. ``report.json`` holds the config, the learner's settings,
+the judge, every curve row, the per-class summary (S5..S20, the final figures, forgetting), the
+accuracy matrix, the extremes of every command that reached the simulated motors and the videos.
+Everything in it is a function of the config and the seed except the ``timing`` section (wall-clock
+seconds and how often the run was resumed), the only part allowed to differ between an uninterrupted
+run and a resumed one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from evaluation.forgetting import accuracy_matrix, forgetting
+from evaluation.report_page import ReportPage, write_report_page
+from experiments.run.config import RunConfig
+from experiments.run.state import MotorRange, RunState
+from pepper_sim.atomic_io import write_json, write_text
+
+REPORT_FILE = "report.json"
+SUMMARY_FILE = "summary.md"
+PLOTS = {"learning_curves": "plots/learning_curves.png", "accuracy_matrix": "plots/accuracy_matrix.png"}
+MILESTONES = (5, 10, 15, 20)  # the paper's S5, S10, S15, S20
+VIDEO_CAPTION = "the first demonstration (mirrored), the robot performing its reconstruction, and a new sample"
+
+
+def row_at(curve: list[dict[str, Any]], label: str, k: int) -> dict[str, Any] | None:
+    """S_k of ``label``: the curve row after its k-th demonstration, i.e. the last row of the class with
+    ``demos_seen <= k``; None when the class never got k demonstrations."""
+    rows = [r for r in curve if r["class"] == label]
+    if not rows or max(int(r["demos_seen"]) for r in rows) < k:
+        return None
+    before = [r for r in rows if int(r["demos_seen"]) <= k]
+    return before[-1] if before else None
+
+
+def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
+                  real: dict[str, dict[str, float]]) -> dict[str, dict[str, Any]]:
+    """Per finished class: demonstrations, target reached, medium robustness at S5..S20 and when done, and the
+    final row's metrics (executed ones None where nothing was executed)."""
+    final = curve[-1]
+    forgot = forgetting(curve, [f["class"] for f in finished])
+    out = {}
+    for done in finished:
+        label = done["class"]
+        last_taught = [row for row in curve if row["class"] == label][-1]
+        at = {f"S{k}": row_at(curve, label, k) for k in MILESTONES}
+        out[label] = {
+            "demos": done["demos"],
+            "reached_target": done["reached_target"],
+            "medium_at": {k: r["robustness"][label]["medium"] for k, r in at.items() if r is not None},
+            "medium_when_done": last_taught["robustness"][label]["medium"],
+            "robustness": final["robustness"][label],
+            "executed_robustness": final["executed_robustness"].get(label),
+            "executed_reachable": final["executed_reachable"].get(label),
+            "diversity": final["diversity"][label],
+            "coverage": final["coverage"][label],
+            "top_share": final["top_share"][label],
+            "novelty": final["novelty"][label],
+            "novelty_real": real.get(label, {}).get("novelty"),
+            "class_success": final["class_success"].get(label),
+            "test_loss": final["test_loss"].get(label),
+            "safety_rate": final["safety_rate"].get(label),
+            "forgetting": forgot[label],
+        }
+    return out
+
+
+def summary_table(classes: dict[str, dict[str, Any]]) -> str:
+    """The per-class summary as a Markdown table (also what `teach` and `train` print)."""
+    lines = ["| class | demos | target reached | S5 | S10 | S15 | S20 | robustness d / m / e | executed m | in reach m "
+             "| diversity | coverage (top share) | novelty (real) | class success | safety rate | forgetting |",
+             "|---|---:|:---:|" + "---:|" * 13]
+    for label, s in classes.items():
+        r = s["robustness"]
+        reached = "-" if s["reached_target"] is None else "yes" if s["reached_target"] else "no"
+        at = " | ".join(_two(s["medium_at"].get(f"S{k}")) for k in MILESTONES)
+        lines.append(f"| {label} | {s['demos']} | {reached} | {at} | "
+                     f"{r['difficult']:.2f} / {r['medium']:.2f} / {r['easy']:.2f} | "
+                     f"{_two(_medium(s['executed_robustness']))} | {_two(_medium(s['executed_reachable']))} | "
+                     f"{s['diversity']:.2f} | {s['coverage']} ({100 * s['top_share']:.0f} %) | "
+                     f"{s['novelty']:.1f} ({_one(s['novelty_real'])}) | {_two(s['class_success'])} | "
+                     f"{_two(s['safety_rate'])} | {s['forgetting']:.2f} |")
+    return "\n".join(lines)
+
+
+def _medium(levels: dict[str, float] | None) -> float | None:
+    return None if levels is None else levels["medium"]
+
+
+def _one(value: float | None) -> str:
+    return "-" if value is None else f"{value:.1f}"
+
+
+def _two(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
+def summary_markdown(report: dict[str, Any]) -> str:
+    """summary.md: settings, the table, the judge, motor commands, outputs."""
+    cfg, s, motors = report["config"], report["summary"], report["motor_commands"]
+    source = cfg["data"] or "synthetic demonstrator"
+    if cfg["protocol"] == "train":
+        rule = "Every training demonstration is presented, class after class, in an order shuffled by the seed."
+    else:
+        rule = (f"A class ends when its medium robustness is >= {cfg['target']} for {cfg['consecutive']} "
+                f"demonstrations in a row, or after {cfg['max_demos']}.")
+    ranges = ", ".join(f"{j} [{lo:.3f}, {hi:.3f}]" for j, lo, hi in zip(motors["joints"], motors["low"],
+                                                                        motors["high"], strict=False))
+    lines = [
+        f"# {cfg['protocol'].capitalize()} run",
+        "",
+        f"Curriculum {', '.join(cfg['classes'])}; strategy `{cfg['strategy']}`; seed {cfg['seed']}; demonstrations "
+        f"from {source}. {rule}",
+        "",
+        s["table"],
+        "",
+        f"Demonstrations in all: {s['demos_total']}; every class reached the target: "
+        f"{'-' if s['all_reached'] is None else 'yes' if s['all_reached'] else 'no'}.",
+        "",
+        f"Robustness: {cfg['n_samples']} class-conditioned samples per class judged as commands; S5..S20: medium "
+        f"robustness after the k-th demonstration of the class; executed: the first {cfg['n_executed']} replayed in "
+        "MuJoCo through the safety layer and judged on the measured motion (in reach: against intervals of the "
+        "judge's demonstrations clipped to the angles Pepper can show); safety rate: fraction of those the safety "
+        "layer passed unchanged and without self-collision; class success: reconstructions of the held-out "
+        "demonstrations (medium); coverage: distinct demonstrations of the judge that are some sample's nearest "
+        "(top share: the most any one takes); novelty: median distance in degrees from a sample to its nearest "
+        "demonstration (copies score 0; in brackets the held-out demonstrations' own); the other columns are after "
+        "the whole curriculum; forgetting: best minus final medium robustness.",
+        "",
+        f"Judge: {report['judge']['source']}.",
+        "",
+        f"Motor commands: {motors['frames']} frames reached the simulated motors"
+        + (f"; per joint [min, max] rad: {ranges}." if motors["frames"] else "."),
+        "",
+        f"Wall time of this session: {report['timing']['wall_s']:.0f} s.",
+        "",
+        "Outputs: `report.html`, `report.json`, " + ", ".join(f"`{p}`" for p in report["plots"].values())
+        + "".join(f", `{v['path']}`" for v in report["videos"].values()) + ", `checkpoint/`.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def build_report(cfg: RunConfig, learner: Any, judge: dict[str, Any], state: RunState,
+                 real: dict[str, dict[str, float]], videos: dict[str, Any], timing: dict[str, Any]) -> dict[str, Any]:
+    """The report of a finished curriculum (``judge``: `Judge.describe`; ``real``: the held-out demos' figures)."""
+    from pepper_sim.joints import ARM_JOINTS
+
+    classes = list(cfg.classes)
+    matrix = accuracy_matrix(state.curve, classes)
+    per_class = class_summary(state.curve, state.finished, real)
+    motors: MotorRange = state.motors
+    return {
+        "config": cfg.to_dict(),
+        "learner": {"model": learner.model_cfg.to_dict(), "train": learner.train_cfg.to_dict(),
+                    "replay": learner.strategy_cfg.to_dict()},
+        "judge": judge,
+        "curve": state.curve,
+        "summary": {
+            "classes": per_class,
+            "real_test_demos": real,
+            "demos_total": sum(f["demos"] for f in state.finished),
+            "all_reached": None if cfg.protocol == "train" else all(s["reached_target"] for s in per_class.values()),
+            "forgetting": {label: s["forgetting"] for label, s in per_class.items()},
+            "table": summary_table(per_class),
+        },
+        "accuracy_matrix": {"classes": classes, "level": "medium",
+                            "robustness": [[None if np.isnan(v) else float(v) for v in r] for r in matrix]},
+        "motor_commands": {"joints": list(ARM_JOINTS), "low": motors.low, "high": motors.high,
+                           "frames": motors.frames},
+        "plots": dict(PLOTS) if cfg.plots else {},
+        "videos": videos,
+        "timing": timing,
+    }
+
+
+def write_outputs(run_dir: Path, report: dict[str, Any]) -> None:
+    """Plots (when the report lists them), report.json, summary.md and report.html."""
+    if report["plots"]:
+        from evaluation.plots import plot_accuracy_matrix, plot_learning_curves
+
+        classes = report["accuracy_matrix"]["classes"]
+        matrix = np.array(report["accuracy_matrix"]["robustness"], dtype=float)
+        cfg = report["config"]
+        title = f"{cfg['strategy']} (seed {cfg['seed']})"
+        plot_learning_curves(report["curve"], run_dir / PLOTS["learning_curves"], title=title)
+        plot_accuracy_matrix(matrix, classes, run_dir / PLOTS["accuracy_matrix"])
+    write_json(run_dir / REPORT_FILE, report)
+    write_text(run_dir / SUMMARY_FILE, summary_markdown(report))
+    write_report_page(run_dir, report_page(report, run_dir))
+
+
+def report_page(report: dict[str, Any], run_dir: Path) -> ReportPage:
+    """What ``report.html`` shows of a run: summary, hints of the last evaluation, plots, videos."""
+    last = report["curve"][-1] if report["curve"] else {}
+    hints = [h for h in (last.get("hint") or {}).values() if h]
+    cfg = report["config"]
+    return ReportPage(
+        title=f"{cfg['protocol'].capitalize()} run {run_dir.name}: {cfg['strategy']}, seed {cfg['seed']}",
+        notes=f"{report['summary']['demos_total']} demonstrations; judge: {report['judge']['source']}. "
+              "See summary.md for what each column means.",
+        tables=[("Summary per class", report["summary"]["table"])],
+        images=[(name.replace("_", " "), rel) for name, rel in report["plots"].items()],
+        videos=[(f"{label}: {VIDEO_CAPTION}", v["path"]) for label, v in report["videos"].items()],
+        hints=hints,
+        settings={"run": report["config"], "learner": report["learner"]},
+    )

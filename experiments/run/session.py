@@ -1,0 +1,266 @@
+"""The session loop of `teach` and `train` (the paper's Fig. 1 closed loop, in simulation).
+
+For each class of the curriculum: ask the source for the next demonstrations (the learner's batch
+size), update the learner, judge every class learned so far on one draw of seeded samples (all scored
+as commands, the first K replayed in MuJoCo through the safety layer and scored as executed), and end
+the class by the run's protocol:
+
+- ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
+  row and is near its best (or after ``max_demos``); a finished class that slips below its best is
+  rehearsed from the replay snapshot in the same step;
+- ``train``: after its last training demonstration (the paper's learning-curve protocol).
+
+A checkpoint follows every step; `resume_run` continues an interrupted run to the very report an
+uninterrupted one writes (only the ``timing`` section differs).
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from experiments.errors import ExperimentError
+from experiments.run.config import RunConfig
+from experiments.run.judge import Judge, judge_step, make_accept, progress_line
+from experiments.run.outputs import build_report, write_outputs
+from experiments.run.progress import ProgressLog
+from experiments.run.sources import DemoSource, make_source
+from experiments.run.state import (
+    CHECKPOINT_DIR,
+    CONFIG_FILE,
+    LEARNER_DIR,
+    RunState,
+    has_checkpoint,
+    latest_step_dir,
+    load_state,
+    read_run_config,
+    run_lock,
+    save_checkpoint,
+    sweep_run_folder,
+)
+from pepper_sim.atomic_io import write_json
+from vae.data import normalize
+from vae.strategies import Strategy, make_strategy
+
+SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
+REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
+log = logging.getLogger(__name__)
+
+
+def best_medium(rows: list[dict[str, Any]], label: str) -> float:
+    """The highest medium robustness of ``label`` over curve ``rows`` (those that judged it)."""
+    return max(r["robustness"][label]["medium"] for r in rows if label in r["robustness"])
+
+
+def default_run_dir() -> Path:
+    """``runs/<UTC timestamp>`` under the current folder."""
+    return Path("runs") / datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+
+
+def build_learner(cfg: RunConfig) -> Strategy:
+    """A fresh strategy of the configured kind and learner settings."""
+    configs = cfg.learner_configs()
+    return make_strategy(cfg.strategy, configs["model"], configs["train"], configs["replay"], seed=cfg.seed)
+
+
+class Session:
+    """One run: its config, demonstration source, judge, learner, simulator and state."""
+
+    def __init__(self, cfg: RunConfig, run_dir: Path, state: RunState, learner: Path | None,
+                 source: DemoSource | None = None) -> None:
+        import torch
+
+        from pepper_sim.simulator import PepperSimulator
+
+        self.started = time.perf_counter()
+        torch.set_num_threads(cfg.threads)
+        self.cfg, self.run_dir, self.state = cfg, run_dir, state
+        self.resumed_at = state.step if learner is not None else None
+        self.stages: dict[str, float] = {}  # wall-clock seconds per stage of this session (report's timing)
+        self.source = source or make_source(cfg, run_dir)
+        log.info("judge: %s", self.source.describe())
+        with self.timed("judge"):
+            self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe(), cfg.retarget)
+        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed)
+        self.learner = build_learner(cfg) if learner is None else Strategy.load(learner)
+        # the replay filter: the judge's intervals at the learner's own accept level
+        self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)
+        self.sim = PepperSimulator()
+
+    @contextmanager
+    def timed(self, stage: str) -> Iterator[None]:
+        """Add the block's wall-clock time to ``stages[stage]``."""
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.stages[stage] = self.stages.get(stage, 0.0) + time.perf_counter() - start
+
+    def limit(self, label: str) -> int:
+        """The most demonstrations of ``label`` this run presents."""
+        available = self.source.count(label)
+        if self.cfg.protocol == "train":
+            assert available is not None  # train runs have recorded data (RunConfig checks it)
+            return available
+        return self.cfg.max_demos if available is None else min(self.cfg.max_demos, available)
+
+    def run(self, progress: bool) -> dict[str, Any]:
+        """Present demonstrations until the curriculum is done, checkpointing after each step; write the outputs."""
+        from tqdm import tqdm
+
+        cfg, state = self.cfg, self.state
+        total = sum(f["demos"] for f in state.finished) + sum(self.limit(c) for c in cfg.classes[state.class_index:])
+        log.info("%s %s: classes %s, strategy %s, %s, %d samples (%d executed, %s retargeting), seed %d%s",
+                 cfg.protocol, self.run_dir, ",".join(cfg.classes), cfg.strategy, self._rule(), cfg.n_samples,
+                 cfg.n_executed, cfg.retarget, cfg.seed,
+                 "" if self.resumed_at is None else f", resumed at step {self.resumed_at}")
+        # A bar on a terminal; elsewhere a log line every few seconds with an estimate of the time left.
+        tty = progress and sys.stderr.isatty()
+        ticker = ProgressLog(state.step, "demonstrations (at most)") if progress and not tty else None
+        with tqdm(total=total, initial=state.step, disable=not tty, unit="demo", leave=True,
+                  dynamic_ncols=True) as bar:
+            while state.class_index < len(cfg.classes):
+                label = cfg.classes[state.class_index]
+                row = self._step(label)
+                bar.update(row["presented"])
+                target = None if cfg.protocol == "train" else cfg.target
+                if tty:
+                    tqdm.write(progress_line(row, target))
+                elif progress:
+                    log.info("%s", progress_line(row, target))
+                if row["class_done"]:
+                    bar.total -= self.limit(label) - row["demos_seen"]
+                    bar.refresh()
+                if ticker is not None:
+                    ticker.update(state.step, bar.total)
+        return self._finish()
+
+    def _rule(self) -> str:
+        cfg = self.cfg
+        if cfg.protocol == "train":
+            return "every training demonstration"
+        return (f"target {cfg.target:.2f} medium for {cfg.consecutive} in a row, at most {cfg.max_demos} demos "
+                "per class")
+
+    def _judge(self, label: str, losses: dict[str, float], presented: int) -> dict[str, Any]:
+        state = self.state
+        row: dict[str, Any] = {"step": state.step, "class": label, "demos_seen": state.demos_seen,
+                               "presented": presented}
+        with self.timed("evaluate"):
+            row.update(judge_step(self.judge, self.evaluator, self.learner, self.cfg.n_executed, self.cfg.retarget,
+                                  self.sim, state.motors))
+        row.update(train_rc=losses["rc"], train_kl=losses["kl"], train_total=losses["total"])
+        return row
+
+    def _step(self, label: str) -> dict[str, Any]:
+        """One step: present the next demonstrations, update, judge, apply the protocol, checkpoint; returns the
+        curve row."""
+        cfg, state = self.cfg, self.state
+        limit = self.limit(label)
+        count = min(self.learner.train_cfg.batch_size, limit - state.demos_seen)
+        with self.timed("demonstrate"):
+            presented = [normalize(self.source.demo(label, state.demos_seen + i).sequence(0)) for i in range(count)]
+        with self.timed("update"):
+            losses = self.learner.observe(presented, label)
+        state.step += count
+        state.demos_seen += count
+        row = self._judge(label, losses, count)
+        if cfg.protocol == "teach":
+            rehearsed = self._rehearse(row, presented, label)
+            before = {lab: row["robustness"][lab]["medium"] for lab in rehearsed}
+            if rehearsed:
+                row = self._judge(label, losses, count)
+            row["rehearsed"] = {lab: {"updates": n, "medium_before": before[lab]} for lab, n in rehearsed.items()}
+            medium = row["robustness"][label]["medium"]
+            state.streak = state.streak + 1 if medium >= cfg.target else 0
+            near_best = medium >= best_medium([*state.curve, row], label) - SLACK
+            done = (state.streak >= cfg.consecutive and near_best) or state.demos_seen >= limit
+            reached: bool | None = state.streak >= cfg.consecutive
+        else:
+            row["rehearsed"] = {}
+            done, reached = state.demos_seen >= limit, None
+        row.update(class_done=done, retrained=None)  # retrained: the losses of a replay-after retraining
+        if done:
+            with self.timed("update"):
+                retrain = self.learner.end_class(label)
+            if retrain:
+                row.update(self._judge(label, losses, count), class_done=True, retrained=retrain)
+            state.finished.append({"class": label, "demos": state.demos_seen, "reached_target": reached})
+            state.class_index += 1
+            state.demos_seen = 0
+            state.streak = 0
+        state.curve.append(row)
+        with self.timed("checkpoint"):
+            save_checkpoint(self.run_dir, self.learner, state)
+        return row
+
+    def _rehearse(self, row: dict[str, Any], sequences: list[Any], label: str) -> dict[str, int]:
+        """The loop's feedback on finished classes: while one's medium robustness is more than SLACK below
+        its best so far, rehearse it beside the demonstrations of ``label`` just presented (REHEARSAL_CHUNK
+        updates, re-judged after each chunk), up to REHEARSAL_BUDGET updates per class; returns the updates spent
+        per class."""
+        best = {f["class"]: best_medium([*self.state.curve, row], f["class"]) for f in self.state.finished}
+        robustness, spent = row["robustness"], {}
+        for _ in range(REHEARSAL_BUDGET // REHEARSAL_CHUNK):
+            slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - SLACK]
+            with self.timed("update"):
+                made = {lab: self.learner.rehearse(lab, REHEARSAL_CHUNK, sequences, label) for lab in slipping}
+            if not any(made.values()):
+                break
+            for lab, n in made.items():
+                spent[lab] = spent.get(lab, 0) + n
+            with self.timed("evaluate"):
+                robustness = self.evaluator(self.learner)["robustness"]
+        return {lab: n for lab, n in spent.items() if n}
+
+    def _finish(self) -> dict[str, Any]:
+        """Videos, plots, report.json, summary.md and report.html of the finished curriculum; returns the report."""
+        cfg = self.cfg
+        videos = {}
+        if cfg.videos:
+            from experiments.run.video import write_class_videos
+
+            with self.timed("videos"):
+                videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge.arm_up,
+                                            self.judge.fps, self.sim, self.state.motors)
+        timing = {"wall_s": round(time.perf_counter() - self.started, 3), "resumed_at_step": self.resumed_at,
+                  "stages_s": {k: round(v, 3) for k, v in self.stages.items()}}
+        report = build_report(cfg, self.learner, self.judge.describe(), self.state, self.evaluator.real, videos,
+                              timing)
+        write_outputs(self.run_dir, report)
+        return report
+
+
+def start_run(cfg: RunConfig, run_dir: str | Path, progress: bool = True,
+              source: DemoSource | None = None) -> dict[str, Any]:
+    """Start a new run in ``run_dir`` (must not hold one already) and run the whole curriculum.
+
+    Everything is validated before the folder is claimed, so bad settings leave nothing behind.
+    """
+    run_dir = Path(run_dir)
+    if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
+        raise ExperimentError(f"{run_dir}: already holds a run; continue it with --resume {run_dir} "
+                          "or choose another --out")
+    source = source or make_source(cfg, run_dir)
+    with run_lock(run_dir):
+        write_json(run_dir / CONFIG_FILE, cfg.to_dict())
+        return Session(cfg, run_dir, RunState(), None, source).run(progress)
+
+
+def resume_run(run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
+    """Continue an interrupted run from its latest checkpoint with the settings it was started with."""
+    run_dir = Path(run_dir)
+    cfg = read_run_config(run_dir)
+    with run_lock(run_dir):
+        sweep_run_folder(run_dir)
+        if not has_checkpoint(run_dir):  # killed before its first complete checkpoint: start over
+            return Session(cfg, run_dir, RunState(), None).run(progress)
+        step_dir = latest_step_dir(run_dir)
+        return Session(cfg, run_dir, load_state(step_dir), step_dir / LEARNER_DIR).run(progress)
+

@@ -1,0 +1,168 @@
+"""Declarative validation of configuration dataclasses, and their dict round trip.
+
+Each field carries its rule in its metadata; the rules run on construction, so an instance is always valid::
+
+    from dataclasses import dataclass
+    from vae.validation import Validated, checked, choice, integer, number, optional
+
+    @dataclass(frozen=True)
+    class Settings(Validated):
+        size: int = checked(8, integer(1, 64))                          # an integer in 1..64
+        rate: float = checked(1e-3, number(0.0, 1.0, low_open=True))    # a finite number in (0, 1]
+        mode: str = checked("fast", choice("fast", "slow"))
+        limit: int | None = checked(None, optional(integer()))          # None or an integer in 1..1000000
+
+        def check(self) -> None:                                         # optional: rules across fields
+            self.require(self.size % 2 == 0, "size", "must be even")
+
+Rules: `integer(low=1, high=1_000_000)` (bools refused), `number(low, high, low_open=False, high_open=False)` (finite,
+int or float, bools refused), `numbers(count, low, high, ...)` (a list or tuple of that many; stored as a tuple of
+floats), `choice(*options)`, `boolean()`, `optional(rule)` (None or the rule), and `Rule(test, text, convert)` for
+anything else (``text`` says what ``test`` requires, "must be ..."; ``convert`` normalises an accepted value, e.g.
+``tuple``). A required field is ``checked(REQUIRED, rule)``; ``factory=`` gives a default factory instead. Fields
+with mutable annotations (``list``) trip ruff's RUF009: annotate them ``tuple`` and convert with ``tuple``.
+
+`Validated` (a mixin for dataclasses, frozen or not) provides:
+
+- construction errors ``Class.field: VALUE is invalid (RULE)`` of the class attribute ``error`` (default
+  `vae.errors.ConfigError`; override it with the package's own error);
+- ``to_dict()``: the fields as a JSON-ready dict (`dataclasses.asdict`);
+- ``from_dict(data, source)``: build from a mapping; errors are prefixed by ``source`` (a file, a section):
+  ``SOURCE: Class.field: VALUE is invalid (RULE)``, ``SOURCE: unknown field Class.key (known: [...])``,
+  ``SOURCE: missing field Class.name``;
+- the class attribute ``retired``, ``{name: former default}`` of deleted fields: ``from_dict`` drops such a key
+  when it holds the former default (files written before the deletion still load) and refuses any other value.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from typing import Any, ClassVar, Self
+
+from vae.errors import ConfigError
+
+REQUIRED = MISSING  # ``checked(REQUIRED, rule)``: the field has no default
+_RULE = "rule"  # the metadata key of a field's rule
+
+
+def _same(value: Any) -> Any:
+    return value
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A field's constraint: ``test`` accepts a value, ``text`` says the rule ("must be ..."), ``convert``
+    normalises an accepted value (e.g. ``tuple``)."""
+
+    test: Callable[[Any], bool]
+    text: str
+    convert: Callable[[Any], Any] = _same
+
+
+def _real(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _interval(low: float, high: float, low_open: bool, high_open: bool) -> tuple[Callable[[Any], bool], str]:
+    """A test of a finite number in the range, and the range in interval notation (e.g. ``(0.0, 10.0]``)."""
+    def test(v: Any) -> bool:
+        return _real(v) and (v > low if low_open else v >= low) and (v < high if high_open else v <= high)
+    return test, f"{'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
+
+
+def integer(low: int = 1, high: int = 1_000_000) -> Rule:
+    """An integer (not a bool) in low..high."""
+    return Rule(lambda v: isinstance(v, int) and not isinstance(v, bool) and low <= v <= high,
+                f"must be an integer in {low}..{high}")
+
+
+def number(low: float, high: float, *, low_open: bool = False, high_open: bool = False) -> Rule:
+    """A finite int or float (not a bool) between low and high, each end closed unless said open."""
+    test, interval = _interval(low, high, low_open, high_open)
+    return Rule(test, f"must be a finite number in {interval}")
+
+
+def numbers(count: int, low: float, high: float, *, low_open: bool = False, high_open: bool = False) -> Rule:
+    """A list or tuple of ``count`` numbers, each as `number`; stored as a tuple of floats."""
+    test, interval = _interval(low, high, low_open, high_open)
+    return Rule(lambda v: isinstance(v, tuple | list) and len(v) == count and all(map(test, v)),
+                f"must be {count} numbers in {interval}", lambda v: tuple(float(x) for x in v))
+
+
+def choice(*options: Any) -> Rule:
+    """One of ``options`` (of the same type: 1 is not True)."""
+    return Rule(lambda v: any(v == o and type(v) is type(o) for o in options), f"must be one of {options}")
+
+
+def boolean() -> Rule:
+    """True or false (not 0 or 1)."""
+    return Rule(lambda v: isinstance(v, bool), "must be true or false")
+
+
+def optional(rule: Rule) -> Rule:
+    """None, or a value satisfying ``rule``."""
+    return Rule(lambda v: v is None or rule.test(v), f"{rule.text}, or null",
+                lambda v: None if v is None else rule.convert(v))
+
+
+def checked(default: Any, rule: Rule, *, factory: Callable[[], Any] | None = None) -> Any:
+    """A dataclass field with ``default`` (`REQUIRED`: none; ``factory``: a default factory) validated by ``rule``."""
+    if factory is not None:
+        return field(default_factory=factory, metadata={_RULE: rule})
+    return field(default=default, metadata={_RULE: rule})
+
+
+class Validated:
+    """Mixin of dataclasses whose fields are `checked`: validation on construction, ``to_dict``, ``from_dict``."""
+
+    error: ClassVar[type[Exception]] = ConfigError
+    retired: ClassVar[dict[str, Any]] = {}
+
+    def __post_init__(self) -> None:
+        for f in fields(self):  # type: ignore[arg-type]
+            rule = f.metadata.get(_RULE)
+            if rule is not None:
+                value = getattr(self, f.name)
+                self.require(rule.test(value), f.name, rule.text)
+                object.__setattr__(self, f.name, rule.convert(value))
+        self.check()
+
+    def check(self) -> None:
+        """Rules across fields (after every field's own rule passed); subclasses override it and call `require`."""
+
+    def require(self, ok: bool, name: str, rule: str) -> None:
+        """Raise ``error`` "Class.name: VALUE is invalid (rule)" unless ``ok``."""
+        if not ok:
+            raise self.error(f"{type(self).__name__}.{name}: {getattr(self, name)!r} is invalid ({rule})")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
+        return asdict(self)  # type: ignore[call-overload]
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "<dict>") -> Self:
+        """Build from a mapping; every error names ``source``, the field and the value."""
+        name = cls.__name__
+        if not isinstance(data, Mapping):
+            raise cls.error(f"{source}: {name} must be a mapping, got {type(data).__name__}")
+        data = dict(data)
+        for key, former in cls.retired.items():
+            if key in data:
+                value = data.pop(key)
+                if not (value == former and isinstance(value, bool) == isinstance(former, bool)):
+                    raise cls.error(f"{source}: {name}.{key}: {value!r} is invalid (the setting was removed; only "
+                                    f"its former default {former!r} is accepted)")
+        known = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+        unknown = sorted(set(data) - set(known))
+        if unknown:
+            raise cls.error(f"{source}: unknown field {name}.{unknown[0]} (known: {sorted(known)})")
+        missing = [f.name for f in fields(cls)  # type: ignore[arg-type]
+                   if f.name not in data and f.default is MISSING and f.default_factory is MISSING]
+        if missing:
+            raise cls.error(f"{source}: missing field {name}.{missing[0]}")
+        try:
+            return cls(**data)
+        except cls.error as exc:
+            raise cls.error(f"{source}: {exc}") from None
