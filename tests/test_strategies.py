@@ -93,6 +93,19 @@ def test_replay_continuous_replays_earlier_classes_through_the_filter() -> None:
     assert all(not p.requires_grad for p in s.snapshot.parameters())
 
 
+def test_a_fractional_replay_ratio_replays_a_class_in_that_share_of_the_updates() -> None:
+    s = _strategy("replay-continuous", None, replay_ratio=0.25)
+    s.observe(demos(0, 1), "wave")
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    with s.learners[0].trainer.rng.active():
+        counts = [len(s.replayed(1)[0]) for _ in range(400)]
+    assert set(counts) == {0, 1} and 0.15 <= np.mean(counts) <= 0.35  # about a quarter of the updates
+    s.strategy_cfg = dataclasses.replace(s.strategy_cfg, replay_ratio=1.0)
+    assert [len(s.replayed(1)[0]) for _ in range(3)] == [1, 1, 1]
+    s.strategy_cfg = dataclasses.replace(s.strategy_cfg, replay_ratio=0.0)
+    assert s.replayed(1) == ([], [], [])
+
+
 def test_replay_snapshot_is_frozen_while_the_model_trains() -> None:
     s = _strategy("replay-continuous")
     s.observe(demos(0, 1), "wave")

@@ -303,15 +303,20 @@ class Replay(Strategy):
         return super().start_class(label)
 
     def replayed(self, n_new: int) -> tuple[list[np.ndarray], list[str], list[float]]:
-        """Accepted snapshot samples of each earlier class (round(ratio * n_new) wanted per class), their labels
+        """Accepted snapshot samples of each earlier class (ratio * n_new wanted per class, on average), their labels
         and phase shifts (the snapshot's own draws, so the replay is as varied as the snapshot's samples)."""
-        want = round(self.strategy_cfg.replay_ratio * n_new)
-        if self.snapshot is None or want == 0:
+        expected = self.strategy_cfg.replay_ratio * n_new
+        if self.snapshot is None or expected == 0:
             return [], [], []
+        whole, part = int(expected), expected - int(expected)
         seqs: list[np.ndarray] = []
         labels: list[str] = []
         shifts: list[float] = []
         for row, label in enumerate(self.snapshot_labels):
+            # a fractional ratio replays a class in that fraction of the updates (global RNG; none drawn if whole)
+            want = whole + int(part > 0 and float(torch.rand(())) < part)
+            if want == 0:
+                continue
             drawn, drawn_shifts = self.drawn(row, want)
             seqs.extend(drawn)
             labels.extend([label] * len(drawn))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from vae.config import DEFAULT_TEMPERATURE
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``evaluate`` subcommand."""
@@ -13,6 +15,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--data", required=True, help="ICDL 2022 folder or motion file with a train/test split")
     p.add_argument("--samples", type=int, default=100, help="prior samples per class")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
+    p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
+                   help=f"latent and phase spread of the samples (default {DEFAULT_TEMPERATURE})")
     p.add_argument("--out", default=None, help="write the metrics as JSON here (default: print)")
     p.set_defaults(func=run)
 
@@ -35,7 +39,10 @@ def run(args: argparse.Namespace) -> int:
     if args.samples < 2:
         raise ValueError(f"--samples: must be >= 2, got {args.samples}")
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
-    metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed)(learner)
+    if not 0.0 <= args.temperature <= 10.0:
+        raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
+    metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed,
+                               temperature=args.temperature)(learner)
     result = {"run": str(args.run), "data": str(args.data), "strategy": learner.name, "classes": learner.classes,
               **metrics}
     print(metrics_table(result))

@@ -19,6 +19,7 @@ _OPTIONS = {
     "consecutive": "consecutive",
     "max_demos": "max_demos",
     "samples": "n_samples",
+    "temperature": "temperature",
     "executed": "n_executed",
     "seed": "seed",
     "data": "data",
@@ -44,6 +45,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help=f"demonstrations in a row at the target (default {d['consecutive']})")
     p.add_argument("--max-demos", type=int, help=f"most demonstrations per class (default {d['max_demos']})")
     p.add_argument("--samples", type=int, help=f"samples scored as commands (default {d['n_samples']})")
+    p.add_argument("--temperature", type=float,
+                   help=f"latent and phase spread of the samples (0: the class template; default {d['temperature']})")
     p.add_argument("-k", "--executed", type=int,
                    help=f"samples replayed in MuJoCo and scored as executed (default {d['n_executed']})")
     p.add_argument("--seed", type=int, help=f"seed of the whole run (default {d['seed']})")

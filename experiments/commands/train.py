@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from vae.config import STRATEGIES
+from vae.config import DEFAULT_TEMPERATURE, STRATEGIES
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -18,6 +18,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--config", default=None, help="learner YAML (sections model, train, replay)")
     p.add_argument("--seed", type=int, default=0, help="seed of initialisation, demo order and evaluation")
     p.add_argument("--samples", type=int, default=100, help="prior samples per class for robustness (paper: 100)")
+    p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
+                   help=f"latent and phase spread of the judged samples (0: the class template; default "
+                   f"{DEFAULT_TEMPERATURE})")
     p.add_argument("-k", "--executed", type=int, default=0,
                    help="of those, how many are replayed in MuJoCo and scored as executed (default 0)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
@@ -51,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--classes: {missing[0]!r} is not a class of {args.data} (classes {data.classes})")
         cfg = RunConfig(protocol="train", data=str(Path(args.data).resolve()), classes=tuple(classes),
                         strategy=args.strategy, seed=args.seed, n_samples=args.samples, n_executed=args.executed,
+                        temperature=args.temperature,
                         videos=False, plots=not args.no_plots,
                         learner={} if args.config is None else read_learner_document(args.config))
         report = start_run(cfg, args.out, progress=False)

@@ -10,7 +10,7 @@ from experiments.config_io import learner_configs
 from experiments.errors import ExperimentError
 from pepper_sim.labels import LABEL_RULE, is_label
 from pepper_sim.retarget_methods import METHODS as RETARGET_METHODS
-from vae.config import STRATEGIES, ConfigError
+from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, ConfigError
 from vae.validation import Rule, Validated, boolean, checked, choice, integer, number, optional
 
 PROTOCOLS = ("teach", "train")
@@ -66,6 +66,8 @@ class RunConfig(Validated):
     max_demos: int = checked(20, integer(1))
     # Class-conditioned samples scored as commands after every demonstration (paper: N = 100).
     n_samples: int = checked(100, integer(2))
+    # Latent and phase spread of those samples (`vae.strategies.Strategy.sample`): 0 = the class template.
+    temperature: float = checked(DEFAULT_TEMPERATURE, number(0.0, 10.0))
     # Of those, how many are replayed in MuJoCo through the safety layer and scored as executed.
     n_executed: int = checked(10, integer(0))
     # Seed of the whole run: demonstrations, learner, sampling (same seed => same report on CPU).

@@ -32,6 +32,7 @@ from pepper_sim.motion_file import Motions
 from pepper_sim.retarget import arm_up_from_majority, picture_deg
 from pepper_sim.safety import summarize_reports
 from pepper_sim.simulator import PepperSimulator
+from vae.config import DEFAULT_TEMPERATURE
 from vae.data import denormalize, normalize
 
 HINT_LEVEL = "medium"  # failures are explained at the level of the stop rule
@@ -61,10 +62,11 @@ class LearnerEvaluator:
     """
 
     def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = 100,
-                 seed: int = 0) -> None:
+                 seed: int = 0, temperature: float = DEFAULT_TEMPERATURE) -> None:
         self.intervals = intervals
         self.n_samples = int(n_samples)
         self.seed = int(seed)
+        self.temperature = float(temperature)
         self.reference = {c: reference.where(label=c) for c in reference.classes}
         self.test = {} if test is None else {c: test.where(label=c) for c in test.classes}
         self.test_seqs = {c: sequences_of(m) for c, m in self.test.items()}
@@ -85,7 +87,8 @@ class LearnerEvaluator:
 
     def samples(self, strategy: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """The seeded samples of every class the strategy has learned, in degrees: {label: (deg, lengths)}."""
-        drawn = {label: strategy.sample(label, self.n_samples, self.seed) for label in strategy.classes}
+        drawn = {label: strategy.sample(label, self.n_samples, self.seed, temperature=self.temperature)
+                 for label in strategy.classes}
         return {label: (denormalize(x), lengths) for label, (x, lengths) in drawn.items()}
 
     def __call__(self, strategy: Any, samples: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
@@ -148,9 +151,10 @@ class Judge:
         return {"source": self.source, "train": counts(self.reference), "test": counts(self.heldout),
                 "arm_up": {c: v.tolist() for c, v in self.arm_up.items()}, "intervals": self.intervals.to_dict()}
 
-    def evaluator(self, n_samples: int, seed: int) -> LearnerEvaluator:
+    def evaluator(self, n_samples: int, seed: int, temperature: float = DEFAULT_TEMPERATURE) -> LearnerEvaluator:
         """The learner's evaluation callback on this judge's data."""
-        return LearnerEvaluator(self.intervals, self.reference, self.heldout, n_samples=n_samples, seed=seed)
+        return LearnerEvaluator(self.intervals, self.reference, self.heldout, n_samples=n_samples, seed=seed,
+                                temperature=temperature)
 
 
 def execute(judge: Judge, samples: dict[str, tuple[np.ndarray, np.ndarray]], k: int, method: str,

@@ -87,7 +87,7 @@ class Session:
         log.info("judge: %s", self.source.describe())
         with self.timed("judge"):
             self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe(), cfg.retarget)
-        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed)
+        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
         self.learner = build_learner(cfg) if learner is None else Strategy.load(learner)
         # the replay filter: the judge's intervals at the learner's own accept level
         self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)

@@ -112,7 +112,8 @@ def class_video_frames(cfg: RunConfig, label: str, learner: Any, first_demo: np.
 
     rx, rlengths = learner.reconstruct([normalize(first_demo)], label)
     reconstruction = _performed(sim, denormalize(rx)[0, : int(rlengths[0])], arm_up, fps, cfg, motors)
-    x, lengths = learner.sample(label, 1, derive_seed(cfg.seed, VIDEO_TAG, cfg.classes.index(label)))
+    x, lengths = learner.sample(label, 1, derive_seed(cfg.seed, VIDEO_TAG, cfg.classes.index(label)),
+                                temperature=cfg.temperature)
     sample = _performed(sim, denormalize(x)[0, : int(lengths[0])], arm_up, fps, cfg, motors)
     # Pepper imitates like a mirror (its left arm does what the person's right arm did). Seen from the camera in
     # front of the robot, that arm is on the image's right, while Pepper's camera saw the person's right arm on
