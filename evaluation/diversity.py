@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from evaluation.features import FeatureInputError, check_padded
+from evaluation.errors import EvaluationError
+from evaluation.features import check_padded
 
 RESAMPLE_FRAMES = 32  # about the dataset's 27-33 frames
 _CHUNK = 64  # rows of the pairwise-distance broadcast computed at once (bounds memory)
@@ -39,7 +40,7 @@ def mean_pairwise_distance(angles_deg: np.ndarray, lengths: np.ndarray, frames: 
     r = resample(angles_deg, lengths, frames).reshape(len(lengths), -1)
     n = r.shape[0]
     if n < 2:
-        raise FeatureInputError(f"field 'angles_deg': diversity needs at least 2 sequences, got {n}")
+        raise EvaluationError(f"field 'angles_deg': diversity needs at least 2 sequences, got {n}")
     total = 0.0
     for start in range(0, n, _CHUNK):
         block = r[start:start + _CHUNK]
@@ -54,5 +55,5 @@ def diversity(samples_deg: np.ndarray, lengths: np.ndarray,
     """Mean pairwise distance of the samples / that of the reference (real) demonstrations."""
     ref = mean_pairwise_distance(reference_deg, ref_lengths)
     if ref == 0.0:
-        raise FeatureInputError("field 'reference_deg': the reference demonstrations are all identical")
+        raise EvaluationError("field 'reference_deg': the reference demonstrations are all identical")
     return mean_pairwise_distance(samples_deg, lengths) / ref

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from evaluation.errors import EvaluationError
 from evaluation.intervals import LEVELS
 
 REQUIRED_KEYS = ("class", "demos_seen", "step", "robustness")
@@ -34,47 +35,44 @@ PER_CLASS_KEYS = ("diversity", "coverage", "top_share", "novelty", "class_succes
 SCALAR_KEYS = ("train_rc", "train_kl")  # optional floats
 
 
-class CurveRowError(ValueError):
-    """A learning-curve row is malformed; the message names the row, the field and the value."""
-
 
 def _number(value: object, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
-        raise CurveRowError(f"{where}: {value!r} is not a finite number")
+        raise EvaluationError(f"{where}: {value!r} is not a finite number")
     return float(value)
 
 
 def validate_rows(rows: Sequence[Mapping[str, Any]]) -> None:
-    """Check every row against the format above; raises CurveRowError at the first problem."""
+    """Check every row against the format above; raises EvaluationError at the first problem."""
     if not rows:
-        raise CurveRowError("curve rows: empty")
+        raise EvaluationError("curve rows: empty")
     last_step = -1
     for r, row in enumerate(rows):
         where = f"row {r}"
         missing = [k for k in REQUIRED_KEYS if k not in row]
         if missing:
-            raise CurveRowError(f"{where}: field '{missing[0]}' missing")
+            raise EvaluationError(f"{where}: field '{missing[0]}' missing")
         if not isinstance(row["class"], str) or not row["class"]:
-            raise CurveRowError(f"{where}: field 'class': {row['class']!r} is not a label")
+            raise EvaluationError(f"{where}: field 'class': {row['class']!r} is not a label")
         for key in ("demos_seen", "step"):
             if isinstance(row[key], bool) or not isinstance(row[key], int) or row[key] < 0:
-                raise CurveRowError(f"{where}: field '{key}': {row[key]!r} is not a non-negative integer")
+                raise EvaluationError(f"{where}: field '{key}': {row[key]!r} is not a non-negative integer")
         if row["step"] < last_step:
-            raise CurveRowError(f"{where}: field 'step': {row['step']} decreases (previous {last_step})")
+            raise EvaluationError(f"{where}: field 'step': {row['step']} decreases (previous {last_step})")
         last_step = row["step"]
         rob = row["robustness"]
         if not isinstance(rob, Mapping):
-            raise CurveRowError(f"{where}: field 'robustness': not a mapping")
+            raise EvaluationError(f"{where}: field 'robustness': not a mapping")
         for label, levels in rob.items():
             if not isinstance(levels, Mapping) or set(levels) != set(LEVELS):
-                raise CurveRowError(f"{where}: field 'robustness.{label}': needs exactly {list(LEVELS)}")
+                raise EvaluationError(f"{where}: field 'robustness.{label}': needs exactly {list(LEVELS)}")
             for lv, v in levels.items():
                 if not 0.0 <= _number(v, f"{where}: field 'robustness.{label}.{lv}'") <= 1.0:
-                    raise CurveRowError(f"{where}: field 'robustness.{label}.{lv}': {v!r} outside [0, 1]")
+                    raise EvaluationError(f"{where}: field 'robustness.{label}.{lv}': {v!r} outside [0, 1]")
         for key in PER_CLASS_KEYS:
             if key in row:
                 if not isinstance(row[key], Mapping):
-                    raise CurveRowError(f"{where}: field '{key}': not a mapping")
+                    raise EvaluationError(f"{where}: field '{key}': not a mapping")
                 for label, v in row[key].items():
                     _number(v, f"{where}: field '{key}.{label}'")
         for key in SCALAR_KEYS:
@@ -92,7 +90,7 @@ def accuracy_matrix(curve_rows: Sequence[Mapping[str, Any]], classes: Sequence[s
     """(C, C) R[i, j]: robustness of classes[i] after finishing classes[j]; NaN where not measured or not taught."""
     validate_rows(curve_rows)
     if level not in LEVELS:
-        raise CurveRowError(f"field 'level': {level!r} is not one of {list(LEVELS)}")
+        raise EvaluationError(f"field 'level': {level!r} is not one of {list(LEVELS)}")
     matrix = np.full((len(classes), len(classes)), np.nan)
     for j, taught in enumerate(classes):
         ends = [row for row in curve_rows if row["class"] == taught]
@@ -106,7 +104,7 @@ def forgetting(curve_rows: Sequence[Mapping[str, Any]], classes: Sequence[str],
     """Per taught class: best robustness (from its first taught row on) minus the last measured one."""
     validate_rows(curve_rows)
     if level not in LEVELS:
-        raise CurveRowError(f"field 'level': {level!r} is not one of {list(LEVELS)}")
+        raise EvaluationError(f"field 'level': {level!r} is not one of {list(LEVELS)}")
     out = {}
     for label in classes:
         first = next((r for r, row in enumerate(curve_rows) if row["class"] == label), None)

@@ -16,25 +16,23 @@ from typing import Any
 
 import numpy as np
 
+from evaluation.errors import EvaluationError
 from evaluation.features import FEATURES, sequence_features
 from pepper_sim.motion_file import PLANAR_COLUMNS
 
 LEVELS = {"difficult": 0.0, "medium": 0.15, "easy": 0.25}  # the paper's tolerance levels
 
 
-class IntervalsError(ValueError):
-    """Unknown class or level, or a malformed intervals document; names the field and value."""
-
 
 def level_fraction(level: str | float) -> float:
     """A level name of LEVELS, or a non-negative fraction, -> the widening fraction."""
     if isinstance(level, str):
         if level not in LEVELS:
-            raise IntervalsError(f"field 'level': {level!r} is not one of {list(LEVELS)}")
+            raise EvaluationError(f"field 'level': {level!r} is not one of {list(LEVELS)}")
         return LEVELS[level]
     f = float(level)
     if not np.isfinite(f) or f < 0:
-        raise IntervalsError(f"field 'level': fraction {level!r} must be finite and >= 0")
+        raise EvaluationError(f"field 'level': fraction {level!r} must be finite and >= 0")
     return f
 
 
@@ -50,17 +48,17 @@ class Intervals:
     def __post_init__(self) -> None:
         c = len(self.classes)
         if c == 0 or len(set(self.classes)) != c:
-            raise IntervalsError(f"field 'classes': must be non-empty and unique, got {list(self.classes)}")
+            raise EvaluationError(f"field 'classes': must be non-empty and unique, got {list(self.classes)}")
         for name in ("low", "high"):
             a = getattr(self, name)
             if not isinstance(a, np.ndarray) or a.shape != (c, 4, 2) or not np.isfinite(a).all():
-                raise IntervalsError(f"field '{name}': must be finite of shape ({c}, 4, 2)")
+                raise EvaluationError(f"field '{name}': must be finite of shape ({c}, 4, 2)")
         if np.any(self.low > self.high):
             ci, j, f = np.argwhere(self.low > self.high)[0]
-            raise IntervalsError(f"field 'low': {self.classes[ci]} {PLANAR_COLUMNS[j]} {FEATURES[f]} low "
-                                 f"{self.low[ci, j, f]} > high {self.high[ci, j, f]}")
+            raise EvaluationError(f"field 'low': {self.classes[ci]} {PLANAR_COLUMNS[j]} {FEATURES[f]} low "
+                                  f"{self.low[ci, j, f]} > high {self.high[ci, j, f]}")
         if len(self.n_demos) != c:
-            raise IntervalsError(f"field 'n_demos': {len(self.n_demos)} counts for {c} classes")
+            raise EvaluationError(f"field 'n_demos': {len(self.n_demos)} counts for {c} classes")
 
     @classmethod
     def fit(cls, angles_deg: np.ndarray, lengths: np.ndarray, labels: np.ndarray | list[str]) -> Intervals:
@@ -68,7 +66,7 @@ class Intervals:
         feats = sequence_features(angles_deg, lengths)
         labels = np.asarray(labels).astype(str)
         if labels.shape != (feats.shape[0],):
-            raise IntervalsError(f"field 'labels': shape {labels.shape} does not match {feats.shape[0]} sequences")
+            raise EvaluationError(f"field 'labels': shape {labels.shape} does not match {feats.shape[0]} sequences")
         classes = tuple(dict.fromkeys(labels.tolist()))
         low = np.stack([feats[labels == c].min(axis=0) for c in classes])
         high = np.stack([feats[labels == c].max(axis=0) for c in classes])
@@ -79,7 +77,7 @@ class Intervals:
         try:
             return self.classes.index(label)
         except ValueError:
-            raise IntervalsError(f"field 'label': {label!r} has no intervals (classes {list(self.classes)})") from None
+            raise EvaluationError(f"field 'label': {label!r} has no intervals (classes {list(self.classes)})") from None
 
     def bounds(self, label: str, level: str | float) -> tuple[np.ndarray, np.ndarray]:
         """Widened (4, 2) low and high bounds of ``label`` at ``level``."""
@@ -126,17 +124,17 @@ class Intervals:
         """Inverse of to_dict; errors name the source and the offending field."""
         classes = doc.get("classes") if isinstance(doc, Mapping) else None
         if not isinstance(classes, Mapping) or not classes:
-            raise IntervalsError(f"{source}: field 'classes': missing or empty")
+            raise EvaluationError(f"{source}: field 'classes': missing or empty")
         low = np.zeros((len(classes), 4, 2))
         high = np.zeros_like(low)
         counts = []
         for i, (c, entry) in enumerate(classes.items()):
             where = f"classes.{c}"
             if not isinstance(entry, Mapping):
-                raise IntervalsError(f"{source}: field '{where}': not a mapping")
+                raise EvaluationError(f"{source}: field '{where}': not a mapping")
             n = entry.get("n_demos")
             if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-                raise IntervalsError(f"{source}: field '{where}.n_demos': {n!r} is not a positive integer")
+                raise EvaluationError(f"{source}: field '{where}.n_demos': {n!r} is not a positive integer")
             counts.append(n)
             for j, joint in enumerate(PLANAR_COLUMNS):
                 for f, feat in enumerate(FEATURES):
@@ -144,6 +142,6 @@ class Intervals:
                     ok = isinstance(pair, list) and len(pair) == 2 and all(
                         isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v) for v in pair)
                     if not ok or pair[0] > pair[1]:
-                        raise IntervalsError(f"{source}: field '{where}.{joint}.{feat}': {pair!r} is not [low, high]")
+                        raise EvaluationError(f"{source}: field '{where}.{joint}.{feat}': {pair!r} is not [low, high]")
                     low[i, j, f], high[i, j, f] = pair
         return cls(tuple(str(c) for c in classes), low, high, tuple(counts))

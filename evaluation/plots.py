@@ -17,6 +17,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from evaluation.errors import EvaluationError
 from evaluation.features import FEATURES, sequence_features
 from evaluation.forgetting import validate_rows
 from evaluation.intervals import LEVELS
@@ -27,15 +28,13 @@ FORMATS = ("png", "pdf", "svg")
 LEVEL_COLORS = {"easy": "tab:green", "medium": "tab:orange", "difficult": "tab:red"}
 
 
-class PlotError(ValueError):
-    """Bad plot input or output path; names the field and value."""
-
 
 def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower()
     if fmt not in FORMATS:
-        raise PlotError(f"{path}: field 'path': suffix {path.suffix!r} is not one of {['.' + f for f in FORMATS]}")
+        raise EvaluationError(f"{path}: field 'path': suffix {path.suffix!r} is not one of "
+                              f"{['.' + f for f in FORMATS]}")
     FigureCanvasAgg(fig)
     buffer = io.BytesIO()
     fig.savefig(buffer, format=fmt, dpi=100)
@@ -110,7 +109,7 @@ def accuracy_matrix_figure(matrix: np.ndarray, classes: Sequence[str], level: st
     """Heatmap of R[i, j] (robustness of class i after finishing class j), annotated; NaN cells show '-'."""
     m = np.asarray(matrix, dtype=float)
     if m.shape != (len(classes), len(classes)):
-        raise PlotError(f"field 'matrix': shape {m.shape} does not match {len(classes)} classes")
+        raise EvaluationError(f"field 'matrix': shape {m.shape} does not match {len(classes)} classes")
     fig = Figure(figsize=(1.2 * len(classes) + 2.5, 1.0 * len(classes) + 1.5), layout="constrained")
     ax = fig.subplots()
     image = ax.imshow(np.ma.masked_invalid(m), vmin=0.0, vmax=1.0, cmap="viridis")

@@ -6,11 +6,9 @@ import os
 import stat
 from pathlib import Path
 
+from pepper_sim.errors import PepperSimError
+
 MAX_TEXT_BYTES = 4 * 1024 * 1024  # one OpenPose frame is about 10 kB, a config a few kB
-
-
-class BoundedReadError(ValueError):
-    """A file is not a regular file or is larger than its cap; the message names it."""
 
 
 def read_bounded(path: str | os.PathLike[str], max_bytes: int, what: str = "file") -> bytes:
@@ -26,17 +24,17 @@ def read_bounded(path: str | os.PathLike[str], max_bytes: int, what: str = "file
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: {what} not found") from None
     except OSError as exc:
-        raise BoundedReadError(f"{path}: cannot open {what} ({exc.strerror})") from None
+        raise PepperSimError(f"{path}: cannot open {what} ({exc.strerror})") from None
     info = os.fstat(fd)
     if not stat.S_ISREG(info.st_mode) or info.st_size > max_bytes:
         os.close(fd)
         if not stat.S_ISREG(info.st_mode):
-            raise BoundedReadError(f"{path}: {what} is not a regular file")
-        raise BoundedReadError(f"{path}: {what} is {info.st_size} bytes, more than the {max_bytes} allowed")
+            raise PepperSimError(f"{path}: {what} is not a regular file")
+        raise PepperSimError(f"{path}: {what} is {info.st_size} bytes, more than the {max_bytes} allowed")
     with os.fdopen(fd, "rb") as f:
         data = f.read(max_bytes + 1)
     if len(data) > max_bytes:
-        raise BoundedReadError(f"{path}: {what} is more than the {max_bytes} bytes allowed")
+        raise PepperSimError(f"{path}: {what} is more than the {max_bytes} bytes allowed")
     return data
 
 
@@ -45,4 +43,4 @@ def read_bounded_text(path: str | os.PathLike[str], max_bytes: int = MAX_TEXT_BY
     try:
         return read_bounded(path, max_bytes, what).decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise BoundedReadError(f"{path}: {what} is not UTF-8 text (byte {exc.start})") from None
+        raise PepperSimError(f"{path}: {what} is not UTF-8 text (byte {exc.start})") from None

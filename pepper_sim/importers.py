@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.errors import PepperSimError
 from pepper_sim.labels import LABEL_RULE, check_label
 from pepper_sim.motion_file import MAX_FRAMES, SPLITS, Motions, read_motions
 from pepper_sim.pose_angles import COLUMNS, LAYOUTS, KeypointError, keypoints_to_columns
@@ -27,43 +28,39 @@ FLAG_VALUES = (0.0, 100.0)
 MAX_ABS_ANGLE = 180.0
 
 
-class ImportFormatError(ValueError):
-    """A demonstration file or folder is malformed; the message names file, field and value."""
-
-
 def parse_folder_name(path: Path) -> tuple[str, int]:
-    """``wave_12`` -> ("wave", 12); anything else raises ImportFormatError."""
+    """``wave_12`` -> ("wave", 12); anything else raises PepperSimError."""
     match = FOLDER_PATTERN.fullmatch(path.name)
     if match is None:
-        raise ImportFormatError(f"{path}: field 'folder name': {path.name!r} is not '<label>_<index>' (no label)")
+        raise PepperSimError(f"{path}: field 'folder name': {path.name!r} is not '<label>_<index>' (no label)")
     return match["label"], int(match["index"])
 
 
 def validate_columns(array: np.ndarray, source: str) -> np.ndarray:
     """Check a (T, 8) dataset array (numeric, finite, 1 <= T <= MAX_FRAMES, angles within ±180, flags 0/100)."""
     if not isinstance(array, np.ndarray) or array.dtype.kind not in "fiu":
-        raise ImportFormatError(f"{source}: field 'poses': non-numeric content (dtype {getattr(array, 'dtype', '?')})")
+        raise PepperSimError(f"{source}: field 'poses': non-numeric content (dtype {getattr(array, 'dtype', '?')})")
     if array.ndim != 2 or array.shape[1] != len(COLUMNS):
-        raise ImportFormatError(f"{source}: field 'poses': shape must be (T, {len(COLUMNS)}), got {array.shape}")
+        raise PepperSimError(f"{source}: field 'poses': shape must be (T, {len(COLUMNS)}), got {array.shape}")
     t = array.shape[0]
     if t == 0:
-        raise ImportFormatError(f"{source}: field 'poses': empty sequence (T=0)")
+        raise PepperSimError(f"{source}: field 'poses': empty sequence (T=0)")
     if t > MAX_FRAMES:
-        raise ImportFormatError(f"{source}: field 'poses': T={t} exceeds the maximum of {MAX_FRAMES} frames")
+        raise PepperSimError(f"{source}: field 'poses': T={t} exceeds the maximum of {MAX_FRAMES} frames")
     a = array.astype(np.float64)
     bad = np.argwhere(~np.isfinite(a))
     if bad.size:
         j, c = bad[0]
-        raise ImportFormatError(f"{source}: field '{COLUMNS[c]}': non-finite value {a[j, c]} at frame {j}")
+        raise PepperSimError(f"{source}: field '{COLUMNS[c]}': non-finite value {a[j, c]} at frame {j}")
     bad = np.argwhere(np.abs(a[:, :4]) > MAX_ABS_ANGLE)
     if bad.size:
         j, c = bad[0]
-        raise ImportFormatError(
+        raise PepperSimError(
             f"{source}: field '{COLUMNS[c]}': value {a[j, c]} at frame {j} outside ±{MAX_ABS_ANGLE}")
     bad = np.argwhere(~np.isin(a[:, 4:], FLAG_VALUES))
     if bad.size:
         j, c = bad[0]
-        raise ImportFormatError(f"{source}: field '{COLUMNS[c + 4]}': value {a[j, c + 4]} at frame {j} is not 0 or 100")
+        raise PepperSimError(f"{source}: field '{COLUMNS[c + 4]}': value {a[j, c + 4]} at frame {j} is not 0 or 100")
     return a
 
 
@@ -92,14 +89,14 @@ def load_icdl2022(root: str | os.PathLike[str]) -> Motions:
         raise FileNotFoundError(f"{root}: ICDL 2022 folder not found")
     found = [(s, root / f) for s, f in SPLIT_FOLDERS.items() if (root / f).is_dir()]
     if not found:
-        raise ImportFormatError(f"{root}: field 'layout': neither {' nor '.join(SPLIT_FOLDERS.values())} exists")
+        raise PepperSimError(f"{root}: field 'layout': neither {' nor '.join(SPLIT_FOLDERS.values())} exists")
     entries: list[tuple[int, str, int, Path]] = []
     for split, folder in found:
         for demo in sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith(".")):
             label, index = parse_folder_name(demo)
             entries.append((SPLITS.index(split), label, index, demo))
     if not entries:
-        raise ImportFormatError(f"{root}: field 'demonstrations': no '<label>_<index>' folders found")
+        raise PepperSimError(f"{root}: field 'demonstrations': no '<label>_<index>' folders found")
     entries.sort(key=lambda e: e[:3])
     columns = [validate_columns(load_array_pickle(demo / POSES_FILE), str(demo / POSES_FILE))
                for _, _, _, demo in entries]
@@ -118,19 +115,19 @@ def _frame_keypoints(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     try:
         doc = json.loads(read_bounded_text(path, what="OpenPose frame"))
     except (json.JSONDecodeError, RecursionError) as exc:
-        raise ImportFormatError(f"{path}: not valid JSON ({exc})") from None
+        raise PepperSimError(f"{path}: not valid JSON ({exc})") from None
     people = doc.get("people") if isinstance(doc, dict) else None
     if not isinstance(people, list):
-        raise ImportFormatError(f"{path}: field 'people': missing or not a list")
+        raise PepperSimError(f"{path}: field 'people': missing or not a list")
     if not people:
-        raise ImportFormatError(f"{path}: field 'people': no person detected (empty list)")
+        raise PepperSimError(f"{path}: field 'people': no person detected (empty list)")
     person = people[0]
     if not isinstance(person, dict) or "pose_keypoints_2d" not in person:
-        raise ImportFormatError(f"{path}: field 'people[0].pose_keypoints_2d': missing")
+        raise PepperSimError(f"{path}: field 'people[0].pose_keypoints_2d': missing")
     body = _numbers(person["pose_keypoints_2d"], path, "people[0].pose_keypoints_2d")
     if body.size not in {3 * k for k in LAYOUTS.values()}:
-        raise ImportFormatError(f"{path}: field 'people[0].pose_keypoints_2d': {body.size} numbers, expected "
-                                f"{' or '.join(str(3 * k) for k in LAYOUTS.values())} (COCO-18 or BODY_25)")
+        raise PepperSimError(f"{path}: field 'people[0].pose_keypoints_2d': {body.size} numbers, expected "
+                             f"{' or '.join(str(3 * k) for k in LAYOUTS.values())} (COCO-18 or BODY_25)")
     keys = ("hand_right_keypoints_2d", "hand_left_keypoints_2d")
     if not all(isinstance(person.get(k), list) and len(person[k]) == 63 for k in keys):
         return body.reshape(-1, 3), None
@@ -141,13 +138,13 @@ def _frame_keypoints(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
 def _numbers(values: object, path: Path, field: str) -> np.ndarray:
     if not isinstance(values, list) or not all(isinstance(v, int | float) and not isinstance(v, bool)
                                                for v in values):
-        raise ImportFormatError(f"{path}: field '{field}': not a list of numbers")
+        raise PepperSimError(f"{path}: field '{field}': not a list of numbers")
     try:
         array = np.asarray(values, dtype=np.float64)
     except OverflowError:
-        raise ImportFormatError(f"{path}: field '{field}': number too large") from None
+        raise PepperSimError(f"{path}: field '{field}': number too large") from None
     if not np.isfinite(array).all():
-        raise ImportFormatError(f"{path}: field '{field}': non-finite value")
+        raise PepperSimError(f"{path}: field '{field}': non-finite value")
     return array
 
 
@@ -160,19 +157,19 @@ def _openpose_sequence(folder: Path) -> tuple[np.ndarray, bool]:
     """One folder of per-frame JSONs -> ((T, 8) validated columns, whether every frame had hand keypoints)."""
     files = sorted(folder.glob("*.json"), key=_frame_order)
     if not files:
-        raise ImportFormatError(f"{folder}: field 'frames': no OpenPose *.json files")
+        raise PepperSimError(f"{folder}: field 'frames': no OpenPose *.json files")
     if len(files) > MAX_FRAMES:
-        raise ImportFormatError(f"{folder}: field 'frames': T={len(files)} exceeds the maximum of {MAX_FRAMES} frames")
+        raise PepperSimError(f"{folder}: field 'frames': T={len(files)} exceeds the maximum of {MAX_FRAMES} frames")
     frames = [_frame_keypoints(f) for f in files]
     sizes = {kp.shape[0] for kp, _ in frames}
     if len(sizes) != 1:
-        raise ImportFormatError(f"{folder}: field 'pose_keypoints_2d': frames mix layouts ({sorted(sizes)} keypoints)")
+        raise PepperSimError(f"{folder}: field 'pose_keypoints_2d': frames mix layouts ({sorted(sizes)} keypoints)")
     layout = {k: name for name, k in LAYOUTS.items()}[sizes.pop()]
     hands = None if any(h is None for _, h in frames) else np.stack([h for _, h in frames])
     try:
         columns = keypoints_to_columns(np.stack([kp for kp, _ in frames]), layout, hands=hands)
     except KeypointError as exc:
-        raise ImportFormatError(f"{folder}: {exc}") from None
+        raise PepperSimError(f"{folder}: {exc}") from None
     return validate_columns(columns, str(folder)), hands is not None
 
 
@@ -192,7 +189,7 @@ def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, f
     seq_dirs = [folder] if has_json else sorted(
         p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))
     if not seq_dirs:
-        raise ImportFormatError(f"{folder}: field 'frames': no OpenPose *.json files or sequence folders")
+        raise PepperSimError(f"{folder}: field 'frames': no OpenPose *.json files or sequence folders")
     labels = [label if label is not None else parse_folder_name(d)[0] for d in seq_dirs]
     sequences = [_openpose_sequence(d) for d in seq_dirs]
     return motions_from_columns([c for c, _ in sequences], labels, fps=fps, source=str(folder),

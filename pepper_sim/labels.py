@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import re
 
+from pepper_sim.errors import PepperSimError
+
 LABEL_RULE = "[a-z][a-z0-9_-]{0,31}"
 _LABEL = re.compile(LABEL_RULE, re.ASCII)
-
-
-class LabelError(ValueError):
-    """A label breaks ``LABEL_RULE``; the message names where it came from and the label."""
 
 
 def is_label(label: object) -> bool:
@@ -18,7 +16,7 @@ def is_label(label: object) -> bool:
 
 
 def check_label(label: object, source: str, field: str = "label") -> str:
-    """Return ``label`` if it follows the rule, else raise LabelError naming ``source`` and ``field``."""
+    """Return ``label`` if it follows the rule, else raise PepperSimError naming ``source`` and ``field``."""
     if not is_label(label):
-        raise LabelError(f"{source}: field '{field}': {label!r} is not a valid label (ASCII {LABEL_RULE})")
+        raise PepperSimError(f"{source}: field '{field}': {label!r} is not a valid label (ASCII {LABEL_RULE})")
     return label

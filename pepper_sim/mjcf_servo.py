@@ -13,7 +13,7 @@ force = kp (r - q) + kv (dr/dt - qdot) + gravity: the servo damps the velocity e
 and a ramp is followed without lag.
 
 Tuning (physics at 100 Hz, the cycle of NAOqi's DCM motor loop; implicitfast integrator;
-`tests/test_model.py` checks the settling):
+`tests/test_mjcf_model.py` checks the settling):
 
 - damping = effort / velocity limit: the torque-speed line of a DC motor (stall torque at 0 rad/s,
   none at the no-load speed). Being passive, it also brakes where the servo force is saturated.

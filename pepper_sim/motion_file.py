@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from pepper_sim.atomic_io import atomic_write
+from pepper_sim.errors import PepperSimError
 from pepper_sim.labels import LABEL_RULE, is_label
 
 PLANAR_COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll")
@@ -38,8 +39,9 @@ _REQUIRED = ("angles_deg", "lengths", "labels", "fps")
 _OPTIONAL = ("arm_up", "hand_open", "split")
 
 
-class MotionFileError(ValueError):
-    """A motion file or motion array is malformed; the message names file, field and value."""
+class MotionFileError(PepperSimError):
+    """A motion file or motion array is malformed; the message names file, field and value (``read_motions``
+    tells it from the reader's own failures, which it wraps)."""
 
 
 @dataclass(frozen=True)
@@ -271,10 +273,12 @@ def read_motions(path: str | os.PathLike[str]) -> Motions:
         with zipfile.ZipFile(path) as zf:
             members = zf.infolist()
             names = [m.filename for m in members]
-            for member in names:
+            for member, info in zip(names, members, strict=True):
                 field_name = member.removesuffix(".npy")
                 if field_name not in _SCHEMA or not member.endswith(".npy") or names.count(member) > 1:
                     raise MotionFileError(f"{src}: member {member!a}: unknown or repeated field")
+                if info.flag_bits & 0x1:  # zipfile would ask for a password (a RuntimeError)
+                    raise MotionFileError(f"{src}: member {member!a}: encrypted")
             total = 0
             for info in members:
                 name = info.filename.removesuffix(".npy")

@@ -8,13 +8,15 @@ arm, as in the dataset). Image y grows downwards.
 Missing keypoints (confidence 0) are **interpolated**: each keypoint's x and y are linearly
 interpolated over time from the frames where it was detected (held constant before the first and
 after the last detection). A keypoint that is never detected in the sequence raises
-``MissingKeypointError``. The dataset itself set the raw angle to 0 instead, which turns one
+``KeypointError``. The dataset itself set the raw angle to 0 instead, which turns one
 dropped detection into a 90-180 degree spike; interpolation keeps the features honest.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from pepper_sim.errors import PepperSimError
 
 LAYOUTS = {"coco18": 18, "body25": 25}
 NECK, R_SHOULDER, R_ELBOW, R_WRIST, L_SHOULDER, L_ELBOW, L_WRIST = 1, 2, 3, 4, 5, 6, 7
@@ -28,19 +30,15 @@ HAND_KNUCKLES = (5, 9, 13, 17)  # and the finger bases (MCP joints); 0 is the wr
 HAND_OPEN_RATIO = 1.5  # open when fingertips are this much farther from the wrist than the knuckles
 
 
-class KeypointError(ValueError):
-    """Keypoint arrays have the wrong shape, layout or content."""
-
-
-class MissingKeypointError(KeypointError):
-    """A keypoint needed for the angles is never detected in the sequence."""
+class KeypointError(PepperSimError):
+    """Keypoint arrays have the wrong shape, layout or content (the OpenPose importer adds the folder to it)."""
 
 
 def interior_angle(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Angle a-b-c at b in degrees, in [0, 180], between the image vectors b->a and b->c ((T, 2) each)."""
+    """Angle a-b-c at b in degrees, in [0, 180], between the image vectors b->a and b->c ((..., 2) each)."""
     u, v = a - b, c - b
-    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-    dot = (u * v).sum(axis=1)
+    cross = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    dot = u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1]
     return np.degrees(np.abs(np.arctan2(cross, dot)))
 
 
@@ -58,7 +56,7 @@ def fill_missing(points: np.ndarray, confidence: np.ndarray, *, names: dict[int,
         seen = ~missing[:, j]
         if not seen.any():
             name = (names or {}).get(j, f"keypoint {j}")
-            raise MissingKeypointError(f"field 'keypoints': {name} (index {j}) is missing in all {t} frames")
+            raise KeypointError(f"field 'keypoints': {name} (index {j}) is missing in all {t} frames")
         if seen.all():
             continue
         for d in range(2):
@@ -95,16 +93,22 @@ def hand_open(hand: np.ndarray) -> np.ndarray:
     return needed & (tips > HAND_OPEN_RATIO * knuckles)
 
 
+# The 4 angles of the columns, all at once: keypoints (a, b, c) of the angle at b, the column it goes to and
+# how: column = sign * (angle - offset) (columns 0, 2: the shoulder angle from vertical, signed by side;
+# 1, 3: 180 - the elbow's interior angle, signed by side).
+ANGLE_KEYPOINTS = np.array([(NECK, R_SHOULDER, R_ELBOW), (NECK, L_SHOULDER, L_ELBOW),
+                            (R_SHOULDER, R_ELBOW, R_WRIST), (L_SHOULDER, L_ELBOW, L_WRIST)])
+ANGLE_COLUMNS, ANGLE_OFFSETS = [0, 2, 1, 3], np.array([90.0, 90.0, 180.0, 180.0])
+ANGLE_SIGNS = np.array([1.0, -1.0, 1.0, -1.0])
+
+
 def arm_columns(xy: np.ndarray) -> np.ndarray:
     """(T, K >= 8, 2) image points, every one of ``USED_KEYPOINTS`` present -> (T, 8) columns, hands 0."""
-    p = {i: xy[:, i] for i in USED_KEYPOINTS}
+    corners = xy[:, ANGLE_KEYPOINTS]  # (T, 4, 3, 2)
     out = np.zeros((xy.shape[0], 8), dtype=np.float64)
-    out[:, 0] = interior_angle(p[NECK], p[R_SHOULDER], p[R_ELBOW]) - 90.0
-    out[:, 2] = -(interior_angle(p[NECK], p[L_SHOULDER], p[L_ELBOW]) - 90.0)
-    out[:, 1] = -(180.0 - interior_angle(p[R_SHOULDER], p[R_ELBOW], p[R_WRIST]))
-    out[:, 3] = 180.0 - interior_angle(p[L_SHOULDER], p[L_ELBOW], p[L_WRIST])
-    out[:, 4] = np.where(p[R_WRIST][:, 1] <= p[R_ELBOW][:, 1], 100.0, 0.0)
-    out[:, 5] = np.where(p[L_WRIST][:, 1] <= p[L_ELBOW][:, 1], 100.0, 0.0)
+    angles = interior_angle(corners[:, :, 0], corners[:, :, 1], corners[:, :, 2])
+    out[:, ANGLE_COLUMNS] = (angles - ANGLE_OFFSETS) * ANGLE_SIGNS
+    out[:, 4:6] = np.where(xy[:, [R_WRIST, L_WRIST], 1] <= xy[:, [R_ELBOW, L_ELBOW], 1], 100.0, 0.0)
     return out
 
 

@@ -20,6 +20,8 @@ import imageio_ffmpeg
 import mujoco
 import numpy as np
 
+from pepper_sim.errors import PepperSimError
+
 if TYPE_CHECKING:
     from pepper_sim.simulator import PepperSimulator, ReplayResult
 
@@ -29,16 +31,12 @@ MAX_SIZE = 8192  # pixels per side
 CAPTION_COLOR = (20, 20, 20)
 
 
-class RenderError(ValueError):
-    """A camera, size, frame rate or video path is invalid; the message names it."""
-
-
 def camera_id(model: mujoco.MjModel, camera: str) -> int:
     """Id of ``camera`` ("front", "head" or a camera name of the model)."""
     name = CAMERAS.get(camera, camera)
     cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
     if cid < 0:
-        raise RenderError(f"field 'camera': {camera!r} is not one of {sorted(CAMERAS)} nor a camera of the model")
+        raise PepperSimError(f"field 'camera': {camera!r} is not one of {sorted(CAMERAS)} nor a camera of the model")
     return cid
 
 
@@ -54,7 +52,7 @@ def shadow_size(model: mujoco.MjModel, width: int, height: int) -> int:
 def _check_size(width: int, height: int) -> tuple[int, int]:
     for name, value in (("width", width), ("height", height)):
         if not isinstance(value, int | np.integer) or not 1 <= value <= MAX_SIZE:
-            raise RenderError(f"field '{name}': must be an integer in 1..{MAX_SIZE}, got {value!r}")
+            raise PepperSimError(f"field '{name}': must be an integer in 1..{MAX_SIZE}, got {value!r}")
     return int(width), int(height)
 
 
@@ -82,7 +80,7 @@ def renderer_for(sim: PepperSimulator, width: int, height: int) -> mujoco.Render
 def frame_times(duration: float, fps: float) -> np.ndarray:
     """Times 0, 1/fps, ... up to ``duration`` (s) inclusive."""
     if not (np.isfinite(fps) and fps > 0):
-        raise RenderError(f"field 'fps': must be a positive number, got {fps!r}")
+        raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
     return np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
 
 
@@ -97,7 +95,7 @@ def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str =
     """
     fps = result.fps if fps is None else float(fps)
     if result.qpos.shape[1] != sim.model.nq:
-        raise RenderError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {sim.model.nq}")
+        raise PepperSimError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {sim.model.nq}")
     cid = camera_id(sim.model, camera)
     times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
     steps = np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)
@@ -134,10 +132,10 @@ def _even(frame: np.ndarray) -> np.ndarray:
 
 
 def check_video_path(path: str | os.PathLike[str]) -> Path:
-    """``path`` as a Path if its suffix is a supported video format, else RenderError."""
+    """``path`` as a Path if its suffix is a supported video format, else PepperSimError."""
     path = Path(path)
     if path.suffix.lower() not in VIDEO_SUFFIXES:
-        raise RenderError(f"{path}: video suffix must be one of {VIDEO_SUFFIXES}, got {path.suffix!r}")
+        raise PepperSimError(f"{path}: video suffix must be one of {VIDEO_SUFFIXES}, got {path.suffix!r}")
     return path
 
 
@@ -151,7 +149,7 @@ class VideoWriter:
     def __init__(self, path: str | os.PathLike[str], fps: float) -> None:
         self.path = check_video_path(path)
         if not (np.isfinite(fps) and fps > 0):
-            raise RenderError(f"{self.path}: field 'fps': must be a positive number, got {fps!r}")
+            raise PepperSimError(f"{self.path}: field 'fps': must be a positive number, got {fps!r}")
         self.fps, self.frames = float(fps), 0
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
@@ -165,12 +163,12 @@ class VideoWriter:
         """Add one (H, W, 3) uint8 frame; every frame must have the first one's size."""
         frame = np.asarray(frame)
         if frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] != 3:
-            raise RenderError(f"{self.path}: field 'frames': must be uint8 (H, W, 3) images, "
-                              f"got {frame.dtype} {frame.shape}")
+            raise PepperSimError(f"{self.path}: field 'frames': must be uint8 (H, W, 3) images, "
+                                 f"got {frame.dtype} {frame.shape}")
         if self._size is None:
             self._size = frame.shape
         elif frame.shape != self._size:
-            raise RenderError(f"{self.path}: field 'frames': frame {self.frames} is {frame.shape}, not {self._size}")
+            raise PepperSimError(f"{self.path}: field 'frames': frame {self.frames} is {frame.shape}, not {self._size}")
         if self.path.suffix.lower() == ".gif":
             self._gif.append(frame)
         else:
@@ -187,7 +185,7 @@ class VideoWriter:
         """Finish the file and rename it into place; returns its path."""
         if self.frames == 0:
             self.abort()
-            raise RenderError(f"{self.path}: field 'frames': no frames to write")
+            raise PepperSimError(f"{self.path}: field 'frames': no frames to write")
         if self._encoder is not None:
             self._encoder.close()
         else:
@@ -220,7 +218,7 @@ def write_replays_video(path: str | os.PathLike[str], sim: PepperSimulator, resu
     """One video of many replays, each from its first frame (lead-in left out) and captioned, streamed to the
     encoder frame by frame (memory does not grow with the number of replays); ``done(i)`` after replay i."""
     if len(captions) != len(results) or not results:
-        raise RenderError(f"{path}: field 'captions': need one per replay ({len(results)}), got {len(captions)}")
+        raise PepperSimError(f"{path}: field 'captions': need one per replay ({len(results)}), got {len(captions)}")
     with VideoWriter(path, results[0].fps if fps is None else fps) as writer:
         for i, (result, caption) in enumerate(zip(results, captions, strict=True)):
             for frame in iter_replay_frames(sim, result, camera, width, height, writer.fps, start_s=result.lead_in_s,

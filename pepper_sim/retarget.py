@@ -60,6 +60,7 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import ARM_JOINTS, SITES, robot_path
 from pepper_sim.motion_file import MotionFileError, Motions
 from pepper_sim.pose_angles import arm_columns
@@ -73,17 +74,13 @@ _ARMS = (("L", 1.0), ("R", -1.0))  # side, mirror sign s
 _INDEX = {name: i for i, name in enumerate(ARM_JOINTS)}
 
 
-class RetargetError(ValueError):
-    """Planar angles or flags have the wrong shape or non-finite values."""
-
-
 def _check_planar(planar_deg: np.ndarray) -> np.ndarray:
     planar = np.asarray(planar_deg, dtype=np.float64)
     if planar.ndim != 2 or planar.shape[1] != 4 or planar.shape[0] == 0:
-        raise RetargetError(f"field 'planar_deg': shape must be (T, 4) with T >= 1, got {planar.shape}")
+        raise PepperSimError(f"field 'planar_deg': shape must be (T, 4) with T >= 1, got {planar.shape}")
     if not np.isfinite(planar).all():
         frame = int(np.argwhere(~np.isfinite(planar))[0, 0])
-        raise RetargetError(f"field 'planar_deg': non-finite value at frame {frame}: {planar[frame].tolist()}")
+        raise PepperSimError(f"field 'planar_deg': non-finite value at frame {frame}: {planar[frame].tolist()}")
     return planar
 
 
@@ -92,11 +89,11 @@ def _check_arm_up(arm_up: np.ndarray | None, frames: int) -> np.ndarray:
         return np.zeros((frames, 2), dtype=bool)
     flags = np.asarray(arm_up)
     if flags.dtype != bool:
-        raise RetargetError(f"field 'arm_up': dtype must be bool, got {flags.dtype}")
+        raise PepperSimError(f"field 'arm_up': dtype must be bool, got {flags.dtype}")
     if flags.shape == (2,):
         return np.broadcast_to(flags, (frames, 2))
     if flags.shape != (frames, 2):
-        raise RetargetError(f"field 'arm_up': shape must be (2,) or ({frames}, 2), got {flags.shape}")
+        raise PepperSimError(f"field 'arm_up': shape must be (2,) or ({frames}, 2), got {flags.shape}")
     return flags
 
 
@@ -106,9 +103,9 @@ def _elbow_roll_magnitude(bend: np.ndarray) -> np.ndarray:
 
 
 def check_method(method: str) -> str:
-    """``method`` if it is one of ``METHODS``; RetargetError naming the field otherwise."""
+    """``method`` if it is one of ``METHODS``; PepperSimError naming the field otherwise."""
     if method not in METHODS:
-        raise RetargetError(f"field 'retarget': {method!r} is not one of {list(METHODS)}")
+        raise PepperSimError(f"field 'retarget': {method!r} is not one of {list(METHODS)}")
     return method
 
 
@@ -117,7 +114,7 @@ def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: floa
     ``Solution`` (joints, picture error, frames out of reach or shortened to the velocity limits)."""
     planar = _check_planar(planar_deg)
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
-        raise RetargetError(f"field 'fps': must be a positive number, got {fps!r}")
+        raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
     flags = None if arm_up is None else _check_arm_up(arm_up, planar.shape[0])
     return retarget_3d(planar, flags, float(fps))
 
@@ -152,7 +149,7 @@ def picture_deg(joints_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     q = np.asarray(joints_rad, dtype=np.float64)
     if q.ndim != 2 or q.shape[1] != len(ARM_JOINTS):
-        raise RetargetError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
+        raise PepperSimError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
     arms = left_frame(q)  # the right arm as the left one's mirror image
     shoulder, bend, up = arm_picture(arms, arm_geometry())
     planar = np.column_stack([shoulder[0], -bend[0], -shoulder[1], bend[1]])
@@ -189,15 +186,15 @@ def sites_to_planar(sites: np.ndarray) -> np.ndarray:
     """
     sites = np.asarray(sites, dtype=np.float64)
     if sites.ndim != 3 or sites.shape[1:] != (6, 3):
-        raise RetargetError(f"field 'sites': shape must be (T, 6, 3), got {sites.shape}")
+        raise PepperSimError(f"field 'sites': shape must be (T, 6, 3), got {sites.shape}")
     if not np.isfinite(sites).all():
-        raise RetargetError("field 'sites': non-finite position")
-    # Frontal-plane image: x = world y, y = -world z (image y grows downwards).
-    image = np.stack([sites[..., 1], -sites[..., 2]], axis=-1)
+        raise PepperSimError("field 'sites': non-finite position")
+    # Frontal-plane image: x = world y, y = -world z (image y grows downwards). Points 2-4 are the robot-left arm,
+    # which plays the person's right (mirror), 5-7 the right arm.
     points = np.zeros((sites.shape[0], 8, 2))  # index 0 (nose) is unused
-    points[:, 1] = 0.5 * (image[:, 0] + image[:, 3])  # neck between the shoulders
-    points[:, 2:5] = image[:, 0:3]  # robot-left arm plays the person's right (mirror)
-    points[:, 5:8] = image[:, 3:6]
+    points[:, 2:, 0] = sites[..., 1]
+    np.negative(sites[..., 2], out=points[:, 2:, 1])
+    points[:, 1] = 0.5 * (points[:, 2] + points[:, 5])  # neck between the shoulders
     return arm_columns(points)
 
 
@@ -240,7 +237,7 @@ def joints_to_columns(joints_rad: np.ndarray, model: mujoco.MjModel | None = Non
     """(T, 10) arm joints (rad) -> (T, 8) measured columns (other joints at the model's qpos0)."""
     q = np.asarray(joints_rad, dtype=np.float64)
     if q.ndim != 2 or q.shape[1] != len(ARM_JOINTS):
-        raise RetargetError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
+        raise PepperSimError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
     model = _default_model() if model is None else model
     qpos = np.repeat(model.qpos0[None], len(q), axis=0)
     qpos[:, joint_qpos_addresses(model)] = q

@@ -49,7 +49,7 @@ geometry is read once per process.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import mujoco
 import numpy as np
@@ -88,6 +88,43 @@ class ArmGeometry:
     low: np.ndarray  # (4,) ShoulderPitch, ShoulderRoll, ElbowYaw, ElbowRoll lower limits (left arm, with margin)
     high: np.ndarray  # (4,) upper limits
     velocity: np.ndarray  # (4,) rad/s
+
+    # Constants derived once (the retargeting runs often on short sequences: numpy calls dominate its time).
+    @cached_property
+    def upper_arm(self) -> tuple[float, float, float]:
+        """Length and angle of the elbow offset's x-y part, and its full length (``solve_upper``)."""
+        o = self.elbow_offset
+        return np.hypot(o[0], o[1]), np.arctan2(o[1], o[0]), np.linalg.norm(o)
+
+    @cached_property
+    def yaw_tilt(self) -> np.ndarray:
+        """(3, 3) the elbow tilt with columns y, z negated: ElbowYaw is the angle of (-g_y, -g_z)."""
+        return self.tilt * np.array([1.0, -1.0, -1.0])
+
+    @cached_property
+    def joint_bounds(self) -> tuple[np.ndarray, ...]:
+        """Lower and upper limits of (pitch, roll) shaped (2, 1, 1, 1, 1), then of (yaw, elbow) (2, 1, 1, 1, 1, 1):
+        to clip ``solve_upper``'s and ``solve_forearm``'s stacked outputs."""
+        upper, fore = (2, 1, 1, 1, 1), (2, 1, 1, 1, 1, 1)
+        return (self.low[:2].reshape(upper), self.high[:2].reshape(upper), self.low[2:].reshape(fore),
+                self.high[2:].reshape(fore))
+
+    @cached_property
+    def body_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """|ab|^2, the same kept away from 0, a.ab and |a|^2 of the body's capsules (``body_gap``)."""
+        a, ab = self.body_a, self.body_ab
+        length2 = (ab * ab).sum(1)
+        return length2, np.maximum(length2, 1e-12), (a * ab).sum(1), (a * a).sum(1)
+
+    @cached_property
+    def body_matrix(self) -> np.ndarray:
+        """(2 Q, 3) the capsules' segment vectors ab, then their starts a (``body_gap``)."""
+        return np.concatenate([self.body_ab, self.body_a])
+
+    @cached_property
+    def sphere_radii(self) -> np.ndarray:
+        """(S,) radii of the upper-arm spheres, then the forearm's."""
+        return np.concatenate([self.upper_spheres[:, 3], self.fore_spheres[:, 3]])
 
 
 def _rotation(quat: np.ndarray) -> np.ndarray:
@@ -183,19 +220,28 @@ def _ancestor(model: mujoco.MjModel, body: int, root: int) -> bool:
     return False
 
 
-def solve_upper(upper: tuple, geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """Closed form: the upper arm's unit direction (x, y, z arrays; the elbow site's) -> ShoulderPitch, ShoulderRoll."""
-    o = geo.elbow_offset
-    length, delta = np.hypot(o[0], o[1]), np.arctan2(o[1], o[0])
-    roll = np.arcsin(np.clip(np.linalg.norm(o) * upper[1] / length, -1.0, 1.0)) - delta
-    pitch = np.arctan2(o[2], length * np.cos(roll + delta)) - np.arctan2(upper[2], upper[0])
-    return (pitch + np.pi) % (2 * np.pi) - np.pi, roll
+def solve_upper(upper: tuple, geo: ArmGeometry) -> np.ndarray:
+    """Closed form: the upper arm's unit direction (x, y, z arrays; the elbow site's) -> (2, ...) ShoulderPitch,
+    ShoulderRoll."""
+    length, delta, norm = geo.upper_arm
+    out = np.empty((2, *np.shape(upper[1])))
+    pitch, roll = out
+    np.arcsin(np.clip(norm * upper[1] / length, -1.0, 1.0), out=roll)
+    roll -= delta
+    np.subtract(np.arctan2(geo.elbow_offset[2], length * np.cos(roll + delta)), np.arctan2(upper[2], upper[0]),
+                out=pitch)
+    # wrap into [-pi, pi): the numbers of (pitch + pi) % (2 pi) - pi for pitch in (-2 pi, 2 pi), without np.mod's
+    # float division (the subtraction is exact there, the addition rounds as np.mod's does)
+    pitch += np.pi
+    np.subtract(pitch, 2 * np.pi, out=pitch, where=pitch >= 2 * np.pi)
+    np.add(pitch, 2 * np.pi, out=pitch, where=pitch < 0.0)
+    pitch -= np.pi
+    return out
 
 
-def solve_forearm(pitch: np.ndarray, roll: np.ndarray, beta: np.ndarray,
-                  geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray]:
+def solve_forearm(pitch: np.ndarray, roll: np.ndarray, beta: np.ndarray, geo: ArmGeometry) -> np.ndarray:
     """Closed form: ShoulderPitch, ShoulderRoll (...) and the forearm's image direction ``beta`` (broadcast) ->
-    ElbowYaw, ElbowRoll (..., C) (left arm) for every forearm lean chi of ``CHI_DEG``.
+    (2, C, ...) ElbowYaw, ElbowRoll (left arm) for every forearm lean chi of ``CHI_DEG``.
 
     The forearm direction ``f = sin(chi) e_x + cos(chi) h`` with ``h = (0, cos beta, sin beta)`` is linear in
     (sin chi, cos chi), so its elbow-frame image ``g = tilt^T Rz(roll)^T Ry(pitch)^T f`` is two small matrix
@@ -203,14 +249,23 @@ def solve_forearm(pitch: np.ndarray, roll: np.ndarray, beta: np.ndarray,
     """
     cp, sp, cr, sr = np.cos(pitch), np.sin(pitch), np.cos(roll), np.sin(roll)
     cb, sb = np.cos(beta), np.sin(beta)
-    w = np.stack([cr * cp, -sr * cp, sp,  # Rz^T Ry^T e_x, then Rz^T Ry^T h
-                  cb * sr - sb * cr * sp, cb * cr + sb * sr * sp, sb * cp], -1)
-    tilt = geo.tilt * np.array([1.0, -1.0, -1.0])  # columns y, z negated: ElbowYaw is the angle of (-g_y, -g_z)
+    shape = np.broadcast_shapes(cp.shape, cb.shape)
+    w = np.empty((6, *shape))  # Rz^T Ry^T e_x = (cr cp, -sr cp, sp), then Rz^T Ry^T h
+    np.multiply(cr, cp, out=w[0])
+    np.multiply(-sr, cp, out=w[1])
+    w[2] = sp
+    np.subtract(cb * sr, sb * cr * sp, out=w[3])
+    np.add(cb * cr, sb * sr * sp, out=w[4])
+    np.multiply(sb, cp, out=w[5])
     rows = _leans()[3]
-    # two plain 2D products (one BLAS call each) instead of many tiny batched ones
-    g = (w.reshape(-1, 3) @ tilt).reshape((*w.shape[:-1], 2, 3)).swapaxes(-1, -2).reshape(-1, 2) @ rows
-    g = g.reshape((*w.shape[:-1], 3, rows.shape[1]))  # (..., 3, C): g_x, -g_y, -g_z
-    return np.arctan2(g[..., 2, :], g[..., 1, :]), -np.arccos(np.clip(g[..., 0, :], -1.0, 1.0))
+    # plain 2D products (one BLAS call each, the candidates along the long last axis) instead of many tiny ones
+    tilted = geo.yaw_tilt.T @ w.reshape(2, 3, -1)  # (2, 3, n): both images in the elbow frame
+    g = (rows.T @ tilted.reshape(2, -1)).reshape(rows.shape[1], 3, -1)  # (C, 3, n): g_x, -g_y, -g_z
+    out = np.empty((2, rows.shape[1], *shape))
+    np.arctan2(g[:, 2], g[:, 1], out=out[0].reshape(rows.shape[1], -1))
+    np.arccos(np.clip(g[:, 0], -1.0, 1.0), out=out[1].reshape(rows.shape[1], -1))
+    np.negative(out[1], out=out[1])
+    return out
 
 
 def left_frame(joints: np.ndarray) -> np.ndarray:
@@ -245,26 +300,46 @@ def arm_picture(q: np.ndarray, geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray
 def arm_spheres(q: np.ndarray, geo: ArmGeometry) -> np.ndarray:
     """(..., 4) left-arm joints -> (..., S, 4) world centres and radii of the spheres covering the arm."""
     bicep, elbow, fore = arm_frames(q, geo)
-    up = geo.shoulder[:, None] + (bicep.reshape(-1, 3) @ geo.upper_spheres[:, :3].T).reshape((*q.shape[:-1], 3, -1))
-    lo = elbow[..., :, None] + (fore.reshape(-1, 3) @ geo.fore_spheres[:, :3].T).reshape((*q.shape[:-1], 3, -1))
-    centres = np.swapaxes(np.concatenate([up, lo], axis=-1), -1, -2)
-    radii = np.concatenate([geo.upper_spheres[:, 3], geo.fore_spheres[:, 3]])
-    return np.concatenate([centres, np.broadcast_to(radii, centres.shape[:-1])[..., None]], axis=-1)
+    n_upper, lead = len(geo.upper_spheres), q.shape[:-1]
+    out = np.empty((*lead, 4, len(geo.sphere_radii)))  # coordinate-major: the gaps run along the spheres
+    up = (bicep.reshape(-1, 3) @ geo.upper_spheres[:, :3].T).reshape((*lead, 3, -1))
+    np.add(geo.shoulder[:, None], up, out=out[..., :3, :n_upper])
+    lo = (fore.reshape(-1, 3) @ geo.fore_spheres[:, :3].T).reshape((*lead, 3, -1))
+    np.add(elbow[..., :, None], lo, out=out[..., :3, n_upper:])
+    out[..., 3, :] = geo.sphere_radii
+    return np.swapaxes(out, -1, -2)
 
 
 def body_gap(spheres: np.ndarray, geo: ArmGeometry) -> np.ndarray:
     """(..., S, 4) spheres -> (...,) smallest gap (m) between any of them and the body's capsules.
 
-    Point to segment a + t ab, expanded into dot products (two matrix products instead of per-coordinate work):
+    Point to segment a + t ab, expanded into dot products (one matrix product instead of per-coordinate work):
     |p - a - t ab|^2 = |p|^2 - 2 p.a + |a|^2 - 2 t s + t^2 |ab|^2 with s = p.ab - a.ab, t = clip(s / |ab|^2).
+    Capsules run along the first axis of every array, spheres along the second: per-capsule numbers broadcast
+    over long rows (numpy is slow over a short broadcast last axis).
     """
-    a, ab = geo.body_a, geo.body_ab
-    length2 = (ab * ab).sum(1)
-    p = spheres[..., :3]
-    s = p @ ab.T - (a * ab).sum(1)
-    t = np.clip(s / np.maximum(length2, 1e-12), 0.0, 1.0)
-    dist2 = (p * p).sum(-1)[..., None] - 2.0 * (p @ a.T) + (a * a).sum(1) - 2.0 * t * s + t * t * length2
-    return (np.sqrt(np.maximum(dist2, 0.0)) - geo.body_r - spheres[..., 3, None]).min(axis=(-1, -2))
+    length2, safe_length2, a_ab, a2 = geo.body_terms
+    n_body = len(length2)
+    p = np.moveaxis(spheres[..., :3], -1, 0).reshape(3, -1)  # (3, N) sphere centres
+    products = geo.body_matrix @ p  # (2 Q, N): p.ab, then p.a
+    s = products[:n_body]
+    s -= a_ab[:, None]
+    t = s / safe_length2[:, None]
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+    x, y, z = p
+    dist2 = x * x
+    dist2 += y * y
+    dist2 += z * z  # |p|^2, the same sum as over the last axis
+    dist2 = np.subtract(dist2, 2.0 * products[n_body:])
+    dist2 += a2[:, None]
+    dist2 -= 2.0 * t * s
+    t *= t
+    t *= length2[:, None]
+    dist2 += t
+    gap = np.sqrt(np.maximum(dist2, 0.0, out=dist2), out=dist2)
+    gap -= geo.body_r[:, None]
+    gap -= spheres[..., 3].reshape(-1)
+    return gap.min(axis=0).reshape(spheres.shape[:-1]).min(axis=-1)
 
 
 def arms_gap(left: np.ndarray, right: np.ndarray) -> np.ndarray:
@@ -279,10 +354,12 @@ def arms_gap(left: np.ndarray, right: np.ndarray) -> np.ndarray:
 
 @lru_cache(maxsize=1)
 def _leans() -> tuple[np.ndarray, ...]:
-    """sin and cos of the upper-arm leans phi (P,), the lean cost phi^2 + chi^2 (P, C), and (2, C) the rows
-    sin chi, cos chi of the forearm leans."""
+    """sin and cos of the upper-arm leans phi (P, 1, 1, 1) (outermost: they broadcast over long rows), the lean
+    cost W_LEAN (phi^2 + chi^2) (P, C), and (2, C) the rows sin chi, cos chi of the forearm leans."""
     phi, chi = np.radians(PHI_DEG), np.radians(CHI_DEG)
-    return np.sin(phi), np.cos(phi), phi[:, None] ** 2 + chi[None] ** 2, np.stack([np.sin(chi), np.cos(chi)])
+    column = (-1, 1, 1, 1)
+    return (np.sin(phi).reshape(column), np.cos(phi).reshape(column), W_LEAN * (phi[:, None] ** 2 + chi[None] ** 2),
+            np.stack([np.sin(chi), np.cos(chi)]))
 
 
 @dataclass(frozen=True)
@@ -313,49 +390,61 @@ class Solution:
         return (arm_picture(left_frame(self.joints), arm_geometry())[2] != self.flags).T
 
 
+FOLDS = np.array([1.0, -1.0])  # which way the forearm folds in the image
+FREE_FOLDS, FREE_SIDES = np.repeat(FOLDS, 2), np.tile(FOLDS, 2)  # without flags: both elbow sides of each fold
+
+
 def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """(2, T) targets -> image angles alpha, beta (2, T, B) of the 2D arms: both fold sides, each with the
     elbow side the flag asks for (B = 2; the two elbow sides of a fold are mirror images: sin(beta) changes
     sign), or with both elbow sides without flags (B = 4)."""
     up = np.radians(90.0 - a)[..., None]
     bend = np.radians(b)[..., None]
-    fold = np.array([1.0, -1.0])
     if flags is None:
-        fold, side = np.repeat(fold, 2), np.tile([1.0, -1.0], 2)
+        side, folded = FREE_SIDES, up + FREE_FOLDS * bend
     else:
-        side = np.where(np.sin(up + fold * bend) * np.where(flags, 1.0, -1.0)[..., None] >= 0.0, 1.0, -1.0)
-    return side * up, side * (up + fold * bend)
+        folded = up + FOLDS * bend
+        side = np.where(np.sin(folded) * np.where(flags, 1.0, -1.0)[..., None] >= 0.0, 1.0, -1.0)
+    return side * up, side * folded
 
 
 def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
                 geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(2, T) targets -> the ``KEEP`` cheapest candidates of every 2D arm: joints (2, T, B * KEEP, 4) clipped into
-    the limits, unary costs (2, T, B * KEEP), and (2, T) bool whether some candidate shows the picture exactly."""
-    sphi, cphi, lean, _ = _leans()
-    alpha, beta = _branches(a, b, flags)
-    ca, sa = np.cos(alpha)[..., None], np.sin(alpha)[..., None]
-    pitch, roll = solve_upper((sphi, cphi * ca, cphi * sa), geo)  # (2, T, B, P)
-    yaw, elbow = solve_forearm(pitch, roll, beta[..., None], geo)  # (2, T, B, P, C)
-    low, high = geo.low, geo.high
-
-    def over(x: np.ndarray, j: int) -> np.ndarray:  # how far outside [low, high] (at most one side is > 0)
-        return np.maximum(np.maximum(low[j] - x, x - high[j]), 0.0)
-
-    outside = (over(pitch, 0) + over(roll, 1))[..., None] + over(yaw, 2) + over(elbow, 3)
-    cost = W_PICTURE * np.degrees(outside) + W_LEAN * lean
-    shape = cost.shape[:3]
-    flat = cost.reshape((*shape, -1))
-    keep = np.argpartition(flat, KEEP - 1, axis=-1)[..., :KEEP]  # (2, T, B, KEEP)
-    rows = np.arange(np.prod(shape))[:, None]  # flat (arm, frame, branch) index, to gather with np.take
-    n_grid, n_chi = flat.shape[-1], len(CHI_DEG)
-    upper, fore = (rows * (n_grid // n_chi) + keep.reshape(-1, KEEP) // n_chi), rows * n_grid + keep.reshape(-1, KEEP)
-    q = np.stack([pitch.take(upper), roll.take(upper), yaw.take(fore), elbow.take(fore)], -1)
-    q = np.clip(q.reshape((*shape[:2], -1, 4)), low, high)
-    cost = flat.take(fore).reshape((*shape[:2], -1))
-    exact = (outside.reshape((*shape[:2], -1)) < 1e-12).any(-1)
+    """(2, T) targets -> the ``KEEP`` cheapest candidates of every 2D arm: joints (4, 2, T, B * KEEP) (joint-major)
+    clipped into the limits, unary costs (2, T, B * KEEP), and (2, T) bool whether some candidate shows the
+    picture exactly."""
+    sphi, cphi, lean_cost, _ = _leans()
+    alpha, beta = _branches(a, b, flags)  # (2, T, B)
+    upper = solve_upper((sphi, cphi * np.cos(alpha), cphi * np.sin(alpha)), geo)  # (2, P, 2, T, B): pitch, roll
+    fore = solve_forearm(upper[0], upper[1], beta, geo)  # (2, C, P, 2, T, B): yaw, elbow
+    low_upper, high_upper, low_fore, high_fore = geo.joint_bounds
+    upper_in, fore_in = np.clip(upper, low_upper, high_upper), np.clip(fore, low_fore, high_fore)
+    # how far outside [low, high] each joint is: |x - clip(x)|
+    over_upper = np.abs(np.subtract(upper, upper_in, out=upper), out=upper)
+    over_fore = np.abs(np.subtract(fore, fore_in, out=fore), out=fore)
+    outside = np.add(over_upper[0], over_upper[1]) + over_fore[0]  # (C, P, 2, T, B)
+    outside += over_fore[1]
+    n_chi, n_phi, *shape = outside.shape
+    exact = np.minimum.reduce(outside.reshape(n_chi * n_phi, -1), axis=0).reshape(shape).min(axis=-1) < 1e-12
+    # rows of all leans per (arm, frame, branch), phi-major, to pick the cheapest
+    cost = np.empty((*shape, n_phi, n_chi))
+    np.degrees(outside.transpose(2, 3, 4, 1, 0), out=cost)
+    cost = cost.reshape((*shape, -1))
+    cost *= W_PICTURE
+    cost += lean_cost.reshape(-1)
+    keep = np.argpartition(cost, KEEP - 1, axis=-1)[..., :KEEP].reshape(-1, KEEP)  # (2 * T * B, KEEP)
+    n_rows = cost.size // cost.shape[-1]
+    rows = np.arange(n_rows)[:, None]  # flat (arm, frame, branch) index, to gather with np.take
+    phi_at = keep // n_chi
+    upper_at, fore_at = phi_at * n_rows + rows, ((keep - phi_at * n_chi) * n_phi + phi_at) * n_rows + rows
+    q = np.empty((4, *keep.shape))
+    upper_in.reshape(2, -1).take(upper_at, axis=1, out=q[:2])
+    fore_in.reshape(2, -1).take(fore_at, axis=1, out=q[2:])
+    q = q.reshape(4, *shape[:2], -1)
+    cost = cost.take(rows * cost.shape[-1] + keep).reshape((*shape[:2], -1))
     if not exact.all():  # out of reach: the picture error of the clipped candidates, to take the nearest
         arm, frame = np.nonzero(~exact)
-        shown_a, shown_b, shown_up = arm_picture(q[arm, frame], geo)
+        shown_a, shown_b, shown_up = arm_picture(np.moveaxis(q[:, arm, frame], 0, -1), geo)
         error = np.abs(shown_a - a[arm, frame, None]) + np.abs(shown_b - b[arm, frame, None])
         if flags is not None:
             error = error + (W_FLAG / W_PICTURE) * (shown_up != flags[arm, frame, None])
@@ -363,11 +452,11 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
     return q, cost, exact
 
 
-def _viterbi(q: np.ndarray, cost: np.ndarray, dt: float, velocity: np.ndarray) -> np.ndarray:
-    """(2, T, K, 4) candidates and (2, T, K) unary costs -> (2, T) chosen index per frame."""
-    arms, frames, k = cost.shape
+def _transitions(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(4, 2, T, K) candidates -> the squared-step and the too-fast costs (2, K, K_prev, T-1), single precision."""
     # joints first and frames last (long inner loops), single precision (costs, not joints: half the traffic)
-    scaled = (q / (velocity * dt)).astype(np.float32).transpose(3, 0, 2, 1).copy()  # (4, 2, K, T)
+    scaled = np.empty((*q.shape[:2], q.shape[3], q.shape[2]), dtype=np.float32)
+    np.divide(q, (velocity * dt)[:, None, None, None], out=scaled.transpose(0, 1, 3, 2), casting="same_kind")
     ratio = scaled[:, :, :, None, 1:] - scaled[:, :, None, :, :-1]  # (4, 2, K, K_prev, T-1): step / limit
     np.abs(ratio, out=ratio)
     fast = np.maximum.reduce(ratio, axis=0)
@@ -377,16 +466,27 @@ def _viterbi(q: np.ndarray, cost: np.ndarray, dt: float, velocity: np.ndarray) -
     ratio *= ratio
     moves = np.add.reduce(ratio, axis=0)
     moves *= W_STEP
-    unary = cost.astype(np.float32).transpose(1, 0, 2)  # (T, 2, K)
-    step = np.add(moves.transpose(3, 0, 2, 1), unary[1:, :, None, :])  # (T-1, 2, K_prev, K)
-    step += fast.transpose(3, 0, 2, 1)
+    return moves, fast
+
+
+def _viterbi(transitions: tuple[np.ndarray, np.ndarray], cost: np.ndarray) -> np.ndarray:
+    """``_transitions`` and (2, T, K) unary costs -> (2, T) chosen index per frame."""
+    arms, frames, k = cost.shape
+    moves, fast = transitions
+    # the cost of each step (2, K, K_prev, T-1), summed in the frame-last layout of the transitions
+    step = np.add(moves, cost.astype(np.float32)[:, 1:].transpose(0, 2, 1)[:, :, None, :])
+    step += fast
     totals = np.empty((frames, arms, k), dtype=np.float32)  # best cost of a path ending in each candidate
-    totals[0] = unary[0]
-    acc = np.empty((arms, k, k), dtype=np.float32)
-    for t in range(frames - 1):  # only the minima here; the back pointers below, in one call
-        np.add(step[t], totals[t][:, :, None], out=acc)
-        np.minimum.reduce(acc, axis=1, out=totals[t + 1])
-    back = (step + totals[:-1, :, :, None]).argmin(axis=2).tolist()  # (T-1, 2, K) best predecessor
+    totals[0] = cost[:, 0]
+    paths = np.empty((frames - 1, arms, k, k), dtype=np.float32)  # through each predecessor (T-1, 2, K_prev, K)
+    # only the minima here: two numpy calls per frame on views listed at once (positional arguments: the keyword
+    # parsing of ``reduce`` costs as much as the work); the back pointers below, in one call
+    add, minimum = np.add, np.minimum.reduce
+    for step_t, before, paths_t, after in zip(list(step.transpose(3, 0, 2, 1)), list(totals[:-1, :, :, None]),
+                                              list(paths), list(totals[1:]), strict=True):
+        add(step_t, before, paths_t)
+        minimum(paths_t, 1, None, after)
+    back = paths.argmin(axis=2).tolist()  # (T-1, 2, K) best predecessor
     path = []
     for arm, last in enumerate(totals[-1].argmin(axis=1).tolist()):  # plain lists: no per-frame numpy calls
         row = [last]
@@ -401,7 +501,7 @@ def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.nda
     max_step = VELOCITY_FRACTION * velocity * dt
     out = q.copy()
     shortened = np.zeros(q.shape[:2], dtype=bool)
-    if not (np.abs(np.diff(q, axis=1)) > max_step).any():
+    if not (np.abs(np.subtract(q[:, 1:], q[:, :-1])) > max_step).any():
         return out, shortened
     for t in range(1, q.shape[1]):
         step = q[:, t] - out[:, t - 1]
@@ -433,25 +533,30 @@ def _hold_clear(q: np.ndarray, touching: np.ndarray) -> np.ndarray:
     return out
 
 
+PLANAR_TO_ARMS = np.array([0, 2, 1, 3]), np.array([1.0, -1.0, -1.0, 1.0])  # planar columns -> a (L, R), b (L, R)
+
+
 def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float) -> Solution:
     """(T, 4) finite planar degrees and (T, 2) bool flags (None: either) -> one continuous 3D solution."""
     geo = arm_geometry()
     planar = np.asarray(planar_deg, dtype=np.float64)
-    mirror = np.array([1.0, -1.0])
-    a = (planar[:, [0, 2]] * mirror).T  # (2, T) outward shoulder angles
-    b = (-planar[:, [1, 3]] * mirror).T  # bends
+    columns, signs = PLANAR_TO_ARMS
+    targets = (planar[:, columns] * signs).T
+    a, b = targets[:2], targets[2:]  # (2, T) outward shoulder angles, bends
     flags = None if arm_up is None else np.asarray(arm_up, dtype=bool).T
     dt = 1.0 / fps
     q, cost, exact = _candidates(a, b, flags, geo)
-    frames = np.arange(len(planar))
+    transitions = _transitions(q, dt, geo.velocity)
+    arms, frames = np.arange(2)[:, None], np.arange(len(planar))[None]
+    joints_last = q.transpose(1, 2, 3, 0)  # (2, T, K, 4) view
     for _ in range(4):  # repeat while a chosen arm touches the body or the other arm
-        path = _viterbi(q, cost, dt, geo.velocity)
-        best = q[np.arange(2)[:, None], frames[None], path]
+        path = _viterbi(transitions, cost)
+        best = joints_last[arms, frames, path]  # (2, T, 4)
         spheres, touching = _touching(best, geo)
         if not touching.any():
             break
         arm, frame = np.nonzero(touching)
-        candidates = arm_spheres(q[arm, frame], geo)  # (n, K, S, 4)
+        candidates = arm_spheres(joints_last[arm, frame], geo)  # (n, K, S, 4)
         other = spheres[1 - arm, frame][:, None]
         gap = np.minimum(body_gap(candidates, geo), arms_gap(candidates, other))
         cost[arm, frame] += W_COLLISION * (gap < CLEARANCE_M)

@@ -15,6 +15,7 @@ import pickle
 import numpy as np
 
 from pepper_sim.bounded_read import read_bounded
+from pepper_sim.errors import PepperSimError
 
 # numpy's own rebuilding functions, taken from how it pickles an array (private module paths differ by version).
 _RECONSTRUCT = np.zeros(1).__reduce__()[0]
@@ -41,12 +42,9 @@ ALLOWED_GLOBALS: dict[tuple[str, str], object] = {
 MAX_PICKLE_BYTES = 16 * 1024 * 1024  # a (1000, 8) float64 array is 64 kB; refuse anything far larger
 
 
-class PickleError(ValueError):
-    """A pickle file is unreadable, truncated or does not hold a numpy array; names the file."""
-
-
-class RefusedGlobalError(PickleError):
-    """A pickle names a global outside ``ALLOWED_GLOBALS``; nothing was executed."""
+class PickleError(PepperSimError):
+    """A pickle file is unreadable, truncated, names a global outside ``ALLOWED_GLOBALS`` (nothing was executed)
+    or does not hold a numpy array; names the file (``loads_array`` tells it from the unpickler's own failures)."""
 
 
 class _ArrayUnpickler(pickle.Unpickler):
@@ -58,12 +56,12 @@ class _ArrayUnpickler(pickle.Unpickler):
         try:
             return ALLOWED_GLOBALS[(module, name)]
         except KeyError:
-            raise RefusedGlobalError(
+            raise PickleError(
                 f"{self._source}: refused global '{module}.{name}' (only numpy array-rebuilding globals are allowed)"
             ) from None
 
     def persistent_load(self, pid: object) -> object:
-        raise RefusedGlobalError(f"{self._source}: refused persistent id {pid!r}")
+        raise PickleError(f"{self._source}: refused persistent id {pid!r}")
 
 
 def loads_array(data: bytes, source: str = "<bytes>") -> np.ndarray:

@@ -1,6 +1,6 @@
 """The safety layer: every frame sent to the simulated motors passes ``SafetyFilter``.
 
-- NaN or inf anywhere in a command raises ``UnsafeCommandError``; nothing of it is sent.
+- NaN or inf anywhere in a command raises ``PepperSimError``; nothing of it is sent.
 - Positions are clamped into each joint's range shrunk by ``margin`` at both ends.
 - The step from one commanded frame to the next is limited to ``velocity * dt`` (URDF limits);
   the simulator interpolates linearly between frames, so the commanded velocity never exceeds it.
@@ -18,21 +18,21 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import ARM_JOINTS, read_urdf_limits, urdf_path
 
 FORCE_SATURATION = 0.999  # peak force / effort at or above this counts as an actuator at its limit
 
 
-class UnsafeCommandError(ValueError):
-    """A command holds NaN or inf; it was rejected before reaching the motors."""
-
-
-class SafetyConfigError(ValueError):
-    """Safety limits are malformed; the message names the field and value."""
+def clip(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """``np.clip`` for finite arrays (the same numbers), without its Python-level argument handling: the
+    replay calls it on small arrays, several times per action."""
+    return np.minimum(np.maximum(x, low), high)
 
 
 @dataclass(frozen=True)
@@ -51,24 +51,24 @@ class SafetyLimits:
         for name in ("lower", "upper", "velocity", "effort"):
             value = np.asarray(getattr(self, name), dtype=np.float64)
             if value.shape != (n,) or not np.isfinite(value).all():
-                raise SafetyConfigError(f"SafetyLimits: field '{name}' must be {n} finite values, got {value}")
+                raise PepperSimError(f"SafetyLimits: field '{name}' must be {n} finite values, got {value}")
             object.__setattr__(self, name, value)
         if np.any(self.upper - self.lower <= 2 * self.margin):
             j = int(np.argmax(self.upper - self.lower <= 2 * self.margin))
-            raise SafetyConfigError(f"SafetyLimits: field 'lower'/'upper': range of {self.joints[j]} "
-                                    f"[{self.lower[j]}, {self.upper[j]}] is narrower than 2 * margin")
+            raise PepperSimError(f"SafetyLimits: field 'lower'/'upper': range of {self.joints[j]} "
+                                 f"[{self.lower[j]}, {self.upper[j]}] is narrower than 2 * margin")
         for name in ("velocity", "effort"):
             if np.any(getattr(self, name) <= 0):
-                raise SafetyConfigError(f"SafetyLimits: field '{name}' must be positive, got {getattr(self, name)}")
+                raise PepperSimError(f"SafetyLimits: field '{name}' must be positive, got {getattr(self, name)}")
         if not (np.isfinite(self.margin) and self.margin >= 0):
-            raise SafetyConfigError(f"SafetyLimits: field 'margin' must be >= 0, got {self.margin}")
+            raise PepperSimError(f"SafetyLimits: field 'margin' must be >= 0, got {self.margin}")
 
-    @property
+    @cached_property
     def low(self) -> np.ndarray:
         """Lowest position the filter sends (lower + margin)."""
         return self.lower + self.margin
 
-    @property
+    @cached_property
     def high(self) -> np.ndarray:
         """Highest position the filter sends (upper - margin)."""
         return self.upper - self.margin
@@ -80,10 +80,10 @@ class SafetyLimits:
         try:
             limits = read_urdf_limits(path)
         except (OSError, ET.ParseError) as exc:
-            raise SafetyConfigError(f"{path}: cannot read URDF ({exc})") from exc
+            raise PepperSimError(f"{path}: cannot read URDF ({exc})") from exc
         missing = [n for n in joints if n not in limits]
         if missing:
-            raise SafetyConfigError(f"{path or urdf_path()}: joint {missing[0]!r} or its <limit> not found")
+            raise PepperSimError(f"{path or urdf_path()}: joint {missing[0]!r} or its <limit> not found")
         rows = np.array([[getattr(limits[n], k) for k in ("lower", "upper", "velocity", "effort")] for n in joints])
         return cls(tuple(joints), *rows.T, margin=margin)
 
@@ -106,42 +106,51 @@ class SafetyFilter:
         self.limits = SafetyLimits.from_urdf() if limits is None else limits
 
     def check_finite(self, targets: np.ndarray) -> np.ndarray:
-        """Return ``targets`` as float64 (T, J); raise UnsafeCommandError on a wrong shape, NaN or inf."""
+        """Return ``targets`` as float64 (T, J); raise PepperSimError on a wrong shape, NaN or inf."""
         q = np.asarray(targets, dtype=np.float64)
         n = len(self.limits.joints)
         if q.ndim != 2 or q.shape[1] != n or q.shape[0] == 0:
-            raise UnsafeCommandError(f"field 'targets_rad': shape must be (T, {n}) with T >= 1, got {q.shape}")
-        bad = ~np.isfinite(q)
-        if bad.any():
-            t, j = np.argwhere(bad)[0]
-            raise UnsafeCommandError(f"field 'targets_rad': non-finite value {q[t, j]} at frame {t}, joint "
-                                     f"{self.limits.joints[j]}; the action was not sent")
+            raise PepperSimError(f"field 'targets_rad': shape must be (T, {n}) with T >= 1, got {q.shape}")
+        if not np.isfinite(q).all():
+            t, j = np.argwhere(~np.isfinite(q))[0]
+            raise PepperSimError(f"field 'targets_rad': non-finite value {q[t, j]} at frame {t}, joint "
+                                 f"{self.limits.joints[j]}; the action was not sent")
         return q
 
     def clamp(self, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Clamp (T, J) targets into [low, high]; returns (clamped, per-joint count of frames out of limits)."""
+        return self._clamp(self.check_finite(targets))
+
+    def _clamp(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lim = self.limits
-        q = self.check_finite(targets)
         out_of_limits = (q < lim.lower) | (q > lim.upper)
-        return np.clip(q, lim.low, lim.high), out_of_limits.sum(axis=0)
+        return clip(q, lim.low, lim.high), out_of_limits.sum(axis=0)
 
     def filter(self, targets: np.ndarray, start: np.ndarray, dt: float | np.ndarray) -> FilteredCommand:
         """Filter (T, J) frame targets that follow the position ``start`` (J,).
 
         ``dt`` is the time (s) from each frame's predecessor to it: one number or (T,) values.
         """
-        clamped, out_of_limits = self.clamp(targets)
-        dts = np.broadcast_to(np.asarray(dt, dtype=np.float64), (clamped.shape[0],))
+        q = self.check_finite(targets)
+        clamped, out_of_limits = self._clamp(q)
+        dts = np.asarray(dt, dtype=np.float64)
+        if dts.shape != (len(q),):
+            dts = np.broadcast_to(dts, (len(q),))
         if not (np.isfinite(dts).all() and (dts > 0).all()):
-            raise UnsafeCommandError(f"field 'dt': must be positive finite seconds, got {dt}")
-        first = np.clip(self.check_finite(np.asarray(start)[None])[0], self.limits.low, self.limits.high)
-        max_step = self.limits.velocity * dts[:, None]
-        steps = np.abs(np.diff(np.vstack([first, clamped]), axis=0))
+            raise PepperSimError(f"field 'dt': must be positive finite seconds, got {dt}")
+        lim = self.limits
+        first = clip(self.check_finite(np.asarray(start)[None])[0], lim.low, lim.high)
+        max_step = lim.velocity * dts[:, None]
+        steps = np.empty_like(clamped)  # |frame - previous frame|, from ``first``
+        np.subtract(clamped[0], first, out=steps[0])
+        np.subtract(clamped[1:], clamped[:-1], out=steps[1:])
+        np.abs(steps, out=steps)
         ratio = steps / max_step
-        commanded = clamped.copy()
         # Frames are sent as they are except from a too-long step until the limiter has caught up with
         # the targets: only those frames take the sequential path.
-        too_long = np.flatnonzero((steps > max_step).any(axis=1)).tolist()
+        too_fast = steps > max_step
+        too_long = np.flatnonzero(too_fast.any(axis=1)).tolist() if too_fast.any() else []
+        commanded = clamped.copy() if too_long else clamped
         t = too_long[0] if too_long else len(clamped)
         while t < len(clamped):
             previous = first if t == 0 else commanded[t - 1]
@@ -158,7 +167,7 @@ class SafetyFilter:
             clamped_frames=out_of_limits,
             velocity_limited_frames=(ratio > 1.0 + 1e-9).sum(axis=0),
             peak_velocity_ratio=float(ratio.max()),
-            max_clamp=float(np.abs(clamped - np.asarray(targets, dtype=np.float64)).max()),
+            max_clamp=float(np.abs(clamped - q).max()),
         )
 
 

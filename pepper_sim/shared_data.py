@@ -5,14 +5,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from pepper_sim.errors import PepperSimError
+
 REPO_ROOT = Path(__file__).resolve().parents[1]
 # The robot files: the top-level models/ of a checkout (pepper_sim/models links to it), copied into the wheel.
 MODELS_DIR = Path(__file__).parent / "models"
 SHARED_ENV = "PEPPER_IMITATION_SHARED"
-
-
-class SharedDataError(ValueError):
-    """``PEPPER_IMITATION_SHARED`` is set but names no folder."""
 
 
 def shared_root() -> Path | None:
@@ -20,7 +18,7 @@ def shared_root() -> Path | None:
     env = os.environ.get(SHARED_ENV)
     if env:
         if not Path(env).is_dir():
-            raise SharedDataError(f"{SHARED_ENV}={env}: not a folder (unset it to use ../shared)")
+            raise PepperSimError(f"{SHARED_ENV}={env}: not a folder (unset it to use ../shared)")
         return Path(env)
     beside = REPO_ROOT.parent / "shared"
     return beside if beside.is_dir() else None

@@ -23,9 +23,10 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from pepper_sim.errors import SimulationError
 from pepper_sim.joints import ARM_JOINTS, SITES, scene_path
 from pepper_sim.retarget import joint_qpos_addresses, sites_to_planar
-from pepper_sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport
+from pepper_sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
 
 HOME_KEY = "home"
 SITE_ORDER = (*SITES["L"], *SITES["R"])  # the order of `pepper_sim.retarget.sites_to_planar`
@@ -48,10 +49,6 @@ class LeadIn:
         for name, ok in checks.items():
             if not (ok and np.isfinite(getattr(self, name))):
                 raise ValueError(f"LeadIn: field '{name}' is out of range: {getattr(self, name)!r}")
-
-
-class SimulationError(RuntimeError):
-    """The physics went unstable (MuJoCo warning or non-finite state)."""
 
 
 @dataclass(frozen=True)
@@ -137,6 +134,13 @@ class _Plan:
     fps: float  # frame rate of the trajectory proper
 
 
+def _columns(addresses: np.ndarray) -> slice | np.ndarray:
+    """Column addresses as a slice where they are consecutive (columns read as views, not copies)."""
+    if len(addresses) and np.array_equal(addresses, np.arange(addresses[0], addresses[0] + len(addresses))):
+        return slice(int(addresses[0]), int(addresses[0]) + len(addresses))
+    return addresses
+
+
 def _check_fps(fps: float) -> None:
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
         raise ValueError(f"field 'fps': must be a positive number, got {fps!r}")
@@ -153,11 +157,13 @@ class PepperSimulator:
         self.filter = SafetyFilter(limits)
         m = self.model
         self.arm_qpos = joint_qpos_addresses(m, ARM_JOINTS)
+        self._arm_columns = _columns(self.arm_qpos)
         self.arm_dofs = m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ARM_JOINTS]]
         self.arm_actuators = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in ARM_JOINTS])
         if np.any(self.arm_actuators < 0):
             raise ValueError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
         ctrl = m.actuator_ctrlrange[self.arm_actuators]
+        self._ctrl_low, self._ctrl_high = ctrl.T.copy()[:, :, None]  # (10, 1): joints along the first axis
         lim = self.filter.limits
         if np.any(ctrl[:, 0] > lim.low + 1e-9) or np.any(ctrl[:, 1] < lim.high - 1e-9):
             raise ValueError("model: an arm actuator's ctrlrange is narrower than the safety limits")
@@ -167,15 +173,17 @@ class PepperSimulator:
         def adr(name: str) -> int:
             return int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)])
 
-        self._force_adr = np.array([adr(_FORCE_PREFIX + j) for j in ARM_JOINTS])
-        self._contact_adr = np.array([adr(_CONTACT_PREFIX + p) for p in self.contact_pairs], dtype=int)
+        self._force_adr = _columns(np.array([adr(_FORCE_PREFIX + j) for j in ARM_JOINTS]))
+        self._contact_adr = _columns(np.array([adr(_CONTACT_PREFIX + p) for p in self.contact_pairs], dtype=int))
         self._site_adr = np.array([adr(_SITE_PREFIX + site) + np.arange(3) for site in SITE_ORDER])
         self._site_ids = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site) for site in SITE_ORDER])
         # velocity feed-forward time kv / kp of each arm position servo (gainprm = kp, biasprm = (0, -kp, -kv))
         self.feedforward_s = -m.actuator_biasprm[self.arm_actuators, 2] / m.actuator_gainprm[self.arm_actuators, 0]
+        self._feedforward = self.feedforward_s[:, None]
         self._qpos_slice = slice(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME),
                                  mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS))
         self._state_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._state_size = mujoco.mj_stateSize(m, self._state_spec)
         self._scratch = mujoco.MjData(m)
         self._target = None
         self.renderers: dict[tuple[int, int], mujoco.Renderer] = {}  # offscreen renderers by size (pepper_sim.render)
@@ -297,26 +305,32 @@ class PepperSimulator:
         h, arm = self.timestep, self.arm_actuators
         start = ctrl0[arm]
         cmd = self.filter.filter(targets, start=start, dt=dts)
-        knots = np.r_[0.0, np.cumsum(dts)]
+        knots = np.concatenate([[0.0], np.cumsum(dts)])
         n_steps = max(1, round(knots[-1] / h))
         t = np.minimum(h * np.arange(1, n_steps + 1), knots[-1])
-        segment = np.clip(np.searchsorted(knots, t, side="left") - 1, 0, len(dts) - 1)  # t in (knot k, knot k+1]
-        values = np.vstack([start, cmd.commanded])
-        slope = np.diff(values, axis=0) / dts[:, None]
-        reference = values[segment] + (t - knots[segment])[:, None] * slope[segment]
-        ctrl = np.repeat(ctrl0[None], n_steps, axis=0)
-        low, high = self.model.actuator_ctrlrange[arm].T
-        ctrl[:, arm] = np.clip(reference + self.feedforward_s * slope[segment], low, high)
+        segment = clip(np.searchsorted(knots, t, side="left") - 1, 0, len(dts) - 1)  # t in (knot k, knot k+1]
+        # joints along the first axis, steps along the second: long rows for numpy
+        values = np.concatenate([start[:, None], cmd.commanded.T], axis=1)
+        slope = np.subtract(values[:, 1:], values[:, :-1]) / dts
+        slope_at = slope[:, segment]
+        reference = values[:, segment] + (t - knots[segment]) * slope_at
+        ctrl = np.empty((n_steps, len(ctrl0)))
+        ctrl[:] = ctrl0
+        ctrl[:, arm] = clip(reference + self._feedforward * slope_at, self._ctrl_low, self._ctrl_high).T
         return _Plan(cmd=cmd, knots=knots, ctrl=ctrl, skip=skip, fps=float(fps))
 
     def _state(self) -> np.ndarray:
-        state = np.empty(mujoco.mj_stateSize(self.model, self._state_spec))
+        state = np.empty(self._state_size)
         mujoco.mj_getState(self.model, self.data, state, self._state_spec)
         return state
 
     def _rollout(self, datas: list[mujoco.MjData], start: np.ndarray,
                  ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        state, sensors = rollout.rollout(self.model, datas, start, ctrl)
+        # inputs made here in the layout the C call takes: no per-call shape checks or input copies
+        n, steps = ctrl.shape[:2]
+        state, sensors = np.empty((n, steps, self._state_size)), np.empty((n, steps, self.model.nsensordata))
+        rollout.rollout([self.model] * n, datas, np.ascontiguousarray(start), np.ascontiguousarray(ctrl),
+                        skip_checks=True, nstep=steps, state=state, sensordata=sensors)
         warnings = sum(d.warning.number for d in datas)
         if np.any(warnings) or not np.isfinite(state).all():
             raise SimulationError(f"physics unstable during replay (MuJoCo warnings {warnings})")
@@ -335,47 +349,57 @@ class PepperSimulator:
     def _result(self, plan: _Plan, start: np.ndarray, state: np.ndarray, sensors: np.ndarray) -> ReplayResult:
         """Frame arrays, tracking errors and the safety report of an executed plan (lead-in left out)."""
         h = self.timestep
-        qpos = np.vstack([start[self._qpos_slice], state[:, self._qpos_slice]])
+        qpos = np.concatenate([start[None, self._qpos_slice], state[:, self._qpos_slice]])
+        arm_qpos = qpos[:, self._arm_columns]
         at_frame = np.minimum(np.rint(plan.knots[1 + plan.skip:] / h).astype(int), len(state))
         commanded = plan.cmd.commanded[plan.skip:]
-        measured = qpos[at_frame][:, self.arm_qpos]
+        measured = arm_qpos[at_frame]
         error = np.degrees(commanded - measured)
-        columns = sites_to_planar(self._sites(qpos[-1], sensors)[at_frame])
+        columns = sites_to_planar(self._sites(qpos[-1], sensors, at_frame))
         return ReplayResult(
             fps=plan.fps, commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
-            arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt((error**2).mean(axis=0)),
-            tracking_max_deg=np.abs(error).max(axis=0),
-            safety=self._report(plan.cmd, sensors, plan.fps, qpos[:, self.arm_qpos]),
+            arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt(np.add.reduce(error**2, axis=0) / len(error)),
+            tracking_max_deg=np.maximum(error.max(axis=0), -error.min(axis=0)),
+            safety=self._report(plan.cmd, sensors, plan.fps, arm_qpos),
             qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
         )
 
-    def _sites(self, last_qpos: np.ndarray, sensors: np.ndarray) -> np.ndarray:
-        """(S + 1, 6, 3) arm sites at every ``qpos`` row: a step's sensors see the state it starts from, so
-        the rows are the S sensor readings, then the forward kinematics of the last state."""
-        self._scratch.qpos[:] = last_qpos
-        mujoco.mj_kinematics(self.model, self._scratch)
-        last = self._scratch.site_xpos[self._site_ids]
-        return np.concatenate([sensors[:, self._site_adr], last[None]])
+    def _sites(self, last_qpos: np.ndarray, sensors: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """(R, 6, 3) arm sites at the ``qpos`` rows ``rows`` (0..S): a step's sensors see the state it starts
+        from, so row r < S is sensor reading r, row S the forward kinematics of the last state."""
+        sites = sensors[np.minimum(rows, len(sensors) - 1)[:, None, None], self._site_adr]
+        last = rows == len(sensors)
+        if last.any():
+            self._scratch.qpos[:] = last_qpos
+            mujoco.mj_kinematics(self.model, self._scratch)
+            sites[last] = self._scratch.site_xpos[self._site_ids]
+        return sites
 
     def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float, arm_qpos: np.ndarray) -> SafetyReport:
         """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included), the range
         overshoot over every physics step."""
         names, limits = self.filter.limits.joints, self.filter.limits
-        beyond = np.maximum(np.maximum(limits.lower - arm_qpos, arm_qpos - limits.upper).max(axis=0), 0.0)
-        force = np.abs(sensors[:, self._force_adr]) / self.filter.limits.effort
-        step_end = self.timestep * np.arange(1, len(sensors) + 1)
-        bin_of_step = np.ceil(step_end * fps - 1e-6).astype(int) - 1
+        # the extremes first: the overshoot of the lowest and the highest position is the largest one
+        beyond = np.maximum(np.maximum(limits.lower - arm_qpos.min(axis=0), arm_qpos.max(axis=0) - limits.upper), 0.0)
+        # |force| / effort is largest where |force| is (per joint: the same effort)
+        force = sensors[:, self._force_adr]
+        force_ratio = float((np.maximum(force.max(axis=0), -force.min(axis=0)) / limits.effort).max())
         contact = sensors[:, self._contact_adr] > 0
-        rows = np.flatnonzero(contact.any(axis=1))  # few or none: the bins are filled from those steps only
-        touching = np.zeros((bin_of_step[-1] + 1, len(self._contact_adr)), dtype=bool)
-        np.logical_or.at(touching, bin_of_step[rows], contact[rows])
+        self_collisions, pairs = 0, {}
+        if contact.any():
+            rows = np.flatnonzero(contact.any(axis=1))  # few: the bins are filled from those steps only
+            bins = np.ceil(self.timestep * np.arange(1, len(sensors) + 1) * fps - 1e-6).astype(int) - 1
+            touching = np.zeros((bins[-1] + 1, len(self.contact_pairs)), dtype=bool)
+            np.logical_or.at(touching, bins[rows], contact[rows])
+            self_collisions = int(touching.any(axis=1).sum())
+            pairs = {p: c for p, c in zip(self.contact_pairs, touching.sum(axis=0).tolist(), strict=True) if c}
         return SafetyReport(
-            clamped_frames={n: int(c) for n, c in zip(names, cmd.clamped_frames, strict=True)},
-            velocity_limited_frames={n: int(c) for n, c in zip(names, cmd.velocity_limited_frames, strict=True)},
+            clamped_frames=dict(zip(names, cmd.clamped_frames.tolist(), strict=True)),
+            velocity_limited_frames=dict(zip(names, cmd.velocity_limited_frames.tolist(), strict=True)),
             peak_velocity_ratio=cmd.peak_velocity_ratio,
-            peak_force_ratio=float(force.max()),
-            self_collisions=int(touching.any(axis=1).sum()),
-            collision_pairs={p: int(c) for p, c in zip(self.contact_pairs, touching.sum(axis=0), strict=True) if c},
+            peak_force_ratio=force_ratio,
+            self_collisions=self_collisions,
+            collision_pairs=pairs,
             max_clamp_deg=float(np.degrees(cmd.max_clamp)),
-            range_overshoot_deg={n: float(v) for n, v in zip(names, np.degrees(beyond), strict=True)},
+            range_overshoot_deg=dict(zip(names, np.degrees(beyond).tolist(), strict=True)),
         )

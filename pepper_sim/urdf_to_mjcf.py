@@ -36,6 +36,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import CAMERA_LINKS, HOME, SITE_LINKS, VELOCITY_NUMERIC
 from pepper_sim.mjcf_geometry import GeomBuilder, inertia_tensor, pose
 from pepper_sim.mjcf_servo import ServoTuning
@@ -46,10 +47,6 @@ SITE_RADIUS = 0.012  # m
 GROUND_LINK = "base_footprint"
 MOVABLE = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar")
-
-
-class UrdfConversionError(ValueError):
-    """The URDF cannot be converted; the message names the file, the element and the value."""
 
 
 @dataclass(frozen=True)
@@ -67,14 +64,14 @@ def _tree(robot, src: str) -> _Tree:
     for j in robot.joints:
         for end in (j.parent, j.child):
             if end not in children:
-                raise UrdfConversionError(f"{src}: joint '{j.name}': link {end!r} is not defined")
+                raise PepperSimError(f"{src}: joint '{j.name}': link {end!r} is not defined")
         if j.child in parent_joint:
-            raise UrdfConversionError(f"{src}: link '{j.child}': has two parent joints")
+            raise PepperSimError(f"{src}: link '{j.child}': has two parent joints")
         children[j.parent].append(j)
         parent_joint[j.child] = j
     roots = [name for name in children if name not in parent_joint]
     if len(roots) != 1:
-        raise UrdfConversionError(f"{src}: robot: needs exactly one root link, found {roots}")
+        raise PepperSimError(f"{src}: robot: needs exactly one root link, found {roots}")
     return _Tree(roots[0], children, parent_joint)
 
 
@@ -88,17 +85,17 @@ def _kept_joints(robot, joints: list[str] | None, src: str) -> tuple[list[str], 
         for name in joints:
             j = by_name.get(name)
             if j is None:
-                raise UrdfConversionError(f"{src}: field 'joints': value {name!r} is not a joint of the URDF")
+                raise PepperSimError(f"{src}: field 'joints': value {name!r} is not a joint of the URDF")
             if j.type not in MOVABLE:
-                raise UrdfConversionError(f"{src}: field 'joints': value {name!r} is a {j.type} joint")
+                raise PepperSimError(f"{src}: field 'joints': value {name!r} is a {j.type} joint")
             if j.mimic is not None:
-                raise UrdfConversionError(
+                raise PepperSimError(
                     f"{src}: field 'joints': value {name!r} mimics {j.mimic.joint!r}; keep the master joint"
                 )
         chosen = [j.name for j in movable if j.name in set(joints)]
     for j in robot.joints:
         if j.type in UNSUPPORTED:
-            raise UrdfConversionError(f"{src}: joint '{j.name}': type {j.type!r} is not supported")
+            raise PepperSimError(f"{src}: joint '{j.name}': type {j.type!r} is not supported")
     mimics = {j.name: j for j in movable if j.mimic is not None and j.mimic.joint in chosen}
     return chosen, mimics
 
@@ -171,7 +168,7 @@ def _add_joint(body: mujoco.MjsBody, joint, defaults: dict, tuning: ServoTuning,
     axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
     norm = float(np.linalg.norm(axis))
     if not np.isfinite(norm) or norm == 0.0:
-        raise UrdfConversionError(f"{src}: joint '{joint.name}': axis {axis.tolist()} has no direction")
+        raise PepperSimError(f"{src}: joint '{joint.name}': axis {axis.tolist()} has no direction")
     kind = mujoco.mjtJoint.mjJNT_SLIDE if joint.type == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
     mj = body.add_joint(name=joint.name, type=kind, axis=(axis / norm).tolist(),
                         default=defaults[tuning.size_class(_effort(joint))])
@@ -180,10 +177,10 @@ def _add_joint(body: mujoco.MjsBody, joint, defaults: dict, tuning: ServoTuning,
     if joint.type == "continuous":
         return None
     if joint.limit is None or joint.limit.lower is None or joint.limit.upper is None:
-        raise UrdfConversionError(f"{src}: joint '{joint.name}': a {joint.type} joint needs <limit lower upper>")
+        raise PepperSimError(f"{src}: joint '{joint.name}': a {joint.type} joint needs <limit lower upper>")
     lower, upper = float(joint.limit.lower), float(joint.limit.upper)
     if not lower < upper:
-        raise UrdfConversionError(f"{src}: joint '{joint.name}': limit lower={lower} is not below upper={upper}")
+        raise PepperSimError(f"{src}: joint '{joint.name}': limit lower={lower} is not below upper={upper}")
     mj.range = [lower, upper]
     return lower, upper
 
@@ -265,7 +262,7 @@ def _compile(spec: mujoco.MjSpec, src: str) -> mujoco.MjModel:
     try:
         return spec.compile()
     except ValueError as exc:
-        raise UrdfConversionError(f"{src}: MuJoCo rejects the converted model: {' '.join(str(exc).split())}") from exc
+        raise PepperSimError(f"{src}: MuJoCo rejects the converted model: {' '.join(str(exc).split())}") from exc
 
 
 def _exclude_touching_fallbacks(spec: mujoco.MjSpec, bodies: set[str], src: str) -> None:
@@ -339,7 +336,7 @@ def convert_urdf(
             str(path), build_scene_graph=False, load_meshes=False, build_collision_scene_graph=False
         )
     except Exception as exc:  # yourdfpy raises assorted parser errors
-        raise UrdfConversionError(f"{src}: not a readable URDF ({exc})") from exc
+        raise PepperSimError(f"{src}: not a readable URDF ({exc})") from exc
     robot = urdf.robot
     tree = _tree(robot, src)
     kept, mimics = _kept_joints(robot, joints, src)

@@ -10,7 +10,7 @@ from pepper_sim.demonstrator import Demonstrator, SpecError
 from pepper_sim.demonstrator.generator import generate
 from pepper_sim.demonstrator.markers import detect
 from pepper_sim.demonstrator.skeleton import MARKERS, pose_to_qpos
-from pepper_sim.pose_angles import MissingKeypointError, keypoints_to_columns
+from pepper_sim.pose_angles import KeypointError, keypoints_to_columns
 
 # Occlusion stress classes (not shipped): an arm sweeping across the chest in front of the neck and
 # the other shoulder, and a deep clap where the forearms and hands cross each other.
@@ -96,7 +96,7 @@ def test_angles_come_from_the_pixels(demonstrator):
     np.testing.assert_array_equal(np.delete(moved, 5, axis=0), np.delete(base, 5, axis=0))
     blank = frames.copy()
     blank[:] = frames[0, 0, 0]
-    with pytest.raises(MissingKeypointError, match="neck"):
+    with pytest.raises(KeypointError, match="neck"):
         keypoints_to_columns(*_body_hands(blank))
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from evaluation.diversity import diversity, mean_pairwise_distance, resample
-from evaluation.features import FeatureInputError
+from evaluation.errors import EvaluationError
 from pepper_sim.importers import load_icdl2022
 
 
@@ -64,8 +64,8 @@ def test_pairwise_distance_matches_a_direct_loop() -> None:
 
 def test_too_few_or_degenerate_inputs_are_errors() -> None:
     one = np.zeros((1, 5, 4))
-    with pytest.raises(FeatureInputError, match="at least 2"):
+    with pytest.raises(EvaluationError, match="at least 2"):
         mean_pairwise_distance(one, np.array([5]))
     same = np.zeros((3, 5, 4))
-    with pytest.raises(FeatureInputError, match="identical"):
+    with pytest.raises(EvaluationError, match="identical"):
         diversity(same, np.full(3, 5), same, np.full(3, 5))

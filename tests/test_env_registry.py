@@ -12,7 +12,8 @@ from dm_env import test_utils
 from gymnasium.utils.env_checker import check_env
 
 from pepper_sim.demonstrator import load_specs
-from pepper_sim.envs import ALL_TASKS, GYM_ID, TaskNameError, load
+from pepper_sim.envs import ALL_TASKS, GYM_ID, load
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import limit_arrays
 from pepper_sim.motion_file import Motions, write_motions
 
@@ -32,7 +33,7 @@ class LoadedTaskConformance(test_utils.EnvironmentTestMixin, absltest.TestCase):
 
 def test_every_shipped_class_is_a_task() -> None:
     assert tuple(("pepper", f"imitate_{label}") for label in load_specs()) == ALL_TASKS
-    with pytest.raises(TaskNameError, match=r"'pepper'/'imitate_moonwalk'.*pepper/imitate_wave"):
+    with pytest.raises(PepperSimError, match=r"'pepper'/'imitate_moonwalk'.*pepper/imitate_wave"):
         load("pepper", "imitate_moonwalk")
 
 

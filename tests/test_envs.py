@@ -9,7 +9,7 @@ from dm_env import test_utils
 from gymnasium.utils.env_checker import check_env
 
 from pepper_sim.envs import PepperImitationEnv, make_environment, planar_reference
-from pepper_sim.safety import UnsafeCommandError
+from pepper_sim.errors import PepperSimError
 from pepper_sim.simulator import PepperSimulator
 
 SIM = PepperSimulator()
@@ -103,7 +103,7 @@ def test_actions_pass_the_safety_layer() -> None:
     env.reset()
     bad = SIM.home_rad.copy()
     bad[3] = np.nan
-    with pytest.raises(UnsafeCommandError, match="LElbowRoll"):
+    with pytest.raises(PepperSimError, match="LElbowRoll"):
         env.step(bad)
     env.reset()
     far = SIM.home_rad.copy()

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from evaluation.errors import EvaluationError
 from evaluation.failures import describe_failures, failure_breakdown
-from evaluation.intervals import Intervals, IntervalsError
+from evaluation.intervals import Intervals
 from pepper_sim.importers import load_icdl2022
 
 
@@ -58,7 +59,7 @@ def test_breakdown_agrees_with_sample_accuracy_on_real_data(icdl_dir: Path) -> N
 
 def test_unknown_level_or_label(intervals: Intervals) -> None:
     x = _square([15] * 4, [10] * 4)[None]
-    with pytest.raises(IntervalsError, match="level"):
+    with pytest.raises(EvaluationError, match="level"):
         failure_breakdown(intervals, "fly", x, np.array([20]), "extreme")
-    with pytest.raises(IntervalsError, match="wave"):
+    with pytest.raises(EvaluationError, match="wave"):
         failure_breakdown(intervals, "wave", x, np.array([20]), "easy")

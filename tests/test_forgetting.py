@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from evaluation.forgetting import CurveRowError, accuracy_matrix, forgetting, validate_rows
+from evaluation.errors import EvaluationError
+from evaluation.forgetting import accuracy_matrix, forgetting, validate_rows
 
 
 def row(taught: str, demos: int, step: int, medium: dict[str, float]) -> dict:
@@ -70,15 +71,15 @@ def test_no_forgetting_when_robustness_only_grows() -> None:
 def test_malformed_rows_name_row_and_field(change, match: str) -> None:
     rows = [row("wave", 1, 1, {"wave": 0.5}), row("wave", 2, 2, {"wave": 0.5})]
     change(rows[1])
-    with pytest.raises(CurveRowError, match=match) as err:
+    with pytest.raises(EvaluationError, match=match) as err:
         validate_rows(rows)
     assert "row 1" in str(err.value)
 
 
 def test_steps_must_not_decrease_and_rows_must_exist() -> None:
-    with pytest.raises(CurveRowError, match="decreases"):
+    with pytest.raises(EvaluationError, match="decreases"):
         forgetting([row("a", 1, 2, {"a": 0.1}), row("a", 2, 1, {"a": 0.1})], ["a"])
-    with pytest.raises(CurveRowError, match="empty"):
+    with pytest.raises(EvaluationError, match="empty"):
         accuracy_matrix([], ["a"])
-    with pytest.raises(CurveRowError, match="level"):
+    with pytest.raises(EvaluationError, match="level"):
         accuracy_matrix(ROWS, ["wave"], level="hard")

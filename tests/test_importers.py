@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pepper_sim.importers import ImportFormatError, load_icdl2022, load_openpose, parse_folder_name
+from pepper_sim.errors import PepperSimError
+from pepper_sim.importers import load_icdl2022, load_openpose, parse_folder_name
 from pepper_sim.motion_file import read_motions, write_motions
 from pepper_sim.safe_pickle import load_array_pickle
 
@@ -50,7 +51,7 @@ def test_folder_names(name: str, expected: tuple[str, int]) -> None:
 
 @pytest.mark.parametrize("name", ["_3", "12", "wave", "wave_x", "3_wave"])
 def test_folder_names_without_label(name: str) -> None:
-    with pytest.raises(ImportFormatError, match="no label"):
+    with pytest.raises(PepperSimError, match="no label"):
         parse_folder_name(Path(name))
 
 

@@ -10,8 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evaluation.features import FeatureInputError, sequence_features
-from evaluation.intervals import LEVELS, Intervals, IntervalsError
+from evaluation.errors import EvaluationError
+from evaluation.features import sequence_features
+from evaluation.intervals import LEVELS, Intervals
 from pepper_sim.importers import load_icdl2022
 
 
@@ -71,13 +72,13 @@ def test_bounds_widen_by_fraction_of_width(hand_made: Intervals) -> None:
 
 def test_errors_name_field_and_value(hand_made: Intervals) -> None:
     a, lengths = padded([square([15] * 4, [10] * 4)])
-    with pytest.raises(IntervalsError, match=r"'label'.*'jump'"):
+    with pytest.raises(EvaluationError, match=r"'label'.*'jump'"):
         hand_made.accepts("jump", a, lengths, "easy")
-    with pytest.raises(IntervalsError, match=r"'level'.*'hard'"):
+    with pytest.raises(EvaluationError, match=r"'level'.*'hard'"):
         hand_made.accepts("a", a, lengths, "hard")
-    with pytest.raises(FeatureInputError, match="lengths"):
+    with pytest.raises(EvaluationError, match="lengths"):
         hand_made.accepts("a", a, np.array([31]), "easy")
-    with pytest.raises(IntervalsError, match=r"classes\.a\.LElbowRoll\.sd"):
+    with pytest.raises(EvaluationError, match=r"classes\.a\.LElbowRoll\.sd"):
         doc = hand_made.to_dict()
         doc["classes"]["a"]["LElbowRoll"]["sd"] = [3.0, 1.0]
         Intervals.from_dict(doc)

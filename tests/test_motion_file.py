@@ -13,8 +13,9 @@ from hypothesis import strategies as st
 
 from experiments.cli import main
 from pepper_sim.atomic_io import path_inside
-from pepper_sim.importers import ImportFormatError, parse_folder_name
-from pepper_sim.labels import LabelError, check_label, is_label
+from pepper_sim.errors import PepperSimError
+from pepper_sim.importers import parse_folder_name
+from pepper_sim.labels import check_label, is_label
 from pepper_sim.motion_file import MAX_ARRAY_BYTES, MotionFileError, Motions, read_motions, write_motions
 
 
@@ -30,7 +31,7 @@ def test_good_labels_pass_the_rule(label: str) -> None:
 @pytest.mark.parametrize("label", ["../../PWNV", "wave_1\n", "wave_١", "Wave", "", "a" * 33, "1wave", "wave/x",
                                    "wave x", 3])
 def test_bad_labels_are_refused_everywhere(label: object, tmp_path: Path) -> None:
-    with pytest.raises(LabelError, match="not a valid label"):
+    with pytest.raises(PepperSimError, match="not a valid label"):
         check_label(label, "spec.yaml")
     if isinstance(label, str) and label:
         with pytest.raises(MotionFileError, match=r"field 'labels'.*not a valid label"):
@@ -39,7 +40,7 @@ def test_bad_labels_are_refused_everywhere(label: object, tmp_path: Path) -> Non
 
 @pytest.mark.parametrize("name", ["wave_1\n", "wave_١", "Wave_1", "wave_1 "])
 def test_folder_names_with_foreign_characters_have_no_label(name: str) -> None:
-    with pytest.raises(ImportFormatError, match="no label"):
+    with pytest.raises(PepperSimError, match="no label"):
         parse_folder_name(Path(name))
 
 
@@ -76,6 +77,17 @@ def test_a_zero_bomb_member_is_refused_unread(tmp_path: Path) -> None:
     path.write_bytes(_npz(members))
     assert path.stat().st_size < 1024 * 1024
     with pytest.raises(MotionFileError, match=r"member 'extra\.npy': unknown or repeated field"):
+        read_motions(path)
+
+
+def test_a_member_flagged_encrypted_is_one_error(tmp_path: Path) -> None:
+    data = bytearray(_npz(_good_members()))
+    # set the "encrypted" bit (general purpose flag bit 0) of the first member in the central directory
+    central = data.index(b"PK\x01\x02")
+    data[central + 8] |= 0x1
+    path = tmp_path / "locked.npz"
+    path.write_bytes(bytes(data))
+    with pytest.raises(MotionFileError, match=r"member 'angles_deg\.npy': encrypted"):
         read_motions(path)
 
 
@@ -128,5 +140,5 @@ def test_paths_built_from_data_stay_inside_their_folder(tmp_path: Path) -> None:
 def test_a_traversing_label_is_refused_before_anything_is_written(tmp_path: Path, capsys) -> None:
     run = tmp_path / "a" / "b" / "run"
     assert main(["teach", "--classes", "../../PWNV", "--out", str(run), "--quiet"]) == 2
-    assert "field 'classes'" in capsys.readouterr().err
+    assert "RunConfig.classes" in capsys.readouterr().err
     assert not (tmp_path / "a").exists() and not list(tmp_path.rglob("PWNV*"))

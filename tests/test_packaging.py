@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import robot_path, scene_path, urdf_path
-from pepper_sim.shared_data import MODELS_DIR, SHARED_ENV, SharedDataError, shared_root
+from pepper_sim.shared_data import MODELS_DIR, SHARED_ENV, shared_root
 
 REPO = Path(__file__).resolve().parents[1]
 TOP_LEVEL = ("pepper_sim", "vae", "evaluation", "experiments")
@@ -33,7 +34,7 @@ def test_no_other_installed_distribution_claims_our_top_level_names() -> None:
 
 def test_a_shared_folder_variable_that_names_nothing_is_an_error(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.setenv(SHARED_ENV, str(tmp_path / "missing"))
-    with pytest.raises(SharedDataError, match=f"{SHARED_ENV}=.*missing: not a folder"):
+    with pytest.raises(PepperSimError, match=f"{SHARED_ENV}=.*missing: not a folder"):
         shared_root()
     monkeypatch.setenv(SHARED_ENV, str(tmp_path))
     assert shared_root() == tmp_path

@@ -8,10 +8,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from evaluation.errors import EvaluationError
 from evaluation.features import sequence_features
-from evaluation.forgetting import CurveRowError
 from evaluation.plots import (
-    PlotError,
     accuracy_matrix_figure,
     feature_histograms_figure,
     learning_curves_figure,
@@ -64,9 +63,9 @@ def test_learning_curve_file_is_a_png(tmp_path: Path) -> None:
 def test_bad_rows_and_suffix_write_nothing(tmp_path: Path) -> None:
     bad = _rows()
     del bad[2]["robustness"]
-    with pytest.raises(CurveRowError, match="row 2"):
+    with pytest.raises(EvaluationError, match="row 2"):
         plot_learning_curves(bad, tmp_path / "c.png")
-    with pytest.raises(PlotError, match="suffix"):
+    with pytest.raises(EvaluationError, match="suffix"):
         plot_learning_curves(_rows(), tmp_path / "c.bmp")
     assert not list(tmp_path.iterdir())
 
@@ -78,7 +77,7 @@ def test_accuracy_matrix_heatmap_annotates_values(tmp_path: Path) -> None:
     assert texts == ["-", "0.20", "0.75", "0.90"]
     assert fig.axes[1].get_ylabel() == "medium robustness"  # the colour bar
     assert iio.imread(plot_accuracy_matrix(m, ["wave", "fly"], tmp_path / "m.png")).shape[2] in (3, 4)
-    with pytest.raises(PlotError, match="shape"):
+    with pytest.raises(EvaluationError, match="shape"):
         accuracy_matrix_figure(m, ["wave"])
 
 

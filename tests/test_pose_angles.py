@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pepper_sim.pose_angles import KeypointError, MissingKeypointError, hand_open, keypoints_to_columns
+from pepper_sim.pose_angles import KeypointError, hand_open, keypoints_to_columns
 
 
 def skeleton(sh_r: float, el_r: float, sh_l: float, el_l: float, k: int = 18) -> np.ndarray:
@@ -63,7 +63,7 @@ def test_missing_keypoints_are_interpolated_over_time() -> None:
 def test_keypoint_missing_everywhere_is_an_error() -> None:
     frames = np.stack([skeleton(10, 0, 20, 0)] * 3)
     frames[:, 6, 2] = 0.0
-    with pytest.raises(MissingKeypointError, match="left elbow"):
+    with pytest.raises(KeypointError, match="left elbow"):
         keypoints_to_columns(frames)
 
 

@@ -6,8 +6,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.execute import execute_planar
-from pepper_sim.render import RenderError, VideoWriter, draw_caption, render_replay, write_video
+from pepper_sim.render import VideoWriter, draw_caption, render_replay, write_video
 from pepper_sim.simulator import PepperSimulator
 
 W, H = 96, 72  # small: software rendering on CI's CPUs
@@ -59,7 +60,7 @@ def test_sizes_beyond_the_default_offscreen_buffer(sim: PepperSimulator, raised)
 ])
 def test_bad_render_arguments_are_named(sim: PepperSimulator, raised, kwargs: dict, match: str) -> None:
     args = {"width": W, "height": H, **kwargs}
-    with pytest.raises(RenderError, match=match):
+    with pytest.raises(PepperSimError, match=match):
         render_replay(sim, raised, **args)
 
 
@@ -92,7 +93,7 @@ def test_gif_round_trip(tmp_path) -> None:
     ("v.gif", [np.zeros((8, 8), dtype=np.uint8)], 10.0, "uint8"),
 ])
 def test_bad_video_arguments_are_named(tmp_path, name: str, frames: list, fps: float, match: str) -> None:
-    with pytest.raises(RenderError, match=match):
+    with pytest.raises(PepperSimError, match=match):
         write_video(tmp_path / name, frames, fps)
     assert not any(tmp_path.iterdir())
 
@@ -115,7 +116,7 @@ def test_frames_stream_into_a_video_one_at_a_time(tmp_path) -> None:
 
 
 def test_a_failed_stream_leaves_nothing(tmp_path) -> None:
-    with pytest.raises(RenderError, match="frame 1 is"), VideoWriter(tmp_path / "bad.mp4", fps=10.0) as writer:
+    with pytest.raises(PepperSimError, match="frame 1 is"), VideoWriter(tmp_path / "bad.mp4", fps=10.0) as writer:
         writer.append(_frames(1, 16, 16)[0])
         writer.append(_frames(1, 18, 16)[0])
     assert not any(tmp_path.iterdir())

@@ -8,13 +8,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.importers import load_icdl2022
 from pepper_sim.joints import ARM_JOINTS
 from pepper_sim.motion_file import MotionFileError, Motions
 from pepper_sim.retarget import (
     PITCH_DOWN,
     PITCH_UP,
-    RetargetError,
     arm_up_from_majority,
     joints_to_columns,
     joints_to_planar,
@@ -104,7 +104,7 @@ def test_reachable_box_reflects_the_elbow_offset() -> None:
     (np.zeros((2, 4)), np.zeros((3, 2), dtype=bool), "shape"),
 ])
 def test_bad_input_is_named(planar: np.ndarray, flags: np.ndarray | None, match: str) -> None:
-    with pytest.raises(RetargetError, match=match):
+    with pytest.raises(PepperSimError, match=match):
         planar_to_joints(planar, flags)
 
 

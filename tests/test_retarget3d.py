@@ -9,17 +9,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.execute import execute_planar
 from pepper_sim.importers import load_icdl2022
 from pepper_sim.joints import ARM_JOINTS, limit_arrays
-from pepper_sim.retarget import (
-    RetargetError,
-    joints_to_columns,
-    picture_deg,
-    picture_error_deg,
-    planar_to_joints,
-    retarget,
-)
+from pepper_sim.retarget import joints_to_columns, picture_deg, picture_error_deg, planar_to_joints, retarget
 from pepper_sim.retarget3d import arm_geometry, arm_spheres, arms_gap, body_gap, left_frame
 from pepper_sim.safety import SafetyLimits
 from pepper_sim.simulator import PepperSimulator
@@ -158,7 +152,7 @@ def test_bad_input_is_named_and_nothing_reaches_the_motors(planar: np.ndarray, f
     sim = PepperSimulator()
     before = (sim.data.time, sim.command_rad, sim.data.qpos.copy())
     for method in ("3d", "planar"):
-        with pytest.raises(RetargetError, match=match):
+        with pytest.raises(PepperSimError, match=match):
             execute_planar(planar, flags, sim=sim, method=method)
     assert sim.data.time == before[0]
     np.testing.assert_array_equal(sim.command_rad, before[1])
@@ -166,5 +160,5 @@ def test_bad_input_is_named_and_nothing_reaches_the_motors(planar: np.ndarray, f
 
 
 def test_unknown_method_is_named() -> None:
-    with pytest.raises(RetargetError, match="field 'retarget'"):
+    with pytest.raises(PepperSimError, match="field 'retarget'"):
         planar_to_joints(np.zeros((2, 4)), method="2.5d")

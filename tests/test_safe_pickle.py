@@ -13,8 +13,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pepper_sim.bounded_read import BoundedReadError
-from pepper_sim.safe_pickle import PickleError, RefusedGlobalError, load_array_pickle, loads_array
+from pepper_sim.errors import PepperSimError
+from pepper_sim.safe_pickle import PickleError, load_array_pickle, loads_array
 
 
 class _Payload:
@@ -50,7 +50,7 @@ def test_os_system_payload_is_refused_and_nothing_runs(tmp_path: Path) -> None:
     subprocess.run([sys.executable, "-c", code], check=True)
     assert live.exists()
     # ... while the restricted one refuses it, names the file and the global, and runs nothing.
-    with pytest.raises(RefusedGlobalError) as err:
+    with pytest.raises(PickleError, match="refused global") as err:
         load_array_pickle(path)
     assert str(path) in str(err.value) and "system" in str(err.value)
     assert not marker.exists()
@@ -60,7 +60,7 @@ def test_os_system_payload_is_refused_and_nothing_runs(tmp_path: Path) -> None:
 def test_other_globals_are_refused(tmp_path: Path, obj: object) -> None:
     path = tmp_path / "x.pkl"
     path.write_bytes(pickle.dumps(obj))
-    with pytest.raises(RefusedGlobalError, match=getattr(obj, "__name__", "")):
+    with pytest.raises(PickleError, match=f"refused global .*{getattr(obj, '__name__', '')}"):
         load_array_pickle(path)
 
 
@@ -75,7 +75,7 @@ def test_truncated_pickle_is_a_clear_error(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("obj", [[1, 2, 3], {"a": 1}, np.array(["x", None], dtype=object)])
 def test_non_array_or_object_content_is_refused(obj: object) -> None:
-    with pytest.raises(PickleError):
+    with pytest.raises(PickleError, match=r"mem\.pkl: (pickle holds .*, expected a numpy array|.*object arrays)"):
         loads_array(pickle.dumps(obj), "mem.pkl")
 
 
@@ -85,7 +85,7 @@ def test_missing_and_oversized_files(tmp_path: Path) -> None:
     big = tmp_path / "big.pkl"
     with big.open("wb") as f:
         f.truncate(17 * 1024 * 1024)
-    with pytest.raises(BoundedReadError, match="bytes"):
+    with pytest.raises(PepperSimError, match="bytes"):
         load_array_pickle(big)
 
 
@@ -109,7 +109,7 @@ def test_only_regular_files_are_read(tmp_path: Path) -> None:
     zero.symlink_to("/dev/zero")
     (tmp_path / "dir.pkl").mkdir()
     for path in (fifo, zero, tmp_path / "dir.pkl"):
-        with pytest.raises(BoundedReadError, match="not a regular file"):
+        with pytest.raises(PepperSimError, match="not a regular file"):
             load_array_pickle(path)
 
 

@@ -8,15 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import ARM_JOINTS, limit_arrays
-from pepper_sim.safety import (
-    SafetyConfigError,
-    SafetyFilter,
-    SafetyLimits,
-    SafetyReport,
-    UnsafeCommandError,
-    summarize_reports,
-)
+from pepper_sim.safety import SafetyFilter, SafetyLimits, SafetyReport, summarize_reports
 
 LIMITS = SafetyLimits.from_urdf()
 FILTER = SafetyFilter(LIMITS)
@@ -34,18 +28,18 @@ def test_limits_come_from_the_urdf() -> None:
 def test_non_finite_commands_are_rejected_naming_frame_and_joint(bad: float) -> None:
     targets = np.zeros((5, 10))
     targets[3, 6] = bad
-    with pytest.raises(UnsafeCommandError, match=r"frame 3, joint RShoulderRoll"):
+    with pytest.raises(PepperSimError, match=r"frame 3, joint RShoulderRoll"):
         FILTER.filter(targets, np.zeros(10), DT)
 
 
 @pytest.mark.parametrize("shape", [(5, 9), (10,), (0, 10)])
 def test_wrong_shapes_are_rejected(shape: tuple[int, ...]) -> None:
-    with pytest.raises(UnsafeCommandError, match="shape"):
+    with pytest.raises(PepperSimError, match="shape"):
         FILTER.filter(np.zeros(shape), np.zeros(10), DT)
 
 
 def test_bad_dt_is_rejected() -> None:
-    with pytest.raises(UnsafeCommandError, match="'dt'"):
+    with pytest.raises(PepperSimError, match="'dt'"):
         FILTER.filter(np.zeros((2, 10)), np.zeros(10), 0.0)
 
 
@@ -87,13 +81,13 @@ def test_margin_keeps_commands_off_the_limits() -> None:
 
 
 def test_limits_validate_their_fields() -> None:
-    with pytest.raises(SafetyConfigError, match="velocity"):
+    with pytest.raises(PepperSimError, match="velocity"):
         SafetyLimits(("a",), [0.0], [1.0], [0.0], [1.0])
-    with pytest.raises(SafetyConfigError, match="narrower"):
+    with pytest.raises(PepperSimError, match="narrower"):
         SafetyLimits(("a",), [0.0], [0.001], [1.0], [1.0])
-    with pytest.raises(SafetyConfigError, match="'lower'"):
+    with pytest.raises(PepperSimError, match="'lower'"):
         SafetyLimits(("a", "b"), [0.0], [1.0], [1.0], [1.0])
-    with pytest.raises(SafetyConfigError, match="not found"):
+    with pytest.raises(PepperSimError, match="not found"):
         SafetyLimits.from_urdf(joints=("NoSuchJoint",))
 
 

@@ -6,12 +6,13 @@ import mujoco
 import numpy as np
 import pytest
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.execute import execute_motions, execute_planar
 from pepper_sim.importers import load_icdl2022
 from pepper_sim.joints import ARM_JOINTS
 from pepper_sim.motion_file import Motions
 from pepper_sim.retarget import arm_up_from_majority, planar_range_deg, planar_to_joints
-from pepper_sim.safety import UnsafeCommandError, summarize_reports
+from pepper_sim.safety import summarize_reports
 from pepper_sim.simulator import LeadIn, PepperSimulator
 
 IDX = {n: i for i, n in enumerate(ARM_JOINTS)}
@@ -103,13 +104,13 @@ def test_nan_never_reaches_the_motors(sim: PepperSimulator) -> None:
     before = (sim.data.time, sim.command_rad)
     targets = np.tile(sim.home_rad, (20, 1))
     targets[7, IDX["LElbowRoll"]] = np.nan
-    with pytest.raises(UnsafeCommandError, match="frame 7, joint LElbowRoll"):
+    with pytest.raises(PepperSimError, match="frame 7, joint LElbowRoll"):
         sim.run(targets)
     assert sim.data.time == before[0]
     np.testing.assert_array_equal(sim.command_rad, before[1])
-    with pytest.raises(UnsafeCommandError):
+    with pytest.raises(PepperSimError, match="non-finite value nan at frame 7, joint LElbowRoll"):
         sim.replay(targets)
-    with pytest.raises(UnsafeCommandError):
+    with pytest.raises(PepperSimError, match="non-finite value inf at frame 0, joint RShoulderRoll"):
         sim.set_targets({"RShoulderRoll": float("inf")})
 
 

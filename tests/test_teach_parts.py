@@ -17,7 +17,7 @@ from pepper_sim.motion_file import Motions, write_motions
 
 @pytest.mark.parametrize(("field", "value", "needle"), [
     ("classes", (), "classes"),
-    ("classes", ("wave", "wave"), "repeat"),
+    ("classes", ("wave", "wave"), "distinct"),
     ("strategy", "greedy", "strategy"),
     ("target", 1.5, "target"),
     ("target", 0.0, "target"),
@@ -42,7 +42,7 @@ def test_config_cross_field_rules_and_round_trip() -> None:
     assert cfg.classes == ("fly", "wave")
     again = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
     assert again == cfg
-    with pytest.raises(ExperimentError, match=r"run\.json: field 'speed'"):
+    with pytest.raises(ExperimentError, match=r"run\.json: unknown field RunConfig\.speed"):
         RunConfig.from_dict({**cfg.to_dict(), "speed": 2}, "run.json")
 
 
@@ -106,7 +106,7 @@ def test_state_checkpoint_pointer_errors(tmp_path) -> None:
     (step / "run_state.json").write_text(json.dumps(state.to_dict()))
     assert load_state(latest_step_dir(tmp_path)) == state
     (step / "run_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
-    with pytest.raises(ExperimentError, match="'extra'"):
+    with pytest.raises(ExperimentError, match=r"RunState\.extra"):
         load_state(step)
 
 

@@ -14,9 +14,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from experiments.cli import main
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import ARM_JOINTS, HEAD_JOINTS, robot_path, urdf_path
 from pepper_sim.mjcf_servo import ServoGains, ServoTuning
-from pepper_sim.urdf_to_mjcf import UrdfConversionError, convert_urdf
+from pepper_sim.urdf_to_mjcf import convert_urdf
 
 TINY = """<?xml version="1.0"?>
 <robot name="tiny">
@@ -231,10 +232,10 @@ def test_official_urdf_with_every_joint_kept_simulates(official_urdf_path: Path)
     ],
 )
 def test_bad_input_names_file_field_and_value(tiny_urdf: Path, edit, joints, message):
-    """Each malformed URDF or selection raises one UrdfConversionError (a ValueError) naming what is wrong."""
+    """Each malformed URDF or selection raises one PepperSimError (a ValueError) naming what is wrong."""
     if edit is not None:
         tiny_urdf.write_text(TINY.replace(*edit))
-    with pytest.raises(UrdfConversionError, match=message):
+    with pytest.raises(PepperSimError, match=message):
         convert_urdf(tiny_urdf, joints=joints)
 
 
@@ -243,7 +244,7 @@ def test_missing_or_unreadable_urdf(tmp_path: Path):
         convert_urdf(tmp_path / "absent.urdf")
     garbage = tmp_path / "garbage.urdf"
     garbage.write_text("<robot><link")
-    with pytest.raises(UrdfConversionError, match=r"garbage\.urdf: not a readable URDF"):
+    with pytest.raises(PepperSimError, match=r"garbage\.urdf: not a readable URDF"):
         convert_urdf(garbage)
 
 

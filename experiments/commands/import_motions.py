@@ -28,12 +28,13 @@ def run(args: argparse.Namespace) -> int:
     """Import, validate everything, then write the motion file; nothing is written on error."""
     from pathlib import Path
 
-    from pepper_sim.importers import ImportFormatError, load_icdl2022, load_openpose
+    from experiments.errors import ExperimentError
+    from pepper_sim.importers import load_icdl2022, load_openpose
     from pepper_sim.motion_file import write_motions
 
     out = Path(args.out)
     if out.suffix != ".npz":
-        raise ImportFormatError(f"{out}: field '--out': suffix {out.suffix!r} is not '.npz'")
+        raise ExperimentError(f"{out}: field '--out': suffix {out.suffix!r} is not '.npz'")
     if args.format == "icdl2022":
         motions = load_icdl2022(args.src)
         if args.label is not None:

@@ -138,11 +138,12 @@ def format_stats(stats: dict[str, Any], intervals: Intervals) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Load, fit, report; outputs are written only after everything was computed."""
-    from evaluation.plots import FORMATS, PlotError, plot_feature_histograms
+    from evaluation.plots import FORMATS, plot_feature_histograms
+    from experiments.errors import ExperimentError
     from pepper_sim.atomic_io import write_json
 
     if args.plot is not None and args.plot.rsplit(".", 1)[-1].lower() not in FORMATS:
-        raise PlotError(f"{args.plot}: field '--plot': suffix is not one of {list(FORMATS)}")
+        raise ExperimentError(f"{args.plot}: field '--plot': suffix is not one of {list(FORMATS)}")
     from pepper_sim.importers import load_motions
 
     motions = load_motions(args.src)

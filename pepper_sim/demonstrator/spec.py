@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.errors import PepperSimError
 from pepper_sim.labels import LABEL_RULE, is_label
 from pepper_sim.motion_file import PLANAR_COLUMNS
 
@@ -34,8 +35,9 @@ _JOINT_KEYS = {"keyframes", "offset", "scale", "sine"}
 _STYLE_EFFECTS = ("offset", "scale", "sine")
 
 
-class SpecError(ValueError):
-    """A class spec is malformed; the message names the file, the field and the value."""
+class SpecError(PepperSimError):
+    """A class spec is malformed; the message names the file, the field and the value (the parser adds the file and
+    the joint to the errors of the parts it reads)."""
 
 
 def _range(value: Any, where: str, lo: float = -1e9, hi: float = 1e9) -> tuple[float, float]:

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from pepper_sim.demonstrator import skeleton
+from pepper_sim.errors import PepperSimError
 from pepper_sim.joints import HOME, scene_path
 from pepper_sim.render import camera_id, make_renderer
 
@@ -25,10 +26,6 @@ CAMERA = "CameraTop"  # Pepper's forehead camera, as in the paper
 WIDTH, HEIGHT = 320, 240  # default image size (pixels)
 FLOOR_RGBA = (0.55, 0.52, 0.48, 1.0)  # flat floor colour of the demonstrator's render (no texture)
 FLOOR_GRID = 2.0  # m, rendering grid of planes (the scene's fine grid costs ~100k quads per frame)
-
-
-class StageError(ValueError):
-    """The scene or camera cannot host the demonstrator; the message names the field."""
 
 
 def _home_pose(model: mujoco.MjModel, data: mujoco.MjData) -> None:
@@ -67,11 +64,12 @@ class Stage:
         if not path.is_file():
             raise FileNotFoundError(f"{path}: scene file not found (field 'scene')")
         if not 0.5 <= distance <= 5.0:
-            raise StageError(f"field 'distance': {distance!r} m is outside 0.5..5")
+            raise PepperSimError(f"field 'distance': {distance!r} m is outside 0.5..5")
         spec = mujoco.MjSpec.from_file(str(path))
         cam_pos, cam_rot = camera_frame(spec, camera)
         if abs(cam_rot[2, 1]) < 0.9:
-            raise StageError(f"{path}: field 'camera': {camera!r} is not upright (up vector {cam_rot[:, 1].round(2)})")
+            raise PepperSimError(f"{path}: field 'camera': {camera!r} is not upright "
+                                 f"(up vector {cam_rot[:, 1].round(2)})")
         neck, quat = human_placement(cam_pos, cam_rot, distance)
         skeleton.add_human(spec.worldbody, neck, quat)
         self.model = spec.compile()

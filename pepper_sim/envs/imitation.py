@@ -1,7 +1,7 @@
 """dm_control ``rl.control.Environment`` + ``Task``: imitate a reference arm-joint trajectory.
 
 - action: the 10 arm joint targets (rad), bounded by the joint ranges; each passes the safety
-  layer (NaN/inf rejected with ``UnsafeCommandError``, clamped, velocity-limited against the
+  layer (NaN/inf rejected with ``PepperSimError``, clamped, velocity-limited against the
   previous command over one control step) and is held for the control step;
 - observation: ``position`` and ``velocity`` of the arm joints, ``reference`` (the frame to reach
   with this action) and, when ``camera`` is given, ``head_camera``, Pepper's CameraTop image;

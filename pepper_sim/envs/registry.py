@@ -21,16 +21,13 @@ from pepper_sim.demonstrator.demonstrator import FPS
 from pepper_sim.demonstrator.generator import generate
 from pepper_sim.envs.gym_adapter import PepperImitationEnv
 from pepper_sim.envs.imitation import make_environment, planar_reference
+from pepper_sim.errors import PepperSimError
 from pepper_sim.motion_file import read_motions
 
 DOMAIN = "pepper"
 GYM_ID = "PepperImitation-v0"
 DEFAULT_LABEL = "wave"
 _TASK_PREFIX = "imitate_"
-
-
-class TaskNameError(ValueError):
-    """An unknown domain or task name; the message lists the known ones."""
 
 
 ALL_TASKS: tuple[tuple[str, str], ...] = tuple((DOMAIN, f"{_TASK_PREFIX}{label}") for label in load_specs())
@@ -50,7 +47,7 @@ def reference_motion(label: str | None = None, motion: str | os.PathLike[str] | 
     specs = load_specs()
     label = DEFAULT_LABEL if label is None else label
     if label not in specs:
-        raise TaskNameError(f"field 'label': {label!r} is not a built-in class (known: {', '.join(specs)})")
+        raise PepperSimError(f"field 'label': {label!r} is not a built-in class (known: {', '.join(specs)})")
     performance = generate(specs[label], seed, 0)
     return performance.planar_deg.astype(np.float64), performance.columns[:, 4:6] >= 50, float(FPS)
 
@@ -60,7 +57,7 @@ def load(domain: str, task: str, *, seed: int | None = None, camera: tuple[int, 
     """The dm_control Environment of ``task`` (one of ``ALL_TASKS``); ``seed`` seeds its start-pose noise."""
     if (domain, task) not in ALL_TASKS:
         known = ", ".join(f"{d}/{t}" for d, t in ALL_TASKS)
-        raise TaskNameError(f"unknown task {domain!r}/{task!r} (known: {known})")
+        raise PepperSimError(f"unknown task {domain!r}/{task!r} (known: {known})")
     planar, flags, fps = reference_motion(task.removeprefix(_TASK_PREFIX), seed=motion_seed)
     return make_environment(planar_reference(planar, flags, fps=fps), fps=fps, camera=camera, seed=seed)
 
