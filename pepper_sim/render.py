@@ -56,24 +56,26 @@ def _check_size(width: int, height: int) -> tuple[int, int]:
     return int(width), int(height)
 
 
-def make_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
-    """A ``mujoco.Renderer`` of any size, raising the model's offscreen buffer where needed."""
+def make_renderer(model: mujoco.MjModel, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
+    """A ``mujoco.Renderer`` of any size, raising the model's offscreen buffer where needed; ``antialias=False``
+    leaves out the multisampling, which halves a software renderer's time per frame."""
     width, height = _check_size(width, height)
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, int(width))
     model.vis.global_.offheight = max(model.vis.global_.offheight, int(height))
-    scene_shadow = model.vis.quality.shadowsize
+    scene_shadow, scene_samples = model.vis.quality.shadowsize, model.vis.quality.offsamples
     model.vis.quality.shadowsize = shadow_size(model, width, height)
+    model.vis.quality.offsamples = scene_samples if antialias else 0
     try:
         return mujoco.Renderer(model, height=height, width=width)
     finally:
-        model.vis.quality.shadowsize = scene_shadow
+        model.vis.quality.shadowsize, model.vis.quality.offsamples = scene_shadow, scene_samples
 
 
-def renderer_for(sim: PepperSimulator, width: int, height: int) -> mujoco.Renderer:
-    """The simulator's cached renderer of this size (made on first use)."""
-    key = _check_size(width, height)
+def renderer_for(sim: PepperSimulator, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
+    """The simulator's cached renderer of this size and quality (made on first use)."""
+    key = (*_check_size(width, height), antialias)
     if key not in sim.renderers:
-        sim.renderers[key] = make_renderer(sim.model, width, height)
+        sim.renderers[key] = make_renderer(sim.model, width, height, antialias)
     return sim.renderers[key]
 
 
@@ -86,12 +88,13 @@ def frame_times(duration: float, fps: float) -> np.ndarray:
 
 def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
                        height: int = 480, fps: float | None = None, start_s: float = 0.0,
-                       shadows: bool = True) -> Iterator[np.ndarray]:
+                       shadows: bool = True, antialias: bool = True) -> Iterator[np.ndarray]:
     """(height, width, 3) uint8 frames of a replay from ``start_s`` on, at the motion's fps or at ``fps``, one by one.
 
     Each video frame shows the simulated state of the physics step nearest to its time; only the frames
-    asked for are rendered. The renderer is cached on ``sim`` per size. ``shadows=False`` leaves out shadows
-    and reflections, which cost a software renderer more than the rest of the picture.
+    asked for are rendered. The renderer is cached on ``sim`` per size and quality. ``shadows=False`` leaves out
+    shadows and reflections, which cost a software renderer more than the rest of the picture; ``antialias=False``
+    the multisampling (`make_renderer`).
     """
     fps = result.fps if fps is None else float(fps)
     if result.qpos.shape[1] != sim.model.nq:
@@ -99,7 +102,7 @@ def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str =
     cid = camera_id(sim.model, camera)
     times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
     steps = np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)
-    renderer = renderer_for(sim, width, height)
+    renderer = renderer_for(sim, width, height, antialias)
     data = mujoco.MjData(sim.model)
     for step in steps:
         data.qpos[:] = result.qpos[step]

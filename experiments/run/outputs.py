@@ -179,17 +179,17 @@ def build_report(cfg: RunConfig, learner: Any, judge: dict[str, Any], state: Run
     }
 
 
-def write_outputs(run_dir: Path, report: dict[str, Any]) -> None:
-    """Plots (when the report lists them), report.json, summary.md and report.html."""
-    if report["plots"]:
-        from evaluation.plots import plot_accuracy_matrix, plot_learning_curves
+def write_plots(run_dir: Path, cfg: RunConfig, curve: list[dict[str, Any]]) -> None:
+    """RUN/plots/: the learning curves and the accuracy matrix of a finished curriculum."""
+    from evaluation.plots import plot_accuracy_matrix, plot_learning_curves
 
-        classes = report["accuracy_matrix"]["classes"]
-        matrix = np.array(report["accuracy_matrix"]["robustness"], dtype=float)
-        cfg = report["config"]
-        title = f"{cfg['strategy']} (seed {cfg['seed']})"
-        plot_learning_curves(report["curve"], run_dir / PLOTS["learning_curves"], title=title)
-        plot_accuracy_matrix(matrix, classes, run_dir / PLOTS["accuracy_matrix"])
+    classes = list(cfg.classes)
+    plot_learning_curves(curve, run_dir / PLOTS["learning_curves"], title=f"{cfg.strategy} (seed {cfg.seed})")
+    plot_accuracy_matrix(accuracy_matrix(curve, classes), classes, run_dir / PLOTS["accuracy_matrix"])
+
+
+def write_outputs(run_dir: Path, report: dict[str, Any]) -> None:
+    """report.json, summary.md and report.html (the plots and videos they list are written by then)."""
     write_json(run_dir / REPORT_FILE, report)
     write_text(run_dir / SUMMARY_FILE, summary_markdown(report))
     write_report_page(run_dir, report_page(report, run_dir))

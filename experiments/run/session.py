@@ -28,7 +28,7 @@ from typing import Any
 from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
 from experiments.run.judge import Judge, judge_step, make_accept, progress_line
-from experiments.run.outputs import build_report, write_outputs
+from experiments.run.outputs import build_report, write_outputs, write_plots
 from experiments.run.progress import ProgressLog
 from experiments.run.sources import DemoSource, make_source
 from experiments.run.state import (
@@ -220,15 +220,24 @@ class Session:
         return {lab: n for lab, n in spent.items() if n}
 
     def _finish(self) -> dict[str, Any]:
-        """Videos, plots, report.json, summary.md and report.html of the finished curriculum; returns the report."""
+        """Videos, plots, report.json, summary.md and report.html of the finished curriculum; returns the report.
+
+        The plots are drawn by a thread of their own while the videos are rendered."""
+        from concurrent.futures import ThreadPoolExecutor
+
         cfg = self.cfg
         videos = {}
-        if cfg.videos:
-            from experiments.run.video import write_class_videos
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            plots = pool.submit(write_plots, self.run_dir, cfg, self.state.curve) if cfg.plots else None
+            if cfg.videos:
+                from experiments.run.video import write_class_videos
 
-            with self.timed("videos"):
-                videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge.arm_up,
-                                            self.judge.fps, self.sim, self.state.motors)
+                with self.timed("videos"):
+                    videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge.arm_up,
+                                                self.judge.fps, self.sim, self.state.motors)
+            with self.timed("plots"):
+                if plots is not None:
+                    plots.result()
         timing = {"wall_s": round(time.perf_counter() - self.started, 3), "resumed_at_step": self.resumed_at,
                   "stages_s": {k: round(v, 3) for k, v in self.stages.items()}}
         report = build_report(cfg, self.learner, self.judge.describe(), self.state, self.evaluator.real, videos,

@@ -88,14 +88,14 @@ def side_by_side(clips: list[list[np.ndarray]], width: int, height: int, caption
 def _performed(sim: PepperSimulator, planar: np.ndarray, arm_up: np.ndarray, fps: float, cfg: RunConfig,
                motors: MotorRange) -> list[np.ndarray]:
     """The robot performing ``planar`` (retargeted, through the safety layer), from its first frame on; shadows
-    are left out (they would cost the software renderer more than the rest of the picture)."""
+    and multisampling are left out (together they would cost the software renderer three times the picture)."""
     from pepper_sim.execute import execute_planar
     from pepper_sim.render import iter_replay_frames
 
     result = execute_planar(planar, arm_up, fps=fps, sim=sim, method=cfg.retarget)
     motors.add(result.commanded_rad)
     return list(iter_replay_frames(sim, result, "front", cfg.video_width, cfg.video_height,
-                                   start_s=result.lead_in_s, shadows=False))
+                                   start_s=result.lead_in_s, shadows=False, antialias=False))
 
 
 def class_video_frames(cfg: RunConfig, label: str, learner: Any, first_demo: np.ndarray, clip: list[np.ndarray],
