@@ -16,8 +16,10 @@ uninterrupted one writes (only the ``timing`` section differs).
 
 from __future__ import annotations
 
+import importlib
 import logging
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -92,6 +94,8 @@ class Session:
         # the replay filter: the judge's intervals at the learner's own accept level
         self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)
         self.sim = PepperSimulator()
+        if cfg.plots:  # matplotlib loads beside the loop (half a second), ready for the plots at the end
+            threading.Thread(target=importlib.import_module, args=("evaluation.plots",), daemon=True).start()
 
     @contextmanager
     def timed(self, stage: str) -> Iterator[None]:
