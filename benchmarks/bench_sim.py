@@ -6,7 +6,8 @@
   closed form; goal <= 2 ms;
 - real-time factor of replaying a 3 s action (safety filter, rollout, report, inverse retargeting)
   vs the bare rollout of the same controls, and with the retargeting included (3D vs planar); goal >= 1000;
-- actions per second over 300 actions: ``replay_many`` (threads) vs one ``replay`` after another;
+- actions per second over 300 actions: ``replay_many`` (threads) vs one ``replay`` after another, and the real-time
+  factor of the ``replay`` command's path over them (all retargeted, then one threaded rollout), 3D vs planar;
 - render fps at 640x480: ``render_replay`` vs a bare ``mujoco.Renderer`` loop; goal overhead <= 10 %.
 
 Run: ``python benchmarks/bench_sim.py`` (about 10 s on 2 cores).
@@ -107,8 +108,18 @@ def bench_many(sim: PepperSimulator, n: int = 300) -> dict:
     threads = os.cpu_count() or 1
     batch = best_of(lambda: sim.replay_many(actions, threads=threads), 1)
     sequential = best_of(lambda: [sim.replay(a) for a in actions], 1)
+    # what `pepper-imitate replay` does with a file of motions: retarget them all, then one threaded rollout
+    planars = [planar_action(phase=k / n) for k in range(n)]
+    seconds = sum(len(p) / 10.0 for p in planars)
+
+    def command(method: str) -> None:
+        sim.replay_many([planar_to_joints(p, FLAGS, method=method, fps=10.0) for p in planars], threads=threads,
+                        lead_in=False)
+
     return {"actions": n, "replay_many_actions_per_s": n / batch, "threads": threads,
-            "sequential_replay_actions_per_s": n / sequential}
+            "sequential_replay_actions_per_s": n / sequential,
+            "command_with_3d_retargeting_real_time_factor": seconds / best_of(lambda: command("3d"), 2),
+            "command_with_planar_retargeting_real_time_factor": seconds / best_of(lambda: command("planar"), 2)}
 
 
 def bench_render(sim: PepperSimulator, frames: int = 12) -> dict:
