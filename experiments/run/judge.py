@@ -85,6 +85,10 @@ class LearnerEvaluator:
         verdicts = self.intervals.verdicts(label, deg, lengths, LEVELS)
         return {level: float(v.mean()) for level, v in verdicts.items()}
 
+    def robustness(self, strategy: Any) -> dict[str, dict[str, float]]:
+        """Only the robustness (3 levels) of every class the strategy has learned, on the same seeded samples."""
+        return {label: self.judge(label, deg, lengths) for label, (deg, lengths) in self.samples(strategy).items()}
+
     def samples(self, strategy: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """The seeded samples of every class the strategy has learned, in degrees: {label: (deg, lengths)}."""
         drawn = {label: strategy.sample(label, self.n_samples, self.seed, temperature=self.temperature)

@@ -220,7 +220,7 @@ class Session:
             for lab, n in made.items():
                 spent[lab] = spent.get(lab, 0) + n
             with self.timed("evaluate"):
-                robustness = self.evaluator(self.learner)["robustness"]
+                robustness = self.evaluator.robustness(self.learner)
         return {lab: n for lab, n in spent.items() if n}
 
     def _finish(self) -> dict[str, Any]:
