@@ -3,8 +3,8 @@
 - ``update_ms``: one batch-1 update at the defaults (class-specific), vs the paper's published config
   (ff 2048, K = 10, l1, lr 1e-4) timed in the same run as the baseline;
 - ``sample_judge_ms``: 100 prior samples for each of 3 classes generated and judged at 3 levels;
-- ``run_s``: a whole class-specific 3-class train run (60 demos) in the session loop, with evaluation and a
-  checkpoint after every demonstration.
+- ``run_s``: a whole class-specific 3-class train run (60 demos) in the session loop, with evaluation after every
+  demonstration and a checkpoint when each class ends (as ``pepper-imitate train`` does).
 Targets: <= 3 ms (budget 4 ms), <= 30 ms, <= 10 s. Times are the best of a few repeats (robust to a busy machine).
 """
 
@@ -79,7 +79,7 @@ def main() -> int:
     ours, paper = update_ms(None, None, seqs), update_ms(PAPER_MODEL, PAPER_TRAIN, seqs[:6], repeats=1)
     judge_ours, judge_paper = sample_judge_ms(None, None, train), sample_judge_ms(PAPER_MODEL, PAPER_TRAIN, train, 2)
     cfg = RunConfig(protocol="train", data=str(root), classes=tuple(data.classes), strategy="class-specific",
-                    n_executed=0, videos=False, plots=False)
+                    n_executed=0, videos=False, plots=False, checkpoints="class")
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         report = start_run(cfg, Path(tmp) / "run", progress=False)

@@ -188,8 +188,9 @@ def test_an_interrupted_train_run_resumes_to_the_same_report(small_data: Path, c
     assert main(["train", str(small_data), "--strategy", "replay-continuous", "--classes", "wave,fly",
                  "--config", str(config), "--seed", "3", "--samples", "12", "--out", str(run)]) == 130
     monkeypatch.setattr(session.Session, "_step", original)
-    assert not (run / "report.json").exists() and (run / "checkpoint" / "step_0004").is_dir()
+    # checkpoints when a class ends (the train default): the latest is wave's last step, fly's first is redone
+    assert not (run / "report.json").exists() and [p.name for p in (run / "checkpoint").glob("step_*")] == ["step_0003"]
     assert main(["train", "--resume", str(run)]) == 0
     a = json.loads((trained / "report.json").read_text())
     b = json.loads((run / "report.json").read_text())
-    assert a["curve"] == b["curve"] and a["summary"] == b["summary"] and b["timing"]["resumed_at_step"] == 4
+    assert a["curve"] == b["curve"] and a["summary"] == b["summary"] and b["timing"]["resumed_at_step"] == 3

@@ -12,7 +12,7 @@ from experiments.run.session import start_run
 def train_report(data: Path | str, strategy: str, out: Path, **settings: Any) -> dict[str, Any]:
     """Run ``strategy`` on ``data``'s training split into ``out`` (no executed samples, videos or plots unless
     ``settings`` say so); returns the report."""
-    options: dict[str, Any] = {"n_executed": 0, "videos": False, "plots": False, **settings}
+    options: dict[str, Any] = {"n_executed": 0, "videos": False, "plots": False, "checkpoints": "class", **settings}
     if "classes" in options:
         options["classes"] = tuple(options["classes"])
     cfg = RunConfig(protocol="train", data=str(data), strategy=strategy, **options)

@@ -24,6 +24,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-k", "--executed", type=int, default=0,
                    help="of those, how many are replayed in MuJoCo and scored as executed (default 0)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--checkpoints", choices=("step", "class"), default="class",
+                   help="checkpoint after every demonstration or only when a class ends (default class: a killed "
+                   "run resumes from the last finished class)")
     p.add_argument("--out", help="run folder: report.json, summary.md, report.html, checkpoint/, plots/")
     p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
     p.set_defaults(func=run)
@@ -55,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         cfg = RunConfig(protocol="train", data=str(Path(args.data).resolve()), classes=tuple(classes),
                         strategy=args.strategy, seed=args.seed, n_samples=args.samples, n_executed=args.executed,
                         temperature=args.temperature,
-                        videos=False, plots=not args.no_plots,
+                        videos=False, plots=not args.no_plots, checkpoints=args.checkpoints,
                         learner={} if args.config is None else read_learner_document(args.config))
         report = start_run(cfg, args.out, progress=False)
         out = args.out

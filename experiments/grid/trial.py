@@ -41,7 +41,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
         cfg = RunConfig(protocol="train", data=str(payload["data"]), demos=params["demos"],
                         classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
                         learner={s: params[s] for s in ("model", "train", "replay") if params[s]},
-                        n_executed=0, videos=False, plots=False)
+                        n_executed=0, videos=False, plots=False, checkpoints="class")
         report = start_run(cfg, run_dir, progress=False)
     curve = report["curve"]
     return {

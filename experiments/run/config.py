@@ -83,6 +83,9 @@ class RunConfig(Validated):
     # Learner settings that differ from its defaults: sections model / train / replay of plain values (a learner
     # YAML's content, `experiments.config_io`), kept here so that the run folder alone can be resumed.
     learner: Mapping[str, Any] = checked(None, Rule(_valid_learner, "must be learner sections"), factory=dict)
+    # When to checkpoint: after every "step", or only when a "class" ends (a killed run then resumes from the last
+    # finished class, to the same report; a train run's 60 checkpoints cost a third of its time).
+    checkpoints: str = checked("step", choice("step", "class"))
     # Write RUN/videos/<label>.mp4 (demonstration | robot reconstruction | robot sample) at the end.
     videos: bool = checked(True, boolean())
     # Write RUN/plots/ (learning curves, accuracy matrix) at the end.

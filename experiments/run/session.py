@@ -200,8 +200,9 @@ class Session:
             state.demos_seen = 0
             state.streak = 0
         state.curve.append(row)
-        with self.timed("checkpoint"):
-            save_checkpoint(self.run_dir, self.learner, state)
+        if done or cfg.checkpoints == "step":
+            with self.timed("checkpoint"):
+                save_checkpoint(self.run_dir, self.learner, state)
         return row
 
     def _rehearse(self, row: dict[str, Any], sequences: list[Any], label: str) -> dict[str, int]:
