@@ -69,16 +69,15 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
 
 def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.ndarray], float, str]:
     """What an export needs of a run folder (teach, train or grid trial): the learner checkpoint, each class's
-    arm-up flags and the frame rate of its judge, and the retargeting (the run's own unless given)."""
-    from experiments.run.judge import Judge
+    arm-up flags (the judge's, `experiments.run.judge.Judge.arm_up`) and its frame rate, and the retargeting (the
+    run's own unless given)."""
     from experiments.run.sources import make_source
     from experiments.run.state import learner_dir, read_run_config
+    from pepper_sim.retarget import arm_up_from_majority
 
     cfg = read_run_config(run_dir)
-    method = cfg.retarget if method is None else method
-    source = make_source(cfg, run_dir)
-    judge = Judge.from_motions(source.judge_motions(), source.describe(), method)
-    return learner_dir(run_dir), judge.arm_up, judge.fps, method
+    train = make_source(cfg, run_dir).judge_motions().where(split="train")
+    return learner_dir(run_dir), arm_up_from_majority(train), train.fps, cfg.retarget if method is None else method
 
 
 def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,

@@ -32,7 +32,7 @@ def select_labels(text: str, classes: list[str]) -> list[str]:
         real = [c for c in classes if c in ICDL_CLASSES]
         if not real:
             raise ExperimentError(f"field '--label': 'all' means {ICDL_CLASSES}, none of which has a spec here; "
-                                    "use 'all+extra' for every spec")
+                                  "use 'all+extra' for every spec")
         return real
     labels = [s.strip() for s in text.split(",")]
     unknown = [x for x in labels if x not in classes]

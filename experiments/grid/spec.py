@@ -218,7 +218,7 @@ def _split_key(key: Any, where: str) -> tuple[str | None, str]:
     section, _, name = key.partition(".")
     if section not in SECTIONS or not name:
         raise ExperimentError(f"{where}: axis key {key!r} must be one of {TOP_KEYS} or SECTION.FIELD with SECTION "
-                            f"in {list(SECTIONS)}")
+                              f"in {list(SECTIONS)}")
     return section, name
 
 

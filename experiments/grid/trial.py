@@ -27,6 +27,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     """Train with `payload["params"]` on `payload["data"]` into `payload["run_dir"]`; return the trial's result."""
     import torch
 
+    from experiments.config_io import SECTIONS
     from experiments.run.config import RunConfig
     from experiments.run.session import resume_run, start_run
     from experiments.run.state import CONFIG_FILE
@@ -40,7 +41,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     else:
         cfg = RunConfig(protocol="train", data=str(payload["data"]), demos=params["demos"],
                         classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
-                        learner={s: params[s] for s in ("model", "train", "replay") if params[s]},
+                        learner={s: params[s] for s in SECTIONS if params[s]},
                         n_executed=0, videos=False, plots=False, checkpoints="class")
         report = start_run(cfg, run_dir, progress=False)
     curve = report["curve"]

@@ -86,9 +86,10 @@ class Session:
         self.resumed_at = state.step if learner is not None else None
         self.stages: dict[str, float] = {}  # wall-clock seconds per stage of this session (report's timing)
         self.source = source or make_source(cfg, run_dir)
-        log.info("judge: %s", self.source.describe())
+        described = self.source.describe()
+        log.info("judge: %s", described)
         with self.timed("judge"):
-            self.judge = Judge.from_motions(self.source.judge_motions(), self.source.describe(), cfg.retarget)
+            self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget)
         self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
         self.learner = build_learner(cfg) if learner is None else Strategy.load(learner)
         # the replay filter: the judge's intervals at the learner's own accept level
@@ -127,13 +128,13 @@ class Session:
         # A bar on a terminal; elsewhere a log line every few seconds with an estimate of the time left.
         tty = progress and sys.stderr.isatty()
         ticker = ProgressLog(state.step, "demonstrations (at most)") if progress and not tty else None
+        target = None if cfg.protocol == "train" else cfg.target  # what the progress lines show beside the class
         with tqdm(total=total, initial=state.step, disable=not tty, unit="demo", leave=True,
                   dynamic_ncols=True) as bar:
             while state.class_index < len(cfg.classes):
                 label = cfg.classes[state.class_index]
                 row = self._step(label)
                 bar.update(row["presented"])
-                target = None if cfg.protocol == "train" else cfg.target
                 if tty:
                     tqdm.write(progress_line(row, target))
                 elif progress:
@@ -260,7 +261,7 @@ def start_run(cfg: RunConfig, run_dir: str | Path, progress: bool = True,
     run_dir = Path(run_dir)
     if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
         raise ExperimentError(f"{run_dir}: already holds a run; continue it with --resume {run_dir} "
-                          "or choose another --out")
+                              "or choose another --out")
     source = source or make_source(cfg, run_dir)
     with run_lock(run_dir):
         write_json(run_dir / CONFIG_FILE, cfg.to_dict())

@@ -26,6 +26,7 @@ from experiments.errors import ExperimentError
 from experiments.run.cache import cached_motions
 from experiments.run.config import JUDGE_TAG, STREAM_TAG, RunConfig, derive_seed
 from pepper_sim.motion_file import MotionFileError, Motions, read_motions, write_motions
+from vae.data import DemoStream
 
 JUDGE_FILE = "judge_demos.npz"
 
@@ -96,19 +97,23 @@ class RecordedDemos:
             raise MotionFileError(f"{motions.source}: field 'labels': no class {missing[0]!r} "
                                   f"(the data holds {motions.classes})")
         self._motions = check_judge_motions(motions.select(np.isin(motions.labels, classes)), classes)
-        self._train = {label: motions.where(label=label, split="train") for label in classes}
-        # file order, or each class shuffled in curriculum order by one generator (as `vae.data.DemoStream` does)
-        rng = None if order_seed is None else np.random.default_rng(order_seed)
-        self._order = {label: np.arange(len(m)) if rng is None else rng.permutation(np.arange(len(m)))
-                       for label, m in self._train.items()}
+        self._train = self._motions.where(split="train")
+        # rows of each class: in file order, or the learner's task-incremental stream shuffled by the seed
+        labels = self._train.labels
+        if order_seed is None:
+            order = list(range(len(self._train)))
+        else:
+            sequences = [self._train.sequence(i) for i in range(len(self._train))]
+            order = DemoStream(sequences, labels.tolist(), seed=order_seed, class_order=classes).order
+        self._rows = {label: [i for i in order if labels[i] == label] for label in classes}
 
     def count(self, label: str) -> int | None:
         """Training demonstrations of the class."""
-        return len(self._train[label])
+        return len(self._rows[label])
 
     def demo(self, label: str, index: int) -> Motions:
         """The class's index-th training demonstration in the stream's order."""
-        return self._train[label].select([int(self._order[label][index])])
+        return self._train.select([self._rows[label][index]])
 
     def judge_motions(self) -> Motions:
         """The data itself: its own split."""
@@ -145,7 +150,7 @@ class SyntheticDemos:
         missing = [c for c in classes if c not in self._demonstrator.classes]
         if missing:
             raise ExperimentError(f"field 'classes': the synthetic demonstrator has no class {missing[0]!r} "
-                             f"(it performs {self._demonstrator.classes})")
+                                  f"(it performs {self._demonstrator.classes})")
 
     def count(self, label: str) -> int | None:
         """Unlimited."""
