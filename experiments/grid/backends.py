@@ -17,7 +17,6 @@ from typing import Any
 
 from experiments.grid.trial import run_trial
 
-BACKENDS = ("local", "ray")
 # A Ray trial whose worker or node dies is restarted this many times (from scratch: a trial is deterministic).
 RAY_TRIAL_RETRIES = 3
 OnDone = Callable[[dict[str, Any]], None]

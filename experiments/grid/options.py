@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+BACKENDS = ("local", "ray")  # where the trials run (`experiments.grid.backends`); here for a light CLI start-up
+
 
 def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
     """--backend, --workers, --address."""
-    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+    parser.add_argument("--backend", choices=BACKENDS, default="local",
                         help="local: a process pool over the cores (default); ray: Ray Tune "
                         "(pip install '.[distributed]')")
     parser.add_argument("--workers", type=int, default=None, metavar="N",

@@ -18,9 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from experiments.errors import ExperimentError
-from experiments.grid.backends import BACKENDS, run_local, run_ray
+from experiments.grid.backends import run_local, run_ray
+from experiments.grid.options import BACKENDS
 from experiments.grid.spec import SECTIONS, GridSpec, Trial
-from experiments.grid.table import best_per_strategy, load_finished, table_rows, write_result, write_tables
+from experiments.grid.table import best_per_strategy, fmt_figure, load_finished, table_rows, write_result, write_tables
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,7 @@ def run_trials(
         results[result["trial_id"]] = result
         table = result["summary"]["table"]
         say(f"[{len(results)}/{len(trials)}] {result['trial_id']} {describe(result['params'])}: "
-            f"final {level} robustness {_fmt(table[f'final_robustness_{level}'])}, {result['time_s']:.1f} s")
+            f"final {level} robustness {fmt_figure(table[f'final_robustness_{level}'])}, {result['time_s']:.1f} s")
 
     t0 = time.perf_counter()
     if backend == "local":
@@ -118,7 +119,3 @@ def describe(params: dict[str, Any]) -> str:
     for section in SECTIONS:
         parts += [f"{k}={v}" for k, v in params[section].items()]
     return " ".join(parts)
-
-
-def _fmt(value: float | None) -> str:
-    return "n/a" if value is None else f"{value:.3f}"

@@ -159,10 +159,7 @@ def load_grid_spec(path: str | os.PathLike[str], data: str | os.PathLike[str] | 
     fields = {**raw, "grid": [grid] if isinstance(grid, dict) else grid, "base": raw.get("base") or {},
               "data": resolve_data(data, Path.cwd(), "--data") if data is not None
               else resolve_data(raw.get("data"), path.parent, src), "source": src}
-    try:
-        return GridSpec.from_dict(fields, src)
-    except ExperimentError as exc:
-        raise ExperimentError(str(exc) if src in str(exc) else f"{src}: {exc}") from None
+    return GridSpec.from_dict(fields, src)  # its errors name the file
 
 
 def read_yaml_mapping(path: Path, what: str, known: tuple[str, ...]) -> dict[str, Any]:

@@ -17,8 +17,9 @@ import statistics
 from pathlib import Path
 from typing import Any
 
+from evaluation.intervals import LEVELS
 from experiments.errors import ExperimentError
-from experiments.grid.spec import SECTIONS, Trial
+from experiments.grid.spec import SECTIONS, TOP_KEYS, Trial
 from experiments.grid.trial import SAMPLE_FIGURES
 from experiments.run.outputs import MILESTONES
 from pepper_sim.atomic_io import write_json, write_text
@@ -105,8 +106,8 @@ def best_per_strategy(rows: list[dict[str, Any]], level: str) -> dict[str, dict[
             "config": config,
             "params": {k: v for k, v in members[0].items() if _is_param(k)},
             "seeds": sorted(r["seed"] for r in members),
-            "mean": {k: _mean_of(members, k) for k in _figure_keys()},
-            "std": {k: _std_of(members, k) for k in _figure_keys()},
+            "mean": {k: _mean_of(members, k) for k in FIGURE_KEYS},
+            "std": {k: _std_of(members, k) for k in FIGURE_KEYS},
         }
         key = _rank_key(entry, level)
         strategy = members[0]["strategy"]
@@ -135,23 +136,23 @@ def format_best(best: dict[str, Any], level: str) -> str:
                            if k not in ("strategy",) and v is not None)
         rob = entry["mean"][f"final_robustness_{level}"]
         lines.append(f"best {strategy}: {params} -> final {level} robustness "
-                     f"{_fmt(rob)} +- {_fmt(entry['std'][f'final_robustness_{level}'])} over seeds {entry['seeds']}")
+                     f"{fmt_figure(rob)} +- {fmt_figure(entry['std'][f'final_robustness_{level}'])} "
+                     f"over seeds {entry['seeds']}")
     return "\n".join(lines)
 
 
-def _figure_keys() -> list[str]:
-    keys = [f"{name}_S{k}" for name in ("robustness", "class_success", "diversity") for k in MILESTONES]
-    keys += [f"final_robustness_{lv}" for lv in ("difficult", "medium", "easy")]
-    return [*keys, "final_class_success", *(f"final_{name}" for name in SAMPLE_FIGURES), "final_test_loss",
-            "forgetting", "time_s"]
+# The figure columns of the tables, in order (every other column is a parameter).
+FIGURE_KEYS = (*(f"{name}_S{k}" for name in ("robustness", "class_success", "diversity") for k in MILESTONES),
+               *(f"final_robustness_{lv}" for lv in LEVELS), "final_class_success",
+               *(f"final_{name}" for name in SAMPLE_FIGURES), "final_test_loss", "forgetting", "time_s")
 
 
 def _is_figure(key: str) -> bool:
-    return key in _figure_keys()
+    return key in FIGURE_KEYS
 
 
 def _is_param(key: str) -> bool:
-    return key in ("strategy", "classes", "demos") or key.split(".")[0] in SECTIONS
+    return key in TOP_KEYS or key.split(".")[0] in SECTIONS
 
 
 def _rank_key(entry: dict[str, Any], level: str) -> tuple[float, float, float]:
@@ -184,5 +185,6 @@ def _csv_cell(value: Any) -> Any:
     return "" if value is None else value
 
 
-def _fmt(value: float | None) -> str:
+def fmt_figure(value: float | None) -> str:
+    """A figure of the tables and log lines: 3 decimals, or n/a."""
     return "n/a" if value is None else f"{value:.3f}"
