@@ -286,9 +286,9 @@ def read_motions(path: str | os.PathLike[str]) -> Motions:
                 total += nbytes
                 if total > MAX_ARRAY_BYTES:
                     raise _fail(src, name, f"arrays exceed {MAX_ARRAY_BYTES} bytes in all")
+    except MotionFileError:
+        raise
     except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, ValueError, OSError) as exc:
-        if isinstance(exc, MotionFileError):
-            raise
         raise MotionFileError(f"{src}: not a valid motion file ({type(exc).__name__}: {exc})") from None
     missing = [k for k in _REQUIRED if k not in data]
     if missing:

@@ -371,7 +371,6 @@ class Solution:
     velocity_shortened: np.ndarray  # (T, 2) bool, the picture changed faster than the arm could follow
     held: np.ndarray  # (T, 2) bool, every configuration showing the picture touches: the arm held its last clear pose
     requested: np.ndarray  # (2, 2, T) per arm the outward shoulder angle and the bend asked for (deg)
-    flags: np.ndarray | None  # (2, T) bool arm-up flags asked for
 
     @property
     def picture_error_deg(self) -> np.ndarray:
@@ -381,13 +380,6 @@ class Solution:
         err[:, [0, 2]] = np.abs(shoulder - self.requested[:, 0]).T
         err[:, [1, 3]] = np.abs(bend - self.requested[:, 1]).T
         return err
-
-    @property
-    def flag_mismatch(self) -> np.ndarray:
-        """(T, 2) bool, the shown arm-up flag differs from the requested one."""
-        if self.flags is None:
-            return np.zeros((self.joints.shape[0], 2), dtype=bool)
-        return (arm_picture(left_frame(self.joints), arm_geometry())[2] != self.flags).T
 
 
 FOLDS = np.array([1.0, -1.0])  # which way the forearm folds in the image
@@ -572,4 +564,4 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float) -
     joints = np.zeros((len(planar), len(ARM_JOINTS)))
     joints[:, ARM_COLUMNS] = (limited * MIRROR[:, None]).transpose(1, 0, 2).reshape(len(planar), 8)
     return Solution(joints=joints, out_of_reach=~exact.T, velocity_shortened=shortened.T, held=held.T,
-                    requested=np.stack([a, b], axis=1), flags=flags)
+                    requested=np.stack([a, b], axis=1))

@@ -22,6 +22,7 @@ from pepper_sim.demonstrator.generator import generate
 from pepper_sim.envs.gym_adapter import PepperImitationEnv
 from pepper_sim.envs.imitation import make_environment, planar_reference
 from pepper_sim.errors import PepperSimError
+from pepper_sim.execute import motion_flags
 from pepper_sim.motion_file import read_motions
 
 DOMAIN = "pepper"
@@ -42,8 +43,7 @@ def reference_motion(label: str | None = None, motion: str | os.PathLike[str] | 
         motions = read_motions(motion)
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(motions):
             raise ValueError(f"{motion}: field 'index': {index!r} is not in 0..{len(motions) - 1}")
-        flags = None if motions.arm_up is None else motions.arm_up[index, : int(motions.lengths[index])]
-        return motions.sequence(index).astype(np.float64), flags, motions.fps
+        return motions.sequence(index).astype(np.float64), motion_flags(motions, index), motions.fps
     specs = load_specs()
     label = DEFAULT_LABEL if label is None else label
     if label not in specs:
