@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from evaluation.diversity import RESAMPLE_FRAMES, resample
+from evaluation.diversity import RESAMPLE_FRAMES, resample, rms_distances
 
 # A training demo nearest to more than this share of the samples counts as a collapse (the failure hint).
 COLLAPSE_SHARE = 0.4
@@ -31,7 +31,7 @@ def nearest_demos(samples_deg: np.ndarray, lengths: np.ndarray, train_deg: np.nd
     """(N,) index of each sample's nearest training demo (first of ties) and (N,) that distance in degrees."""
     s = resample(samples_deg, lengths, frames).reshape(len(lengths), -1)
     t = resample(train_deg, train_lengths, frames).reshape(len(train_lengths), -1)
-    d = np.sqrt(((s[:, None, :] - t[None, :, :]) ** 2).mean(axis=2))  # (N, M): exact, so copies score 0
+    d = rms_distances(s, t)  # (N, M): exact, so copies score 0
     index = d.argmin(axis=1)
     return index, d[np.arange(len(index)), index]
 
@@ -39,7 +39,7 @@ def nearest_demos(samples_deg: np.ndarray, lengths: np.ndarray, train_deg: np.nd
 def pairwise_distances(angles_deg: np.ndarray, lengths: np.ndarray, frames: int = RESAMPLE_FRAMES) -> np.ndarray:
     """(N, N) resampled-L2 distances (degrees) between all sequences."""
     r = resample(angles_deg, lengths, frames).reshape(len(lengths), -1)
-    return np.sqrt(((r[:, None, :] - r[None, :, :]) ** 2).mean(axis=2))
+    return rms_distances(r, r)
 
 
 def duplicates(angles_deg: np.ndarray, lengths: np.ndarray,

@@ -35,6 +35,11 @@ def resample(angles_deg: np.ndarray, lengths: np.ndarray, frames: int = RESAMPLE
     return a[rows, lo] * (1.0 - w) + a[rows, hi] * w
 
 
+def rms_distances(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """(N, M) root-mean-square distances between the rows of (N, D) ``x`` and (M, D) ``y`` (exact: a copy is 0)."""
+    return np.sqrt(((x[:, None, :] - y[None, :, :]) ** 2).mean(axis=2))
+
+
 def mean_pairwise_distance(angles_deg: np.ndarray, lengths: np.ndarray, frames: int = RESAMPLE_FRAMES) -> float:
     """Mean resampled-L2 distance (degrees RMS) over all unordered pairs; needs N >= 2."""
     r = resample(angles_deg, lengths, frames).reshape(len(lengths), -1)
@@ -44,7 +49,7 @@ def mean_pairwise_distance(angles_deg: np.ndarray, lengths: np.ndarray, frames: 
     total = 0.0
     for start in range(0, n, _CHUNK):
         block = r[start:start + _CHUNK]
-        d = np.sqrt(((block[:, None, :] - r[None, :, :]) ** 2).mean(axis=2))  # (chunk, n)
+        d = rms_distances(block, r)  # (chunk, n)
         upper = np.arange(n)[None, :] > np.arange(start, start + len(block))[:, None]
         total += float(d[upper].sum())
     return total / (n * (n - 1) / 2)
