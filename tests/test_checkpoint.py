@@ -169,3 +169,18 @@ def test_a_checkpoint_of_the_earlier_layout_loads_and_resumes_identically(tmp_pa
     _write_config(path, json.dumps(config))
     with pytest.raises(VaeError, match=r"config\.json: model: ModelConfig\.pooling: 'mean' is invalid"):
         Strategy.load(path)
+
+
+def test_a_checkpoint_written_before_the_phase_spread_and_replay_weight_keeps_their_former_values(
+        tmp_path: Path) -> None:
+    former = dataclasses.replace(SMALL_MODEL, phase_spread=1.0)
+    s = make_strategy("replay-continuous", former, SMALL_TRAIN, StrategyConfig(replay_weight=1.0), accept=_accept,
+                      seed=7)
+    _teach(s, PLAN[:3])
+    path = s.save(tmp_path / "ckpt")
+    config = json.loads((path / "config.json").read_text())
+    del config["model"]["phase_spread"], config["strategy_config"]["replay_weight"]
+    _write_config(path, json.dumps(config))
+    loaded = Strategy.load(path, accept=_accept)
+    assert (loaded.model_cfg.phase_spread, loaded.strategy_cfg.replay_weight) == (1.0, 1.0)
+    assert np.array_equal(loaded.sample("wave", 8, seed=2)[0], s.sample("wave", 8, seed=2)[0])

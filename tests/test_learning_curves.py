@@ -2,13 +2,13 @@
 
 Thresholds sit just below what was measured (same seed => same numbers on CPU; the margin absorbs other
 CPUs / BLAS builds). Measured (seed 0, medium robustness at S5/S10/S15/S20):
-class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.77/0.93/0.96/0.99; final diversity
-0.80/0.86/0.58, coverage 10/9/8 of 20 training demos (top share 0.21/0.33/0.26), novelty 8.0/5.5/6.2 deg;
-naive: S10 1.00/1.00/0.93, final 0.00/0.00/0.97;
+class-specific dance 1.00/1.00/1.00/1.00, fly 1.00/1.00/1.00/1.00, wave 0.74/0.90/0.92/0.98; final diversity
+0.90/0.94/0.65, coverage 8/9/9 of 20 training demos (top share 0.22/0.31/0.25), novelty 8.1/5.8/6.2 deg;
+naive: S10 1.00/1.00/0.91, final 0.00/0.00/0.98;
 replay-continuous: dance (first class, nothing to replay yet) exactly as naive; fly 1.00/1.00/1.00/1.00,
-wave 0.81/0.97/0.99/0.99, final 1.00/1.00/0.99, forgetting 0.00/0.00/0.01; final diversity 0.72/0.77/0.52,
-coverage 9/10/8 (top share 0.24/0.39/0.33), novelty 8.4/5.9/7.0 deg;
-replay-after: final 1.00/1.00/0.95, forgetting 0.00/0.00/0.05.
+wave 0.94/0.97/1.00/1.00, final 1.00/1.00/1.00, forgetting 0.00/0.00/0.00; final diversity 0.84/0.87/0.73,
+coverage 9/9/9 (top share 0.24/0.32/0.27), novelty 8.5/6.0/6.8 deg;
+replay-after: final 1.00/1.00/0.96, forgetting 0.00/0.00/0.04.
 """
 
 from __future__ import annotations
@@ -63,13 +63,13 @@ def test_class_specific_reaches_the_measured_curve(run) -> None:
     at = _at(report)
     expected = {"dance": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
                 "fly": {"S5": 0.95, "S10": 0.95, "S15": 0.95, "S20": 0.95},
-                "wave": {"S10": 0.9, "S15": 0.93, "S20": 0.95}}
+                "wave": {"S10": 0.88, "S15": 0.9, "S20": 0.95}}
     for label, floors in expected.items():
         for milestone, floor in floors.items():
             assert at[label][milestone] >= floor, (label, milestone, at[label])
     values = [v for label in CLASSES for v in at[label].values()]
     assert np.mean(values) >= 0.95  # measured 0.97
-    _spread_at_least(report, diversity=(0.75, 0.8, 0.55), novelty=(7.5, 5.0, 6.0), top_share=0.35)
+    _spread_at_least(report, diversity=(0.85, 0.9, 0.6), novelty=(7.5, 5.5, 6.0), top_share=0.35)
     # each class is sampled from its own VAE: teaching fly and wave leaves dance's samples untouched
     later = [row["robustness"]["dance"] for row in report["curve"][20:]]
     assert all(r == later[0] for r in later)
@@ -79,7 +79,7 @@ def test_naive_learns_each_class_then_forgets_it(naive: dict) -> None:
     at = _at(naive)
     for label in CLASSES:
         assert max(at[label].values()) >= 0.95, (label, at[label])
-        assert at[label]["S10"] >= 0.9, (label, at[label])  # measured 1.00 / 1.00 / 0.93
+        assert at[label]["S10"] >= 0.88, (label, at[label])  # measured 1.00 / 1.00 / 0.91
     final = _final(naive)
     assert final["dance"] <= 0.05 and final["fly"] <= 0.05  # the collapse the paper reports
     assert final["wave"] >= 0.95
@@ -94,15 +94,15 @@ def test_replay_continuous_keeps_every_class(run, naive: dict) -> None:
     assert curve[:20] == base[:20]  # the first class trains exactly like naive (nothing to replay yet)
     assert curve[20:] != base[20:]  # from the second class on, the replayed samples change the updates
     at = _at(report)
-    assert at["fly"]["S10"] >= 0.95 and at["wave"]["S15"] >= 0.95  # measured 1.00, 0.99
+    assert at["fly"]["S10"] >= 0.95 and at["wave"]["S10"] >= 0.95  # measured 1.00, 0.97
     final = _final(report)
-    assert final["dance"] >= 0.95 and final["fly"] >= 0.95 and final["wave"] >= 0.95  # measured 1.00, 1.00, 0.99
-    assert max(report["summary"]["forgetting"].values()) <= 0.05  # measured 0.01 (naive: 1.00)
-    _spread_at_least(report, diversity=(0.65, 0.7, 0.48), novelty=(8.0, 5.5, 6.5), top_share=0.42)
+    assert final["dance"] >= 0.97 and final["fly"] >= 0.97 and final["wave"] >= 0.97  # measured 1.00, 1.00, 1.00
+    assert max(report["summary"]["forgetting"].values()) <= 0.03  # measured 0.00 (naive: 1.00)
+    _spread_at_least(report, diversity=(0.8, 0.8, 0.68), novelty=(8.0, 5.5, 6.5), top_share=0.35)
 
 
 def test_replay_after_ends_like_replay_continuous(run) -> None:
     report = run("replay-after")
     final = _final(report)
-    assert min(final.values()) >= 0.93, final  # measured 1.00, 1.00, 0.95
-    assert max(report["summary"]["forgetting"].values()) <= 0.07  # measured 0.05 (wave)
+    assert min(final.values()) >= 0.94, final  # measured 1.00, 1.00, 0.96
+    assert max(report["summary"]["forgetting"].values()) <= 0.06  # measured 0.04 (wave)

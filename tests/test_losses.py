@@ -82,3 +82,20 @@ def test_elbo_names_terms_and_adds_beta_times_the_kl() -> None:
     terms = elbo_loss(out, batch, beta=0.5, kind="mse")
     assert terms["kl"].item() == pytest.approx(1.5)
     assert terms["total"].item() == pytest.approx(0.25 + 0.5 * 1.5)
+
+
+def test_sequence_weights_make_every_term_a_weighted_mean() -> None:
+    x = torch.zeros(3, 4, 4)
+    mask = torch.ones(3, 4, dtype=torch.bool)
+    recon = torch.stack([torch.full((4, 4), v) for v in (1.0, 2.0, 3.0)])
+    mu = torch.tensor([[1.0], [2.0], [3.0]])
+    out = {"recon": recon, "mu": mu, "logvar": torch.zeros(3, 1)}
+    plain = elbo_loss(out, {"x": x, "mask": mask}, beta=1.0, kind="mse", feature_weight=1.0)
+    ones = elbo_loss(out, {"x": x, "mask": mask, "weight": torch.ones(3)}, beta=1.0, kind="mse", feature_weight=1.0)
+    assert all(torch.allclose(plain[k], ones[k]) for k in plain)  # weights of 1: the plain mean
+    weight = torch.tensor([1.0, 0.5, 0.5])
+    weighted = elbo_loss(out, {"x": x, "mask": mask, "weight": weight}, beta=1.0, kind="mse", feature_weight=1.0)
+    # mse 1, 4, 9 and feature error (mean offset) 1, 4, 9 per sequence; KL 0.5 mu^2: 0.5, 2, 4.5
+    assert weighted["rc"].item() == pytest.approx(2 * (1 + 0.5 * 4 + 0.5 * 9) / 2)
+    assert weighted["kl"].item() == pytest.approx((0.5 + 0.5 * 2 + 0.5 * 4.5) / 2)
+    assert reconstruction(recon, x, mask, "mse", weight=torch.tensor([1.0, 1e-9, 1e-9])).item() == pytest.approx(1.0)

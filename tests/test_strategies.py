@@ -36,7 +36,7 @@ def test_paper_defaults_are_resolved_per_strategy() -> None:
     assert (cs.model_cfg.latent_dim, cs.train_cfg.repetitions) == (12, 10)
     assert (naive.model_cfg.latent_dim, naive.train_cfg.repetitions) == (16, 10)
     assert (cs.train_cfg.lr_decay_demos, naive.train_cfg.lr_decay_demos) == (1.0, 2.0)
-    assert (cs.train_cfg.output_lr_scale, naive.train_cfg.output_lr_scale) == (10.0, 3.0)
+    assert (cs.train_cfg.output_lr_scale, naive.train_cfg.output_lr_scale) == (10.0, 6.0)
     assert (cs.train_cfg.betas, cs.strategy_cfg.retrain_repetitions) == ((0.0, 0.9), 10)
     assert make_strategy("naive", train_cfg=TrainConfig(lr_decay_demos=0.0)).train_cfg.lr_decay_demos == 0.0
     with pytest.raises(ConfigError, match="strategy"):
@@ -104,6 +104,24 @@ def test_a_fractional_replay_ratio_replays_a_class_in_that_share_of_the_updates(
     assert [len(s.replayed(1)[0]) for _ in range(3)] == [1, 1, 1]
     s.strategy_cfg = dataclasses.replace(s.strategy_cfg, replay_ratio=0.0)
     assert s.replayed(1) == ([], [], [])
+
+
+def test_replayed_samples_weigh_replay_weight_in_new_updates_and_fully_in_rehearsal() -> None:
+    s = _strategy("replay-continuous", None, replay_weight=0.25)
+    s.observe(demos(0, 1), "wave")
+    trainer = s.learners[0].trainer
+    weights = []
+    original = trainer._update
+    trainer._update = lambda batch: weights.append(batch.get("weight")) or original(batch)
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    assert len(weights) == SMALL_TRAIN.repetitions
+    assert all(w.tolist() == [1.0, 0.25] for w in weights)  # the fly demo, then one wave replay
+    weights.clear()
+    assert s.rehearse("wave", 2, demos(1, 1, offset=-0.3), "fly") == 2
+    assert weights == [None, None]  # rehearsal is for the old class: its samples weigh in full
+    even = _strategy("replay-continuous", None, replay_weight=1.0)
+    even.observe(demos(0, 1), "wave")
+    assert "weight" not in even.joined(demos(1, 1), [1], None, demos(0, 1), [0], [0.0], 1.0)
 
 
 def test_replay_snapshot_is_frozen_while_the_model_trains() -> None:

@@ -30,7 +30,7 @@ def test_resolved_values_per_strategy_and_optimiser() -> None:
     assert (model.latent_dim, train.repetitions, train.lr_decay_demos, train.output_lr_scale) == (12, 10, 1.0, 10.0)
     assert (train.betas, replay.retrain_repetitions) == ((0.0, 0.9), 10)
     model, train, replay = resolve("replay-after", train=TrainConfig(optimizer="adabelief", repetitions=3))
-    assert (model.latent_dim, train.lr_decay_demos, train.output_lr_scale) == (16, 2.0, 3.0)
+    assert (model.latent_dim, train.lr_decay_demos, train.output_lr_scale) == (16, 2.0, 6.0)
     assert (train.betas, replay.retrain_repetitions) == ((0.9, 0.999), 3)
     given = resolve("naive", ModelConfig(latent_dim=5), TrainConfig(betas=[0.5, 0.5], lr_decay_demos=0),
                     StrategyConfig(retrain_repetitions=7))
@@ -67,6 +67,13 @@ def test_removed_switches_load_at_their_former_default_only() -> None:
             section.from_dict({key: value}, "ckpt")
     with pytest.raises(TypeError):
         ModelConfig(pooling="tokens")  # gone from the constructor
+
+
+def test_a_stored_file_without_a_later_field_keeps_its_former_behaviour() -> None:
+    assert ModelConfig.from_stored({"d_model": 32}) == ModelConfig(d_model=32, phase_spread=1.0)
+    assert StrategyConfig.from_stored({}) == StrategyConfig(replay_weight=1.0)
+    assert ModelConfig.from_stored({"phase_spread": 2.0}).phase_spread == 2.0  # a stored value wins
+    assert ModelConfig.from_dict({}).phase_spread == ModelConfig().phase_spread != 1.0  # what a person writes
 
 
 class SpecError(ValueError):

@@ -169,9 +169,9 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
             raise VaeError(f"{path}: missing (not a complete checkpoint folder)")
         if _sha256(path) != manifest.get(name):
             raise VaeError(f"{path}: checksum mismatch with manifest.json (corrupted or truncated)")
-    model_cfg = ModelConfig.from_dict(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
-    train_cfg = TrainConfig.from_dict(_field(cfg, "train", cfg_path), f"{cfg_path}: train")
-    strategy_cfg = StrategyConfig.from_dict(_field(cfg, "strategy_config", cfg_path), f"{cfg_path}: strategy_config")
+    model_cfg = ModelConfig.from_stored(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
+    train_cfg = TrainConfig.from_stored(_field(cfg, "train", cfg_path), f"{cfg_path}: train")
+    strategy_cfg = StrategyConfig.from_stored(_field(cfg, "strategy_config", cfg_path), f"{cfg_path}: strategy_config")
     try:
         strategy = factory(_field(cfg, "strategy", cfg_path), model_cfg, train_cfg, strategy_cfg,
                            accept=accept, seed=int(_field(cfg, "seed", cfg_path)))

@@ -31,6 +31,7 @@ class ModelConfig(Validated):
     """
 
     retired: ClassVar[dict[str, Any]] = {"memory_tokens": 1, "pooling": "tokens", "encoder_conditioned": False}
+    introduced: ClassVar[dict[str, Any]] = {"phase_spread": 1.0}
 
     # Angles per frame (the dataset's 4 planar columns).
     n_features: int = checked(4, integer(1, 64))
@@ -67,6 +68,10 @@ class ModelConfig(Validated):
     # class's template, with a per-class Gaussian on the shifts that samples draw from; 0 = off (the paper's model).
     # Deviation: 10 - without it z is ignored and the samples are one template per class (measured in vae/README.md).
     phase_frames: float = checked(10.0, number(0.0, 1000.0))
+    # Phase SD of the samples relative to the class's fitted one. Deviation: 1.15 - the fitted SD (decayed moments
+    # of shifts found while the template drifted) is 12-17 % below the final template's shifts of the demos
+    # (measured in vae/README.md).
+    phase_spread: float = checked(1.15, number(0.0, 10.0))
     # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is decoded from its
     # position and z alone, so a phase shift moves the motion without changing its amplitude.
     decoder_self_attention: bool = checked(False, boolean())
@@ -133,8 +138,13 @@ class TrainConfig(Validated):
 class StrategyConfig(Validated):
     """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
 
+    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0}
+
     # Replayed samples per old class for each new demonstration in an update's batch.
     replay_ratio: float = checked(1.0, number(0.0, 100.0))
+    # Loss weight of each replayed sample relative to a presented demonstration (1 = an even mean over the batch).
+    # Deviation: 0.5 - at 1 the replayed classes hold back the new one (measured in vae/README.md).
+    replay_weight: float = checked(0.5, number(0.0, 100.0, low_open=True))
     # Candidates drawn from the snapshot per replayed sample wanted; the accept filter keeps the valid ones.
     candidates_per_sample: int = checked(4, integer(1, 1000))
     # Level of the intervals the injected accept filter applies (the paper: medium).
@@ -149,7 +159,7 @@ PER_STRATEGY: dict[str, dict[str, tuple[Any, Any]]] = {
     "train": {
         "repetitions": (10, 10),  # Deviation: the paper uses 5 class-specific; 10 measured better (vae/README.md)
         "lr_decay_demos": (1.0, 2.0),  # measured (vae/README.md)
-        "output_lr_scale": (10.0, 3.0),  # measured (vae/README.md)
+        "output_lr_scale": (10.0, 6.0),  # measured (vae/README.md)
     },
 }
 # Moment decays of an unset TrainConfig.betas, per optimiser (sgd ignores them). Deviation for adam: (0.0, 0.9) -

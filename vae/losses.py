@@ -8,12 +8,14 @@ import torch
 
 
 def reconstruction(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, kind: str,
-                   log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None) -> torch.Tensor:
+                   log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None,
+                   weight: torch.Tensor | None = None) -> torch.Tensor:
     """Mean per valid frame and angle of the reconstruction error, averaged over the K samples.
 
     ``recon`` is (K, B, T, F) (or (B, T, F)), ``x`` (B, T, F), ``mask`` (B, T) True = valid. Padded frames
     contribute nothing. ``kind``: ``l1``, ``mse`` or ``gaussian`` (negative log-likelihood with the per-angle
     ``log_sigma``, constant included). ``scale`` (B, F), if given, divides the residuals (standardised error).
+    ``weight`` (B,), if given, weighs each sequence's frames (a weighted mean).
     """
     if recon.dim() == 3:
         recon = recon[None]
@@ -30,7 +32,10 @@ def reconstruction(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, kin
         err = 0.5 * (diff / log_sigma.exp()).square() + log_sigma + 0.5 * math.log(2 * math.pi)
     else:
         raise ValueError(f"unknown reconstruction loss {kind!r} (l1, mse, gaussian)")
-    w = mask.to(err.dtype)[None, :, :, None]
+    w = mask.to(err.dtype)
+    if weight is not None:
+        w = w * weight[:, None]
+    w = w[None, :, :, None]
     count = (w.sum() * recon.shape[0] * x.shape[-1]).clamp_min(1.0)
     return (err * w).sum() / count
 
@@ -45,10 +50,11 @@ def moments(x: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Te
 
 
 def feature_loss(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor,
-                 scale: torch.Tensor | None = None) -> torch.Tensor:
+                 scale: torch.Tensor | None = None, weight: torch.Tensor | None = None) -> torch.Tensor:
     """Squared error between the per-joint mean and SD of reconstructions and inputs (the paper's judge features).
 
-    Mean over K, batch and angles; divided by ``scale`` (B, F) squared when given.
+    Mean over K, batch and angles (over the batch weighted by ``weight`` (B,) when given); divided by ``scale``
+    (B, F) squared when given.
     """
     if recon.dim() == 3:
         recon = recon[None]
@@ -57,12 +63,20 @@ def feature_loss(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor,
     err = (mr - mx[None]).square() + (sr - sx[None]).square()
     if scale is not None:
         err = err / scale[None].square()
-    return err.mean()
+    return err.mean() if weight is None else weighted_mean(err.mean((0, 2)), weight)
 
 
-def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
-    """(latent,) KL(q(z|x) || N(0, I)) of each latent dimension, mean over the batch (the ELBO's KL is the sum)."""
-    return (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0)
+def weighted_mean(values: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+    """Mean of (B, ...) ``values`` over the batch, weighted by (B,) ``weight``."""
+    w = weight.reshape(-1, *([1] * (values.dim() - 1)))
+    return (values * w).sum(0) / weight.sum().clamp_min(1e-12)
+
+
+def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor, weight: torch.Tensor | None = None) -> torch.Tensor:
+    """(latent,) KL(q(z|x) || N(0, I)) of each latent dimension, mean over the batch (weighted by ``weight`` (B,)
+    when given; the ELBO's KL is the sum)."""
+    kl = -0.5 * (1 + logvar - mu.square() - logvar.exp())
+    return kl.mean(0) if weight is None else weighted_mean(kl, weight)
 
 
 def elbo_loss(out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor], *, beta: float, kind: str,
@@ -70,10 +84,12 @@ def elbo_loss(out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor], *, b
               feature_weight: float = 0.0) -> dict[str, torch.Tensor]:
     """Named terms ``rc``, ``kl`` and ``total = rc + beta * kl`` of a forward pass on ``batch``.
 
-    With ``feature_weight`` > 0, ``rc`` also holds that weight times `feature_loss`.
+    With ``feature_weight`` > 0, ``rc`` also holds that weight times `feature_loss`. An optional ``batch["weight"]``
+    (B,) weighs each sequence in every term.
     """
-    rc = reconstruction(out["recon"], batch["x"], batch["mask"], kind, log_sigma, scale)
+    weight = batch.get("weight")
+    rc = reconstruction(out["recon"], batch["x"], batch["mask"], kind, log_sigma, scale, weight)
     if feature_weight > 0:
-        rc = rc + feature_weight * feature_loss(out["recon"], batch["x"], batch["mask"], scale)
-    kl = kl_per_dim(out["mu"], out["logvar"]).sum()
+        rc = rc + feature_weight * feature_loss(out["recon"], batch["x"], batch["mask"], scale, weight)
+    kl = kl_per_dim(out["mu"], out["logvar"], weight).sum()
     return {"rc": rc, "kl": kl, "total": rc + beta * kl}

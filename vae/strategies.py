@@ -94,7 +94,8 @@ class Learner:
 def generate(model: SequenceVAE, row: int, lengths: np.ndarray,
              temperature: float = 1.0) -> tuple[np.ndarray, np.ndarray | None]:
     """Decode samples of class row ``row`` with the given lengths (global torch RNG): z ~ N(0, T^2 I) and, with
-    an inferred phase, a shift from the class's fitted phase Gaussian with its SD times T. Returns (x, shifts)."""
+    an inferred phase, a shift from the class's fitted phase Gaussian with its SD times ``phase_spread`` times T.
+    Returns (x, shifts)."""
     n, t = len(lengths), int(lengths.max())
     mask = torch.arange(t)[None, :] < torch.as_tensor(lengths)[:, None]
     model.eval()
@@ -103,7 +104,7 @@ def generate(model: SequenceVAE, row: int, lengths: np.ndarray,
         shift = None
         if model.cfg.phase_frames > 0:
             mean, sd = model.phase_distribution(row)
-            shift = mean + sd * temperature * torch.randn(n)
+            shift = mean + sd * model.cfg.phase_spread * temperature * torch.randn(n)
         x = model.decode(z, torch.full((n,), row, dtype=torch.long), mask, shift=shift)
     return x.numpy(), None if shift is None else shift.numpy()
 
@@ -364,15 +365,19 @@ class Replay(Strategy):
         """Batches of the demonstrations plus fresh filtered replay, drawn per update."""
         def build(r: int) -> dict[str, torch.Tensor]:
             old, labels, old_shifts = self.replayed(len(seqs))
-            return self.joined(seqs, [row] * len(seqs), shifts, old, [learner.row(lab) for lab in labels], old_shifts)
+            return self.joined(seqs, [row] * len(seqs), shifts, old, [learner.row(lab) for lab in labels], old_shifts,
+                               self.strategy_cfg.replay_weight)
         return build
 
     def joined(self, seqs: list[np.ndarray], rows: list[int], shifts: torch.Tensor | None, old: list[np.ndarray],
-               old_rows: list[int], old_shifts: list[float]) -> dict[str, torch.Tensor]:
+               old_rows: list[int], old_shifts: list[float], old_weight: float = 1.0) -> dict[str, torch.Tensor]:
         """One batch: presented sequences (with their inferred shifts) followed by replayed snapshot samples (with
-        the snapshot's draws)."""
+        the snapshot's draws), each of those weighing ``old_weight`` presented ones in the loss."""
         both = None if shifts is None else torch.cat([shifts, torch.tensor(old_shifts, dtype=torch.float32)])
-        return self.batch(seqs + old, rows + old_rows, both)
+        batch = self.batch(seqs + old, rows + old_rows, both)
+        if old and old_weight != 1.0:
+            batch["weight"] = torch.tensor([1.0] * len(seqs) + [old_weight] * len(old))
+        return batch
 
     def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
         meta = {"snapshot_labels": self.snapshot_labels, "snapshot_lengths": self.snapshot_lengths}

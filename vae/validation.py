@@ -31,7 +31,10 @@ with mutable annotations (``list``) trip ruff's RUF009: annotate them ``tuple`` 
   ``SOURCE: Class.field: VALUE is invalid (RULE)``, ``SOURCE: unknown field Class.key (known: [...])``,
   ``SOURCE: missing field Class.name``;
 - the class attribute ``retired``, ``{name: former default}`` of deleted fields: ``from_dict`` drops such a key
-  when it holds the former default (files written before the deletion still load) and refuses any other value.
+  when it holds the former default (files written before the deletion still load) and refuses any other value;
+- the class attribute ``introduced``, ``{name: value}`` of fields added later: ``from_stored`` (for files the
+  project wrote, e.g. a checkpoint's config) gives a field its file lacks the value that reproduces the file's
+  behaviour, where ``from_dict`` (for what a person writes) gives it the default.
 """
 
 from __future__ import annotations
@@ -119,6 +122,7 @@ class Validated:
 
     error: ClassVar[type[Exception]] = ConfigError
     retired: ClassVar[dict[str, Any]] = {}
+    introduced: ClassVar[dict[str, Any]] = {}
 
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
@@ -166,3 +170,11 @@ class Validated:
             return cls(**data)
         except cls.error as exc:
             raise cls.error(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_stored(cls, data: Mapping[str, Any], source: str = "<dict>") -> Self:
+        """`from_dict` for a file the project wrote: a field added after it was written (``introduced``) takes the
+        value that file's behaviour had."""
+        if not isinstance(data, Mapping):
+            return cls.from_dict(data, source)
+        return cls.from_dict({**cls.introduced, **data}, source)

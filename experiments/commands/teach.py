@@ -17,6 +17,7 @@ _OPTIONS = {
     "strategy": "strategy",
     "target": "target",
     "consecutive": "consecutive",
+    "min_diversity": "min_diversity",
     "max_demos": "max_demos",
     "samples": "n_samples",
     "temperature": "temperature",
@@ -43,6 +44,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--target", type=float, help=f"medium robustness that ends a class (default {d['target']})")
     p.add_argument("--consecutive", type=int,
                    help=f"demonstrations in a row at the target (default {d['consecutive']})")
+    p.add_argument("--min-diversity", type=float,
+                   help=f"diversity a class's samples need before it ends (default {d['min_diversity']})")
     p.add_argument("--max-demos", type=int, help=f"most demonstrations per class (default {d['max_demos']})")
     p.add_argument("--samples", type=int, help=f"samples scored as commands (default {d['n_samples']})")
     p.add_argument("--temperature", type=float,

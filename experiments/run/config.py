@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from experiments.config_io import learner_configs
 from experiments.errors import ExperimentError
@@ -48,6 +48,7 @@ class RunConfig(Validated):
     """Every setting of one run; stored in RUN/run_config.json and used again by `--resume`."""
 
     error = ExperimentError
+    introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0}
 
     # "teach": the feedback loop (a class ends at its target; finished classes are rehearsed; demonstrations in
     # file order). "train": the paper's protocol (every training demonstration, in an order shuffled by the seed;
@@ -62,6 +63,9 @@ class RunConfig(Validated):
     target: float = checked(0.9, number(0.0, 1.0, low_open=True))
     # ... for this many consecutive demonstrations (beyond the paper, which always shows 20).
     consecutive: int = checked(2, integer(1))
+    # ... and its samples' diversity (`evaluation.diversity`) is at least this: the loop asks for more
+    # demonstrations while its samples collapse onto one motion (0: robustness alone, the paper's rule).
+    min_diversity: float = checked(0.5, number(0.0, 10.0))
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))
     # Class-conditioned samples scored as commands after every demonstration (paper: N = 100).

@@ -108,7 +108,8 @@ def summary_markdown(report: dict[str, Any]) -> str:
         rule = "Every training demonstration is presented, class after class, in an order shuffled by the seed."
     else:
         rule = (f"A class ends when its medium robustness is >= {cfg['target']} for {cfg['consecutive']} "
-                f"demonstrations in a row, or after {cfg['max_demos']}.")
+                f"demonstrations in a row at diversity >= {cfg['min_diversity']}, or after "
+                f"{cfg['max_demos']}.")
     ranges = ", ".join(f"{j} [{lo:.3f}, {hi:.3f}]" for j, lo, hi in zip(motors["joints"], motors["low"],
                                                                         motors["high"], strict=False))
     lines = [

@@ -6,8 +6,9 @@ as commands, the first K replayed in MuJoCo through the safety layer and scored 
 the class by the run's protocol:
 
 - ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
-  row and is near its best (or after ``max_demos``); a finished class that slips below its best is
-  rehearsed from the replay snapshot in the same step;
+  row, its samples' diversity is at least ``min_diversity`` and it is near its best (or after
+  ``max_demos``); a finished class that slips below its best is rehearsed from the replay snapshot in the
+  same step;
 - ``train``: after its last training demonstration (the paper's learning-curve protocol).
 
 A checkpoint follows every step; `resume_run` continues an interrupted run to the very report an
@@ -51,7 +52,7 @@ from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
 SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
-REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
+REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 120  # rehearsal updates between re-judgements; most per class and demo
 log = logging.getLogger(__name__)
 
 
@@ -150,8 +151,8 @@ class Session:
         cfg = self.cfg
         if cfg.protocol == "train":
             return "every training demonstration"
-        return (f"target {cfg.target:.2f} medium for {cfg.consecutive} in a row, at most {cfg.max_demos} demos "
-                "per class")
+        return (f"target {cfg.target:.2f} medium for {cfg.consecutive} in a row at diversity >= "
+                f"{cfg.min_diversity:.2f}, at most {cfg.max_demos} demos per class")
 
     def _judge(self, label: str, losses: dict[str, float], presented: int) -> dict[str, Any]:
         state = self.state
@@ -185,8 +186,8 @@ class Session:
             medium = row["robustness"][label]["medium"]
             state.streak = state.streak + 1 if medium >= cfg.target else 0
             near_best = medium >= best_medium([*state.curve, row], label) - SLACK
-            done = (state.streak >= cfg.consecutive and near_best) or state.demos_seen >= limit
-            reached: bool | None = state.streak >= cfg.consecutive
+            reached: bool | None = state.streak >= cfg.consecutive and row["diversity"][label] >= cfg.min_diversity
+            done = (reached and near_best) or state.demos_seen >= limit
         else:
             row["rehearsed"] = {}
             done, reached = state.demos_seen >= limit, None

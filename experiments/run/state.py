@@ -157,7 +157,7 @@ def read_run_config(run_dir: Path) -> RunConfig:
     data = _read_json_file(path, "run config")
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: the run config must be a JSON object")
-    return RunConfig.from_dict(data, str(path))
+    return RunConfig.from_stored(data, str(path))
 
 
 def learner_dir(path: str | Path) -> Path:
