@@ -18,8 +18,8 @@ TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
 STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
-# Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.25: with
-# 1.25 the default teaching run misses its wave target in some seeds (measured in vae/README.md).
+# Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.15 or 1.25:
+# with them the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
 
 

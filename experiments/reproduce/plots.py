@@ -57,10 +57,12 @@ def plot_tradeoff(path: Path, tradeoff: dict[str, Any]) -> Path:
     """Robustness against diversity over the sampling temperatures, per strategy, and the real test demos' point."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(5.8, 4.4))
-    for name, curve in tradeoff["strategies"].items():
-        ax.plot(curve["diversity"], curve["robustness"], marker="o", label=name)
+    for i, (name, curve) in enumerate(tradeoff["strategies"].items()):
+        line, = ax.plot(curve["diversity"], curve["robustness"], marker="o", label=name)
         for t, x, y in zip(tradeoff["temperatures"], curve["diversity"], curve["robustness"], strict=True):
-            ax.annotate(f"T={t:g}", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+            # each strategy's labels on its own side of the curves, in its colour, so that close points stay legible
+            ax.annotate(f"T={t:g}", (x, y), textcoords="offset points", xytext=(2, 6 if i % 2 == 0 else -12),
+                        fontsize=7, color=line.get_color())
     real = tradeoff["real"]
     ax.plot([real["diversity"]], [real["robustness"]], marker="*", markersize=14, linestyle="none", color="black",
             label="real test demos")

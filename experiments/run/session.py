@@ -52,7 +52,7 @@ from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
 SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
-REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 120  # rehearsal updates between re-judgements; most per class and demo
+REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
 log = logging.getLogger(__name__)
 
 
