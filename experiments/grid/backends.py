@@ -22,20 +22,13 @@ RAY_TRIAL_RETRIES = 3
 OnDone = Callable[[dict[str, Any]], None]
 
 
-def _init_worker() -> None:
-    """Pool initialiser: one intra-op thread per worker, so N workers use N cores without oversubscription."""
-    import torch
-
-    torch.set_num_threads(1)
-
-
 def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone) -> list[tuple[str, str]]:
     """Run the payloads on a pool of `workers` spawned processes; results reach `on_done` as they finish."""
     failures: list[tuple[str, str]] = []
     if not payloads:
         return failures
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=ctx, initializer=_init_worker)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=ctx)
     try:
         futures = {pool.submit(run_trial, p): p["trial_id"] for p in payloads}
         for future in as_completed(futures):
@@ -54,7 +47,6 @@ def _ray_trainable(config: dict[str, Any]) -> None:
     """Ray Tune function trainable: one grid trial, its result reported as JSON (it crosses machines)."""
     from ray import tune
 
-    _init_worker()
     tune.report({"result_json": json.dumps(run_trial(config["trial"]))})
 
 

@@ -32,7 +32,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     from experiments.run.session import resume_run, start_run
     from experiments.run.state import CONFIG_FILE
 
-    torch.set_num_threads(1)
+    torch.set_num_threads(1)  # one intra-op thread per trial: N workers use N cores without oversubscription
     params = payload["params"]
     t0 = time.perf_counter()
     run_dir = Path(payload["run_dir"])
