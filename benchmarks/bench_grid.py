@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from experiments.grid.run import run_grid
 from experiments.grid.spec import GridSpec
-from pepper_sim.shared_data import icdl2022_dir
+from pepper_sim.files.shared_data import icdl2022_dir
 
 TARGET = 1.7
 BURN = 20_000_000

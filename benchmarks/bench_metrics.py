@@ -16,8 +16,8 @@ import numpy as np
 
 from evaluation.diversity import diversity
 from evaluation.intervals import LEVELS, Intervals
-from pepper_sim.importers import load_icdl2022
-from pepper_sim.shared_data import icdl2022_dir
+from pepper_sim.files.importers import load_icdl2022
+from pepper_sim.files.shared_data import icdl2022_dir
 
 N_SAMPLES = 300
 BUDGET_MS = 5.0

@@ -25,12 +25,12 @@ from pathlib import Path
 import pepper_sim  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
 
 # isort: split
-from pepper_sim.execute import retarget_motions
-from pepper_sim.importers import load_icdl2022
-from pepper_sim.motion_file import write_motions
-from pepper_sim.render import render_replay, write_replays_video, write_video
-from pepper_sim.shared_data import icdl2022_dir
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.files.importers import load_icdl2022
+from pepper_sim.files.motion_file import write_motions
+from pepper_sim.files.shared_data import icdl2022_dir
+from pepper_sim.sim.execute import retarget_motions
+from pepper_sim.sim.render import render_replay, write_replays_video, write_video
+from pepper_sim.sim.simulator import PepperSimulator
 
 PAGE = os.sysconf("SC_PAGE_SIZE")
 

@@ -26,10 +26,10 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pepper_sim.joints import scene_path
-from pepper_sim.render import make_renderer, render_replay
-from pepper_sim.retarget import planar_to_joints
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.retarget.frontal import planar_to_joints
+from pepper_sim.robot.joints import scene_path
+from pepper_sim.sim.render import make_renderer, render_replay
+from pepper_sim.sim.simulator import PepperSimulator
 
 
 def best_of(fn, repeats: int) -> float:

@@ -38,9 +38,9 @@ def quick() -> dict:
     from experiments.run.judge import Judge, make_accept
     from experiments.run.session import build_learner, start_run
     from pepper_sim.demonstrator import Demonstrator
-    from pepper_sim.execute import execute_planar
-    from pepper_sim.motion_file import read_motions
-    from pepper_sim.simulator import PepperSimulator
+    from pepper_sim.files.motion_file import read_motions
+    from pepper_sim.sim.execute import execute_planar
+    from pepper_sim.sim.simulator import PepperSimulator
     from vae.data import denormalize, normalize
 
     torch.set_num_threads(1)

@@ -23,8 +23,8 @@ from evaluation.intervals import Intervals
 from experiments.run.config import RunConfig
 from experiments.run.judge import LearnerEvaluator, sequences_of
 from experiments.run.session import start_run
-from pepper_sim.importers import load_icdl2022
-from pepper_sim.shared_data import icdl2022_dir
+from pepper_sim.files.importers import load_icdl2022
+from pepper_sim.files.shared_data import icdl2022_dir
 from vae.config import ModelConfig, TrainConfig
 from vae.data import denormalize
 from vae.strategies import make_strategy

@@ -12,7 +12,7 @@ import numpy as np
 from evaluation.coverage import describe_collapse
 from evaluation.features import FEATURES, sequence_features
 from evaluation.intervals import Intervals, level_fraction
-from pepper_sim.motion_file import PLANAR_COLUMNS
+from pepper_sim.files.motion_file import PLANAR_COLUMNS
 
 JOINT_NAMES = {"LShoulderRoll": "left shoulder", "LElbowRoll": "left elbow",
                "RShoulderRoll": "right shoulder", "RElbowRoll": "right elbow"}  # robot sides

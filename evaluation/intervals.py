@@ -18,7 +18,7 @@ import numpy as np
 
 from evaluation.errors import EvaluationError
 from evaluation.features import FEATURES, sequence_features
-from pepper_sim.motion_file import PLANAR_COLUMNS
+from pepper_sim.files.motion_file import PLANAR_COLUMNS
 
 LEVELS = {"difficult": 0.0, "medium": 0.15, "easy": 0.25}  # the paper's tolerance levels
 

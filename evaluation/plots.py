@@ -21,8 +21,8 @@ from evaluation.errors import EvaluationError
 from evaluation.features import FEATURES, sequence_features
 from evaluation.forgetting import validate_rows
 from evaluation.intervals import LEVELS
-from pepper_sim.atomic_io import atomic_write
-from pepper_sim.motion_file import PLANAR_COLUMNS, Motions
+from pepper_sim.files.atomic_io import atomic_write
+from pepper_sim.files.motion_file import PLANAR_COLUMNS, Motions
 
 FORMATS = ("png", "pdf", "svg")
 LEVEL_COLORS = {"easy": "tab:green", "medium": "tab:orange", "difficult": "tab:red"}

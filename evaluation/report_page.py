@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pepper_sim.atomic_io import path_inside, write_text
+from pepper_sim.files.atomic_io import path_inside, write_text
 
 PAGE_FILE = "report.html"
 _STYLE = """

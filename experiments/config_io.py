@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.files.bounded_read import read_bounded_text
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 
 SECTIONS = {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}

@@ -50,7 +50,7 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
     simulator's gentler lead-in); a shorter request is stretched to the shortest safe one, with a warning.
     Returns the seconds and the file's ``safety.lead_in`` entry.
     """
-    from pepper_sim.joints import home_vector, limit_arrays
+    from pepper_sim.robot.joints import home_vector, limit_arrays
 
     # seconds at which the ease would peak exactly at the velocity limit of its busiest joint
     need = float(np.max(LEAD_IN_PEAK * np.abs(np.asarray(first_rad) - home_vector()) / limit_arrays()["velocity"]))
@@ -73,7 +73,7 @@ def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.n
     run's own unless given)."""
     from experiments.run.sources import make_source
     from experiments.run.state import learner_dir, read_run_config
-    from pepper_sim.retarget import arm_up_from_majority
+    from pepper_sim.retarget.frontal import arm_up_from_majority
 
     cfg = read_run_config(run_dir)
     train = make_source(cfg, run_dir).judge_motions().where(split="train")
@@ -88,9 +88,9 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
 
     ``lead_in_s`` None: the simulator's gentle lead-in from the home posture (see `plan_lead_in`).
     """
-    from pepper_sim.execute import execute_planar
-    from pepper_sim.joints import ARM_JOINTS
-    from pepper_sim.retarget import check_method
+    from pepper_sim.retarget.frontal import check_method
+    from pepper_sim.robot.joints import ARM_JOINTS
+    from pepper_sim.sim.execute import execute_planar
     from vae.data import denormalize
     from vae.strategies import Strategy
 

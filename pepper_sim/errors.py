@@ -1,7 +1,7 @@
 """The simulated world's exceptions: one base class for bad input, a subclass only where callers catch it by name.
 
-Subclasses: ``MotionFileError`` (`pepper_sim.motion_file`), ``KeypointError`` (`pepper_sim.pose_angles`),
-``PickleError`` (`pepper_sim.safe_pickle`) and ``SpecError`` (`pepper_sim.demonstrator.spec`).
+Subclasses: ``MotionFileError`` (`pepper_sim.files.motion_file`), ``KeypointError`` (`pepper_sim.files.pose_angles`),
+``PickleError`` (`pepper_sim.files.safe_pickle`) and ``SpecError`` (`pepper_sim.demonstrator.spec`).
 """
 
 from __future__ import annotations

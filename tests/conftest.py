@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from pepper_sim.shared_data import icdl2022_dir, official_urdf
+from pepper_sim.files.shared_data import icdl2022_dir, official_urdf
 
 
 def _require(path: Path | None, what: str) -> Path:

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from pepper_sim.errors import PepperSimError
-from pepper_sim.joints import robot_path, scene_path, urdf_path
-from pepper_sim.shared_data import MODELS_DIR, SHARED_ENV, shared_root
+from pepper_sim.files.shared_data import MODELS_DIR, SHARED_ENV, shared_root
+from pepper_sim.robot.joints import robot_path, scene_path, urdf_path
 
 REPO = Path(__file__).resolve().parents[1]
 TOP_LEVEL = ("pepper_sim", "vae", "evaluation", "experiments")

@@ -24,9 +24,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     import mujoco
 
-    from pepper_sim.atomic_io import write_text
-    from pepper_sim.joints import robot_path, urdf_path
-    from pepper_sim.urdf_to_mjcf import convert_urdf
+    from pepper_sim.files.atomic_io import write_text
+    from pepper_sim.robot.joints import robot_path, urdf_path
+    from pepper_sim.robot.urdf_to_mjcf import convert_urdf
 
     out = args.out or robot_path()
     xml = convert_urdf(args.urdf or urdf_path(), joints=args.joints)

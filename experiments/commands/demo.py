@@ -24,7 +24,7 @@ def parse_split(text: str | None, n: int | None) -> tuple[int, list[str] | None]
 
 def select_labels(text: str, classes: list[str]) -> list[str]:
     """``--label``: names, ``all`` (the specs of the real data's classes) or ``all+extra`` (every spec)."""
-    from pepper_sim.importers import ICDL_CLASSES
+    from pepper_sim.files.importers import ICDL_CLASSES
 
     if text == "all+extra":
         return list(classes)
@@ -77,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
 
     from pepper_sim.demonstrator import Demonstrator, takes_to_motions
     from pepper_sim.demonstrator.overlay import draw_detections
-    from pepper_sim.motion_file import Motions, write_motions
-    from pepper_sim.render import VIDEO_SUFFIXES, write_video
+    from pepper_sim.files.motion_file import Motions, write_motions
+    from pepper_sim.sim.render import VIDEO_SUFFIXES, write_video
 
     check_outputs(args.out, args.video, VIDEO_SUFFIXES)
     if args.n is not None and args.n < 1:

@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     from experiments.run.judge import LearnerEvaluator
     from experiments.run.sources import load_dataset
     from experiments.run.state import learner_dir
-    from pepper_sim.atomic_io import write_json
+    from pepper_sim.files.atomic_io import write_json
     from vae.strategies import Strategy
 
     data = load_dataset(args.data)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pepper_sim.retarget_methods import METHODS
+from pepper_sim.retarget.methods import METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -34,7 +34,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from experiments.export_naoqi import export_action
-    from pepper_sim.atomic_io import write_json
+    from pepper_sim.files.atomic_io import write_json
 
     doc = export_action(args.run, args.label, n=args.n, seed=args.seed, lead_in_s=args.lead_in, method=args.retarget)
     write_json(args.out, doc)

@@ -29,8 +29,8 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from experiments.errors import ExperimentError
-    from pepper_sim.importers import load_icdl2022, load_openpose
-    from pepper_sim.motion_file import write_motions
+    from pepper_sim.files.importers import load_icdl2022, load_openpose
+    from pepper_sim.files.motion_file import write_motions
 
     out = Path(args.out)
     if out.suffix != ".npz":

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 
-from pepper_sim.retarget_methods import METHODS
+from pepper_sim.retarget.methods import METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -44,7 +44,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def _action_entry(index: int, label: str, result, picture_error) -> dict:
     import numpy as np
 
-    from pepper_sim.joints import ARM_JOINTS
+    from pepper_sim.robot.joints import ARM_JOINTS
 
     def per_joint(values) -> dict[str, float]:
         return {j: round(float(v), 4) for j, v in zip(ARM_JOINTS, values, strict=True)}
@@ -68,13 +68,13 @@ def picture_summary(errors: list) -> dict:
 def _run(args: argparse.Namespace) -> int:
 
     from experiments.run.progress import progress_bar
-    from pepper_sim.atomic_io import write_json
-    from pepper_sim.execute import measured_motions, retarget_motions
-    from pepper_sim.motion_file import read_motions, write_motions
-    from pepper_sim.render import check_video_path, write_replays_video
-    from pepper_sim.retarget import arm_up_from_majority, picture_error_deg
-    from pepper_sim.safety import summarize_reports
-    from pepper_sim.simulator import PepperSimulator
+    from pepper_sim.files.atomic_io import write_json
+    from pepper_sim.files.motion_file import read_motions, write_motions
+    from pepper_sim.retarget.frontal import arm_up_from_majority, picture_error_deg
+    from pepper_sim.sim.execute import measured_motions, retarget_motions
+    from pepper_sim.sim.render import check_video_path, write_replays_video
+    from pepper_sim.sim.safety import summarize_reports
+    from pepper_sim.sim.simulator import PepperSimulator
 
     if args.video:
         check_video_path(args.video)

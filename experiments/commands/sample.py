@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from experiments.run.state import learner_dir
-    from pepper_sim.motion_file import Motions, write_motions
+    from pepper_sim.files.motion_file import Motions, write_motions
     from vae.data import denormalize
     from vae.strategies import Strategy
 

@@ -10,8 +10,8 @@ import numpy as np
 from evaluation.coverage import NEAR_DUPLICATE_DEG, duplicates
 from evaluation.diversity import diversity
 from evaluation.intervals import LEVELS, Intervals
-from pepper_sim.motion_file import Motions
-from pepper_sim.retarget_methods import METHODS
+from pepper_sim.files.motion_file import Motions
+from pepper_sim.retarget.methods import METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -97,7 +97,7 @@ def duplicate_report(motions: Motions) -> list[dict[str, Any]]:
 def executed_motions(motions: Motions, method: str = "3d") -> Motions:
     """Replay every sequence on the simulated Pepper (``method`` retargeting, safety layer included): the
     measured planar angles."""
-    from pepper_sim.execute import execute_motions, measured_motions
+    from pepper_sim.sim.execute import execute_motions, measured_motions
 
     return measured_motions(motions, execute_motions(motions, method=method), f"{motions.source} (executed)")
 
@@ -140,11 +140,11 @@ def run(args: argparse.Namespace) -> int:
     """Load, fit, report; outputs are written only after everything was computed."""
     from evaluation.plots import FORMATS, plot_feature_histograms
     from experiments.errors import ExperimentError
-    from pepper_sim.atomic_io import write_json
+    from pepper_sim.files.atomic_io import write_json
 
     if args.plot is not None and args.plot.rsplit(".", 1)[-1].lower() not in FORMATS:
         raise ExperimentError(f"{args.plot}: field '--plot': suffix is not one of {list(FORMATS)}")
-    from pepper_sim.importers import load_motions
+    from pepper_sim.files.importers import load_motions
 
     motions = load_motions(args.src)
     train = fitting_set(motions)

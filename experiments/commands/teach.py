@@ -7,7 +7,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from experiments.run.config import RunConfig
-from pepper_sim.retarget_methods import METHODS
+from pepper_sim.retarget.methods import METHODS
 from vae.config import STRATEGIES
 
 _DEFAULTS = {f.name: f.default for f in fields(RunConfig)}

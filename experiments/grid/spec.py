@@ -34,7 +34,7 @@ from evaluation.intervals import LEVELS
 from experiments.config_io import SECTIONS, read_yaml
 from experiments.errors import ExperimentError
 from experiments.run.config import labels_rule
-from pepper_sim.shared_data import icdl2022_dir
+from pepper_sim.files.shared_data import icdl2022_dir
 from vae.config import STRATEGIES, resolve
 from vae.validation import Rule, Validated, checked, choice, integer, optional
 

@@ -22,7 +22,7 @@ from experiments.errors import ExperimentError
 from experiments.grid.spec import SECTIONS, TOP_KEYS, Trial
 from experiments.grid.trial import SAMPLE_FIGURES
 from experiments.run.outputs import MILESTONES
-from pepper_sim.atomic_io import write_json, write_text
+from pepper_sim.files.atomic_io import write_json, write_text
 
 
 def result_path(out: Path, trial_id: str) -> Path:

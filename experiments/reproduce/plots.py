@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from evaluation.intervals import LEVELS
-from pepper_sim.atomic_io import atomic_write
+from pepper_sim.files.atomic_io import atomic_write
 
 
 def plot_fig4(path: Path, optimizers: dict[str, Any] | None, latents: dict[str, Any] | None, level: str) -> Path:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.run.outputs import MILESTONES
-from pepper_sim.atomic_io import write_text
+from pepper_sim.files.atomic_io import write_text
 
 # Table I of the paper: dance, class-specific, after S5, S10, S15, S20 demonstrations.
 PAPER_TABLE1 = {

@@ -16,7 +16,7 @@ from evaluation.diversity import diversity
 from evaluation.intervals import Intervals
 from experiments.grid.spec import Trial
 from experiments.run.state import learner_dir
-from pepper_sim.motion_file import Motions
+from pepper_sim.files.motion_file import Motions
 from vae.data import denormalize
 from vae.strategies import Strategy
 

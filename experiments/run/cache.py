@@ -19,7 +19,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from pepper_sim.motion_file import Motions, read_motions, write_motions
+from pepper_sim.files.motion_file import Motions, read_motions, write_motions
 
 ENV = "PEPPER_IMITATION_CACHE"
 log = logging.getLogger(__name__)
@@ -46,7 +46,7 @@ def demonstrator_version() -> str:
 
     root = Path(pepper_sim.__file__).parent
     files = sorted([*(root / "demonstrator").glob("*.py"), *(root / "specs").glob("*.yaml"),
-                    root / "pose_angles.py", root / "motion_file.py"])
+                    root / "files" / "pose_angles.py", root / "files" / "motion_file.py"])
     h = hashlib.sha256()
     for path in files:
         h.update(path.name.encode() + b"\0" + path.read_bytes())

@@ -8,8 +8,8 @@ from typing import Any, ClassVar
 
 from experiments.config_io import learner_configs
 from experiments.errors import ExperimentError
-from pepper_sim.labels import LABEL_RULE, is_label
-from pepper_sim.retarget_methods import METHODS as RETARGET_METHODS
+from pepper_sim.files.labels import LABEL_RULE, is_label
+from pepper_sim.retarget.methods import METHODS as RETARGET_METHODS
 from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, ConfigError
 from vae.validation import Rule, Validated, boolean, checked, choice, integer, number, optional
 

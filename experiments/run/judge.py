@@ -27,11 +27,11 @@ from evaluation.diversity import diversity
 from evaluation.failures import describe_failures, failure_breakdown
 from evaluation.intervals import LEVELS, Intervals
 from experiments.run.state import MotorRange
-from pepper_sim.joints import limit_arrays
-from pepper_sim.motion_file import Motions
-from pepper_sim.retarget import arm_up_from_majority, picture_deg
-from pepper_sim.safety import summarize_reports
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.files.motion_file import Motions
+from pepper_sim.retarget.frontal import arm_up_from_majority, picture_deg
+from pepper_sim.robot.joints import limit_arrays
+from pepper_sim.sim.safety import summarize_reports
+from pepper_sim.sim.simulator import PepperSimulator
 from vae.config import DEFAULT_TEMPERATURE
 from vae.data import denormalize, normalize
 
@@ -130,7 +130,7 @@ class Judge:
     def from_motions(cls, motions: Motions, source: str, method: str = "3d") -> Judge:
         """Fit the intervals on the ``train`` split; hold out the ``test`` split; ``method``: the retargeting
         whose reach the ``reachable`` intervals describe."""
-        from pepper_sim.execute import retarget_motions
+        from pepper_sim.sim.execute import retarget_motions
 
         train = motions.where(split="train")
         majority = arm_up_from_majority(train)
@@ -165,7 +165,7 @@ def execute(judge: Judge, samples: dict[str, tuple[np.ndarray, np.ndarray]], k: 
             sim: PepperSimulator, motors: MotorRange) -> dict[str, dict[str, Any]]:
     """Replay the first ``k`` samples (degrees) of every class through the safety layer in one rollout; per class:
     robustness of the measured motion, the same against the reachable intervals, and the safety summary."""
-    from pepper_sim.retarget import planar_to_joints
+    from pepper_sim.retarget.frontal import planar_to_joints
 
     jobs = [(label, deg[i, :n]) for label, (deg, lengths) in samples.items()
             for i, n in enumerate(lengths[:k].tolist())]

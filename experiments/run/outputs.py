@@ -19,7 +19,7 @@ from evaluation.forgetting import accuracy_matrix, forgetting
 from evaluation.report_page import ReportPage, write_report_page
 from experiments.run.config import RunConfig
 from experiments.run.state import MotorRange, RunState
-from pepper_sim.atomic_io import write_json, write_text
+from pepper_sim.files.atomic_io import write_json, write_text
 
 REPORT_FILE = "report.json"
 SUMMARY_FILE = "summary.md"
@@ -150,7 +150,7 @@ def summary_markdown(report: dict[str, Any]) -> str:
 def build_report(cfg: RunConfig, learner: Any, judge: dict[str, Any], state: RunState,
                  real: dict[str, dict[str, float]], videos: dict[str, Any], timing: dict[str, Any]) -> dict[str, Any]:
     """The report of a finished curriculum (``judge``: `Judge.describe`; ``real``: the held-out demos' figures)."""
-    from pepper_sim.joints import ARM_JOINTS
+    from pepper_sim.robot.joints import ARM_JOINTS
 
     classes = list(cfg.classes)
     matrix = accuracy_matrix(state.curve, classes)

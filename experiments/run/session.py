@@ -47,7 +47,7 @@ from experiments.run.state import (
     save_checkpoint,
     sweep_run_folder,
 )
-from pepper_sim.atomic_io import write_json
+from pepper_sim.files.atomic_io import write_json
 from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
@@ -79,7 +79,7 @@ class Session:
                  source: DemoSource | None = None) -> None:
         import torch
 
-        from pepper_sim.simulator import PepperSimulator
+        from pepper_sim.sim.simulator import PepperSimulator
 
         self.started = time.perf_counter()
         torch.set_num_threads(cfg.threads)

@@ -25,7 +25,7 @@ import numpy as np
 from experiments.errors import ExperimentError
 from experiments.run.cache import cached_motions
 from experiments.run.config import JUDGE_TAG, STREAM_TAG, RunConfig, derive_seed
-from pepper_sim.motion_file import MotionFileError, Motions, read_motions, write_motions
+from pepper_sim.files.motion_file import MotionFileError, Motions, read_motions, write_motions
 from vae.data import DemoStream
 
 JUDGE_FILE = "judge_demos.npz"
@@ -66,7 +66,7 @@ def check_judge_motions(motions: Motions, classes: tuple[str, ...]) -> Motions:
 
 def load_dataset(path: str | Path) -> Motions:
     """An ICDL 2022 folder or a motion file; it must have a ``split`` with train and test sequences."""
-    from pepper_sim.importers import load_motions
+    from pepper_sim.files.importers import load_motions
 
     motions = load_motions(path)
     if motions.split is None:

@@ -26,8 +26,8 @@ from filelock import FileLock, Timeout
 
 from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
-from pepper_sim.atomic_io import sweep_temporaries, write_json
-from pepper_sim.bounded_read import read_bounded_text
+from pepper_sim.files.atomic_io import sweep_temporaries, write_json
+from pepper_sim.files.bounded_read import read_bounded_text
 from vae.validation import Rule, Validated, checked, integer
 
 log = logging.getLogger(__name__)

@@ -10,8 +10,8 @@ import numpy as np
 
 from experiments.run.config import VIDEO_TAG, RunConfig, derive_seed
 from experiments.run.state import MotorRange
-from pepper_sim.render import draw_caption
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.sim.render import draw_caption
+from pepper_sim.sim.simulator import PepperSimulator
 
 PANELS = ("demonstration (mirrored)", "robot: its reconstruction", "robot: a new sample")
 
@@ -89,8 +89,8 @@ def _performed(sim: PepperSimulator, planar: np.ndarray, arm_up: np.ndarray, fps
                motors: MotorRange) -> list[np.ndarray]:
     """The robot performing ``planar`` (retargeted, through the safety layer), from its first frame on; shadows
     and multisampling are left out (together they would cost the software renderer three times the picture)."""
-    from pepper_sim.execute import execute_planar
-    from pepper_sim.render import iter_replay_frames
+    from pepper_sim.sim.execute import execute_planar
+    from pepper_sim.sim.render import iter_replay_frames
 
     result = execute_planar(planar, arm_up, fps=fps, sim=sim, method=cfg.retarget)
     motors.add(result.commanded_rad)
@@ -132,8 +132,8 @@ def write_class_videos(run_dir: Path, cfg: RunConfig, learner: Any, source: Any,
     by a thread of its own while the next one is rendered. Returns the report entries per class."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from pepper_sim.atomic_io import path_inside
-    from pepper_sim.render import write_video
+    from pepper_sim.files.atomic_io import path_inside
+    from pepper_sim.sim.render import write_video
 
     videos = {}
     with ThreadPoolExecutor(max_workers=len(cfg.classes)) as pool:

@@ -2,7 +2,7 @@
 
 ``Demonstrator(seed=0).perform("wave", n=20)`` returns `Motions` whose angles, arm-up and hand-open
 flags were extracted from the rendered pixels (markers -> COCO keypoints -> the dataset README's
-formulas in `pepper_sim.pose_angles`), never copied from the generator. `record` also returns the
+formulas in `pepper_sim.files.pose_angles`), never copied from the generator. `record` also returns the
 ground truth and, when asked, the frames (for a video).
 """
 
@@ -19,8 +19,8 @@ from pepper_sim.demonstrator.markers import detect
 from pepper_sim.demonstrator.skeleton import pose_to_qpos
 from pepper_sim.demonstrator.spec import ClassSpec, SpecError, load_specs
 from pepper_sim.demonstrator.stage import CAMERA, HEIGHT, WIDTH, Stage
-from pepper_sim.motion_file import Motions
-from pepper_sim.pose_angles import keypoints_to_columns
+from pepper_sim.files.motion_file import Motions
+from pepper_sim.files.pose_angles import keypoints_to_columns
 
 FPS = 10.0  # the paper's camera rate
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from pepper_sim.demonstrator.skeleton import planar_keypoints
 from pepper_sim.demonstrator.spec import ClassSpec
-from pepper_sim.motion_file import PLANAR_COLUMNS
-from pepper_sim.pose_angles import keypoints_to_columns
+from pepper_sim.files.motion_file import PLANAR_COLUMNS
+from pepper_sim.files.pose_angles import keypoints_to_columns
 
 BLOCK = 20  # demonstrations per stratification block (the paper's 20 training demos per class)
 SHOULDER_RANGE = (-90.0, 90.0)  # planar shoulder rolls the 2D formula can express, degrees

@@ -22,10 +22,10 @@ from typing import Any
 
 import yaml
 
-from pepper_sim.bounded_read import read_bounded_text
 from pepper_sim.errors import PepperSimError
-from pepper_sim.labels import LABEL_RULE, is_label
-from pepper_sim.motion_file import PLANAR_COLUMNS
+from pepper_sim.files.bounded_read import read_bounded_text
+from pepper_sim.files.labels import LABEL_RULE, is_label
+from pepper_sim.files.motion_file import PLANAR_COLUMNS
 
 SPECS_DIR = Path(__file__).resolve().parents[1] / "specs"
 FOREARM_MODES = ("raised", "lowered")

@@ -18,8 +18,8 @@ import numpy as np
 
 from pepper_sim.demonstrator import skeleton
 from pepper_sim.errors import PepperSimError
-from pepper_sim.joints import HOME, scene_path
-from pepper_sim.render import camera_id, make_renderer
+from pepper_sim.robot.joints import HOME, scene_path
+from pepper_sim.sim.render import camera_id, make_renderer
 
 DISTANCE = 2.0  # m from the camera to the figure's neck (inside the scene's clear area x in [1.2, 2.5])
 CAMERA = "CameraTop"  # Pepper's forehead camera, as in the paper

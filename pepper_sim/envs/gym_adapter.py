@@ -12,8 +12,8 @@ import gymnasium as gym
 import numpy as np
 
 from pepper_sim.envs.imitation import make_environment
-from pepper_sim.render import CAMERAS
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.sim.render import CAMERAS
+from pepper_sim.sim.simulator import PepperSimulator
 
 POSITION_SLACK = 0.1  # rad allowed beyond a joint range in the position observation space
 VELOCITY_BOUND = 100.0  # rad/s, bound of the velocity observation space (10x the fastest joint's limit)

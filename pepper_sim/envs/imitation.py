@@ -24,8 +24,8 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
-from pepper_sim.retarget import planar_to_joints
-from pepper_sim.simulator import PepperSimulator
+from pepper_sim.retarget.frontal import planar_to_joints
+from pepper_sim.sim.simulator import PepperSimulator
 
 INIT_NOISE = 0.02  # rad, half-width of the uniform start-pose perturbation
 HEAD_CAMERA = "CameraTop"

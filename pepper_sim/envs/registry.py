@@ -22,8 +22,8 @@ from pepper_sim.demonstrator.generator import generate
 from pepper_sim.envs.gym_adapter import PepperImitationEnv
 from pepper_sim.envs.imitation import make_environment, planar_reference
 from pepper_sim.errors import PepperSimError
-from pepper_sim.execute import motion_flags
-from pepper_sim.motion_file import read_motions
+from pepper_sim.files.motion_file import read_motions
+from pepper_sim.sim.execute import motion_flags
 
 DOMAIN = "pepper"
 GYM_ID = "PepperImitation-v0"

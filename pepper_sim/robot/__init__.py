@@ -1,0 +1,1 @@
+"""The robot model: joint tables, URDF to MJCF, geometry and servos (imports `pepper_sim.files`)."""

@@ -1,0 +1,1 @@
+"""Simulation: the MuJoCo simulator, the safety layer, execution of planar motions, rendering."""

@@ -1,0 +1,138 @@
+"""The teaching loop's parts on their own: settings, state and checkpoint pointer, video composition."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from experiments.cli import main
+from experiments.errors import ExperimentError
+from experiments.run.config import RunConfig, derive_seed
+from experiments.run.state import MotorRange, RunState, latest_step_dir, load_state
+from experiments.run.video import side_by_side, stick_figure_clip
+from pepper_sim.files.motion_file import Motions, write_motions
+
+
+@pytest.mark.parametrize(("field", "value", "needle"), [
+    ("classes", (), "classes"),
+    ("classes", ("wave", "wave"), "distinct"),
+    ("strategy", "greedy", "strategy"),
+    ("target", 1.5, "target"),
+    ("target", 0.0, "target"),
+    ("max_demos", 0, "max_demos"),
+    ("n_samples", 1, "n_samples"),
+    ("n_executed", -1, "n_executed"),
+    ("protocol", "lecture", "protocol"),
+    ("demos", 0, "demos"),
+    ("consecutive", True, "consecutive"),
+])
+def test_config_rejects_bad_values_naming_the_field(field: str, value: object, needle: str) -> None:
+    with pytest.raises(ExperimentError, match=needle):
+        RunConfig(**{field: value})
+
+
+def test_config_cross_field_rules_and_round_trip() -> None:
+    with pytest.raises(ExperimentError, match="n_executed"):
+        RunConfig(n_samples=5, n_executed=6)
+    with pytest.raises(ExperimentError, match="consecutive"):
+        RunConfig(max_demos=1, consecutive=2)
+    cfg = RunConfig(classes=["fly", "wave"], seed=3, data="x.npz")
+    assert cfg.classes == ("fly", "wave")
+    again = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert again == cfg
+    with pytest.raises(ExperimentError, match=r"run\.json: unknown field RunConfig\.speed"):
+        RunConfig.from_dict({**cfg.to_dict(), "speed": 2}, "run.json")
+
+
+def test_cli_bad_settings_exit_2(tmp_path, capsys) -> None:
+    assert main(["teach", "--target", "2", "--out", str(tmp_path / "r"), "--quiet"]) == 2
+    assert "target" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+    assert main(["teach", "--resume", str(tmp_path / "none")]) == 2
+    assert "run_config.json" in capsys.readouterr().err
+    assert main(["teach", "--resume", str(tmp_path), "--seed", "3"]) == 2
+    assert "drop option 'seed'" in capsys.readouterr().err
+
+
+def test_bad_demonstration_sources_exit_2_before_claiming_the_run_folder(tmp_path, capsys) -> None:
+    seqs = [np.full((30, 4), v, np.float32) for v in (10.0, 20.0, 30.0)]
+    no_split = tmp_path / "no_split.npz"
+    write_motions(no_split, Motions.from_sequences(seqs, ["wave"] * 3))
+    one_test = tmp_path / "one_class.npz"
+    write_motions(one_test, Motions.from_sequences(seqs, ["wave"] * 3, split=["train", "train", "test"]))
+    cases = [(["--data", str(no_split), "--classes", "wave"], "field 'split'"),
+             (["--data", str(one_test), "--classes", "wave,fly"], "no class 'fly'"),
+             (["--data", str(tmp_path / "missing.npz"), "--classes", "wave"], "not found"),
+             (["--classes", "wave,moonwalk"], "no class 'moonwalk'")]
+    for i, (args, needle) in enumerate(cases):
+        run = tmp_path / f"run{i}"
+        assert main(["teach", *args, "--quiet", "--out", str(run)]) == 2
+        assert needle in capsys.readouterr().err
+        assert not run.exists()
+
+
+def test_seeds_differ_per_stream_and_are_stable() -> None:
+    seeds = {derive_seed(0, 1, c, i) for c in range(3) for i in range(20)}
+    assert len(seeds) == 60
+    assert derive_seed(0, 1, 2, 3) == derive_seed(0, 1, 2, 3)
+    assert derive_seed(0, 1, 2, 3) != derive_seed(1, 1, 2, 3)
+
+
+def test_motor_range_folds_extremes() -> None:
+    m = MotorRange()
+    m.add(np.array([[0.0, 1.0], [2.0, -1.0]]))
+    m.add(np.array([[-3.0, 0.5]]))
+    assert (m.low, m.high, m.frames) == ([-3.0, -1.0], [2.0, 1.0], 3)
+
+
+def test_state_checkpoint_pointer_errors(tmp_path) -> None:
+    with pytest.raises(ExperimentError, match="no checkpoint"):
+        latest_step_dir(tmp_path)
+    (tmp_path / "checkpoint").mkdir()
+    (tmp_path / "checkpoint" / "latest.json").write_text("{not json")
+    with pytest.raises(ExperimentError, match="not valid JSON"):
+        latest_step_dir(tmp_path)
+    (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "../../elsewhere"}')
+    with pytest.raises(ExperimentError, match="field 'dir'"):
+        latest_step_dir(tmp_path)
+    (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "step_0001"}')
+    with pytest.raises(ExperimentError, match="step_0001"):
+        latest_step_dir(tmp_path)
+    step = tmp_path / "checkpoint" / "step_0001"
+    step.mkdir()
+    state = RunState(step=1, demos_seen=1, curve=[{"step": 1}])
+    (step / "run_state.json").write_text(json.dumps(state.to_dict()))
+    assert load_state(latest_step_dir(tmp_path)) == state
+    (step / "run_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
+    with pytest.raises(ExperimentError, match=r"RunState\.extra"):
+        load_state(step)
+
+
+def test_side_by_side_holds_the_shorter_clip() -> None:
+    left = [np.full((240, 320, 3), 10 * i, np.uint8) for i in range(5)]
+    right = [np.full((480, 640, 3), 200, np.uint8) for _ in range(8)]
+    frames = side_by_side([left, right], 160, 120, ["demonstrator", "robot"])
+    assert len(frames) == 8
+    assert all(f.shape == (120, 320, 3) and f.dtype == np.uint8 for f in frames)
+    # Past its end the left clip shows its last frame (value 40), away from the caption.
+    assert frames[7][100, 80].tolist() == [40, 40, 40]
+    assert frames[7][100, 240].tolist() == [200, 200, 200]
+    with pytest.raises(ValueError, match="every clip needs frames"):
+        side_by_side([[], right], 160, 120, ["a", "b"])
+    three = side_by_side([left, right, left], 160, 120, ["a", "b", "c"])
+    assert three[0].shape == (120, 480, 3) and three[7][100, 400].tolist() == [40, 40, 40]
+
+
+def test_stick_figure_follows_the_angles() -> None:
+    # Left column pair: upper arm straight out (90 deg), forearm straight (0): the wrist is level with the shoulder.
+    planar = np.array([[90.0, 0.0, -10.0, 5.0], [5.0, -5.0, -80.0, 120.0]])
+    frames = stick_figure_clip(planar, np.array([[False, False], [False, True]]))
+    assert len(frames) == 2 and frames[0].shape == (240, 320, 3)
+    red = np.all(frames[0] == (200, 60, 40), axis=2)
+    ys, xs = np.nonzero(red[:, :160])
+    assert xs.min() < 30 and abs(ys[xs.argmin()] - 80) <= 3  # far left, at shoulder height
+    red = np.all(frames[1] == (200, 60, 40), axis=2)
+    ys, _ = np.nonzero(red[:, 160:])
+    assert ys.min() < 70  # the right-hand arm, flagged up, reaches above the shoulders
