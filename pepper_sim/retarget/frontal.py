@@ -48,9 +48,9 @@ neck keypoint lies between the shoulders), then the dataset README's formulas
 
 **What the planar method can show.** Because of the 15 mm elbow offset an arm never looks perfectly
 straight or perfectly vertical: ``planar_range_deg()`` gives the box of planar angles whose
-joints lie inside the limits (about 5.2..90 deg at the shoulder, 5.2..93.6 deg of bend). Inside
-it the round trip planar -> joints -> FK -> planar is exact (tested to 1 deg); outside it the
-safety layer clamps the joints and reports it.
+joints lie inside the limits (its figures: ``pepper_sim/README.md``, Retargeting). Inside it the
+round trip planar -> joints -> FK -> planar is exact; outside it the safety layer clamps the joints
+and reports it.
 """
 
 from __future__ import annotations
