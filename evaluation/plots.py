@@ -26,7 +26,8 @@ from pepper_sim.files.motion_file import PLANAR_COLUMNS, Motions
 
 FORMATS = ("png", "pdf", "svg")
 LEVEL_COLORS = {"easy": "tab:green", "medium": "tab:orange", "difficult": "tab:red"}
-
+# Background of the steps when the column's own class was taught, and when another one was.
+SHADE_OWN, SHADE_OTHER = "#c9dff2", "#e3e3e3"
 
 
 def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
@@ -54,36 +55,47 @@ def plot_learning_curves(curve_rows: Sequence[Mapping[str, Any]], path: str | os
 
 
 def learning_curves_figure(curve_rows: Sequence[Mapping[str, Any]], title: str | None = None) -> Figure:
-    """One column per class: robustness at the 3 levels (and diversity, dotted) over the global step on top,
-    that class's test loss below; shaded spans mark when each class was taught."""
+    """One column per class, over the global step: robustness at the 3 levels on top, the samples' diversity on
+    its own axis below it (when measured), that class's test loss at the bottom; shaded spans mark when each
+    class was taught; one legend under the panels, outside the data."""
     validate_rows(curve_rows)
     classes = _curve_classes(curve_rows)
     steps = np.array([row["step"] for row in curve_rows])
-    fig = Figure(figsize=(4.0 * len(classes), 6.0), layout="constrained")
-    axes = fig.subplots(2, len(classes), squeeze=False, sharex=True)
+    diversity = {label: [row.get("diversity", {}).get(label, np.nan) for row in curve_rows] for label in classes}
+    with_diversity = not all(np.isnan(values).all() for values in diversity.values())
+    panels = ["robustness", *(["diversity"] if with_diversity else []), "test loss"]
+    fig = Figure(figsize=(4.0 * len(classes), 2.6 * len(panels) + 1.0), layout="constrained")
+    axes = fig.subplots(len(panels), len(classes), squeeze=False, sharex=True)
     spans = _taught_spans(curve_rows)
+    top_div = max(1.05, 1.05 * np.nanmax([1.0, *(v for values in diversity.values() for v in values)]))
     for c, label in enumerate(classes):
-        top, bottom = axes[0, c], axes[1, c]
+        column = dict(zip(panels, axes[:, c], strict=True))
         for lv in LEVELS:
             values = [row["robustness"].get(label, {}).get(lv, np.nan) for row in curve_rows]
-            top.plot(steps, values, color=LEVEL_COLORS[lv], label=lv, marker=".", markersize=3)
-        div = [row.get("diversity", {}).get(label, np.nan) for row in curve_rows]
-        if not np.isnan(div).all():
-            top.plot(steps, div, color="black", linestyle=":", label="diversity")
+            column["robustness"].plot(steps, values, color=LEVEL_COLORS[lv], label=lv, marker=".", markersize=3)
+        column["robustness"].set_ylim(0.0, 1.05)
+        if with_diversity:
+            column["diversity"].plot(steps, diversity[label], color="black", marker=".", markersize=3,
+                                     label="diversity (1 = as varied as the demonstrations)")
+            column["diversity"].set_ylim(0.0, top_div)  # one scale for every class
         loss = [row.get("test_loss", {}).get(label, np.nan) for row in curve_rows]
-        bottom.plot(steps, loss, color="tab:blue")
+        column["test loss"].plot(steps, loss, color="tab:blue", label="test loss")
         for taught, (lo, hi) in spans:
-            for ax in (top, bottom):
-                ax.axvspan(lo - 0.5, hi + 0.5, color="0.9" if taught == label else "0.97", zorder=0)
-        top.set_title(label)
-        top.set_ylim(0.0, max(1.05, np.nanmax([1.0, *div]) * 1.05))
-        bottom.set_xlabel("demonstrations presented")
-    axes[0, 0].set_ylabel("robustness")
-    axes[1, 0].set_ylabel("test loss")
-    handles, labels = axes[0, -1].get_legend_handles_labels()
-    handles += [Patch(color="0.9"), Patch(color="0.97")]
+            for ax in column.values():
+                ax.axvspan(lo - 0.5, hi + 0.5, color=SHADE_OWN if taught == label else SHADE_OTHER, zorder=0,
+                           linewidth=0)
+        column["robustness"].set_title(label)
+        column["test loss"].set_xlabel("demonstrations presented")
+    for r, name in enumerate(panels):
+        axes[r, 0].set_ylabel(name)
+    handles, labels = [], []
+    for ax in axes[:, 0]:
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    handles += [Patch(color=SHADE_OWN), Patch(color=SHADE_OTHER)]
     labels += ["this class taught", "another class taught"]
-    axes[0, -1].legend(handles, labels, loc="lower right", fontsize="small")
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4), fontsize="small")
     fig.suptitle(title or "Learning curves: robustness of each class and its test loss, per demonstration presented")
     return fig
 

@@ -1,8 +1,9 @@
 """`table1.md` and `paper_comparison.md`: the reproduced figures beside the paper's.
 
 The paper's numbers are Table I (exact values) and what its text says of Fig. 4, 5 and 6 (the figures
-themselves give no values in the text). Every claim is checked against our numbers; the verdict and
-the figures behind it are written out, and the claims that do not hold are listed again under
+themselves give no values in the text). Every claim is checked against our numbers: it holds, ours is
+better than the paper (fewer demonstrations or higher robustness for the same claim), or it differs; the
+verdict and the figures behind it are written out, and the claims that differ are listed again under
 "Differences that stay", next to the standing differences of method.
 """
 
@@ -12,6 +13,7 @@ import itertools
 from pathlib import Path
 from typing import Any
 
+from evaluation.report_page import ReportPage
 from experiments.run.outputs import MILESTONES
 from pepper_sim.files.atomic_io import write_text
 
@@ -27,6 +29,10 @@ PAPER_CODE_TABLE1_ROBUSTNESS = (0.28, 0.33, 0.47, 0.64)
 FULL = 0.99
 # Robustness that counts as "high" (the teaching loop's target).
 HIGH = 0.9
+# Verdicts of a claim; BETTER when ours beats the paper's figure by more than these margins.
+HOLDS, BETTER, DIFFERS = "holds", "better than the paper", "differs"
+BETTER_ROBUSTNESS = 0.05
+BETTER_DEMOS = 3
 # Standing differences of method, true whatever the numbers.
 METHOD_NOTES = (
     "Robustness level: Table I does not say which tolerance it uses; ours is the config's `level` "
@@ -69,7 +75,7 @@ def write_paper_comparison(path: Path, summary: dict[str, Any]) -> list[str]:
     """paper_comparison.md: every section that was reproduced, then the differences that stay (returned)."""
     exps = summary["experiments"]
     level = summary["level"]
-    claims: list[tuple[str, str, bool]] = []
+    claims: list[tuple[str, str, str]] = []
     parts = [
         "# Reproduction of the paper's results, beside the paper's",
         "",
@@ -88,13 +94,49 @@ def write_paper_comparison(path: Path, summary: dict[str, Any]) -> list[str]:
         parts += _fig5_section(exps["fig5"], level, claims)
     if "fig6" in exps:
         parts += _fig6_section(exps["fig6"], exps.get("fig5"), level, claims)
-    differ = [(paper, ours) for paper, ours, holds in claims if not holds]
+    better = [f"Paper: {paper} Ours: {ours}" for paper, ours, verdict in claims if verdict == BETTER]
+    if better:
+        parts += ["", "## Where ours is better than the paper", ""] + [f"- {line}" for line in better]
     parts += ["", "## Differences that stay", ""]
-    stay = [f"Paper: {paper} Ours: {ours}" for paper, ours in differ]
-    parts += [f"- {line}" for line in stay] or ["- Every checked claim holds."]
+    stay = [f"Paper: {paper} Ours: {ours}" for paper, ours, verdict in claims if verdict == DIFFERS]
+    parts += [f"- {line}" for line in stay] or ["- Every checked claim holds or ours is better."]
     parts += ["", "Differences of method:", ""] + [f"- {note}" for note in METHOD_NOTES]
     write_text(path, "\n".join(parts) + "\n")
-    return stay
+    return [f"{verdict}: the paper says {paper} Ours: {ours}" for paper, ours, verdict in claims]
+
+
+def _verdict(holds: bool, better: bool = False) -> str:
+    """A claim's verdict: better than the paper (only where it holds or beats it), holds, or differs."""
+    return BETTER if better else HOLDS if holds else DIFFERS
+
+
+def table1_legend(level: str) -> dict[str, str]:
+    """What each column of Table I on the report page means."""
+    return {
+        "Batch size": "demonstrations per update (the paper's Table I compares 1 and 5)",
+        "Metric": "class success: the medium pass rate of the reconstructions of the 10 test demonstrations; "
+                  f"robustness: the pass rate of 100 class-conditioned samples at the {level} tolerance; diversity: "
+                  "the samples' mean pairwise distance over that of the training demonstrations (1 = as varied)",
+        **dict.fromkeys((f"S{k}" for k in MILESTONES), "Sk: after the k-th dance demonstration, mean ± SD over the "
+                        "seeds, the paper's value in brackets (n/a: the run gave fewer than k)"),
+    }
+
+
+def reproduction_page(name: str, summary: dict[str, Any], verdicts: list[str], figures: list[tuple[str, str]]
+                      ) -> ReportPage:
+    """What the reproduction's ``report.html`` shows: Table I with its legend, the figures, every claim's verdict."""
+    level = summary["level"]
+    table1 = summary["experiments"].get("table1")
+    return ReportPage(
+        title=f"Reproduction {name}: {summary['seeds']} seed(s), {summary['trials']} trials",
+        notes=f"Data {summary['data']}; robustness level {level}; mean ± SD over seeds, the paper's value "
+              "in brackets; paper_comparison.md has every table and the differences of method.",
+        tables=[("Table I", "\n".join(table1_lines(table1, level, with_paper=True)))] if table1 else [],
+        legend=table1_legend(level),
+        images=figures, hints=verdicts, hints_heading="The paper's claims, checked",
+        hints_note=f"{HOLDS}: ours agrees; {BETTER}: ours needs fewer demonstrations or reaches more for the same "
+                   f"claim; {DIFFERS}: ours does not show it (listed in paper_comparison.md).",
+        settings={k: summary[k] for k in ("data", "seeds", "level", "demos", "trials", "wall_s")})
 
 
 def _table1_section(table1: dict[str, Any], level: str, claims: list) -> list[str]:
@@ -105,11 +147,11 @@ def _table1_section(table1: dict[str, Any], level: str, claims: list) -> list[st
     b1, b5 = (_mean(dance.get(b), "S20", "robustness", level) for b in ("1", "5"))
     if b1 is not None and b5 is not None:
         claims.append(("batch size 1 gives higher robustness than batch 5 at S20 (0.97 vs 0.79).",
-                       f"{b1:.2f} vs {b5:.2f}.", round(b1, 2) > round(b5, 2)))  # judged at the precision shown
+                       f"{b1:.2f} vs {b5:.2f}.", _verdict(round(b1, 2) > round(b5, 2))))  # at the precision shown
     b1_10 = _mean(dance.get("1"), "S10", "robustness", level)
     if b1_10 is not None:
         claims.append(("batch 1 reaches robustness 0.78 after 10 demonstrations.",
-                       f"{b1_10:.2f} after 10.", b1_10 >= 0.78))
+                       f"{b1_10:.2f} after 10.", _verdict(b1_10 >= 0.78, b1_10 >= 0.78 + BETTER_ROBUSTNESS)))
     return lines + _claim_lines(claims, since=start)
 
 
@@ -124,14 +166,14 @@ def _fig4_optimizer_section(fig: dict[str, Any], level: str, claims: list) -> li
     if pairs:
         wins = sum(a >= b - 1e-9 for a, b in pairs)
         claims.append(("AdaBelief was outperformed by Adam in all training scenarios.",
-                       f"Adam >= AdaBelief at {wins} of {len(pairs)} checkpoints.", wins == len(pairs)))
+                       f"Adam >= AdaBelief at {wins} of {len(pairs)} checkpoints.", _verdict(wins == len(pairs))))
     if adam and sgd:
         a_sd, s_sd = _sd(adam, "S20", level), _sd(sgd, "S20", level)
         a_m, s_m = _mean(adam, "S20", "robustness", level), _mean(sgd, "S20", "robustness", level)
         if None not in (a_sd, s_sd, a_m, s_m):
             claims.append(("Adam gave more stable results than SGD.",
                            f"S20 robustness Adam {a_m:.2f} ± {a_sd:.2f}, SGD {s_m:.2f} ± {s_sd:.2f}.",
-                           a_m > s_m or (a_m == s_m and a_sd < s_sd)))
+                           _verdict(a_m > s_m or (a_m == s_m and a_sd < s_sd))))
     return lines + _claim_lines(claims, since=start)
 
 
@@ -147,10 +189,10 @@ def _fig4_latent_section(fig: dict[str, Any], level: str, claims: list) -> list[
         lo, hi = min(scores), max(scores)
         claims.append(("the best latent size of the class-specific VAE is 12.",
                        f"best at S20 (within 0.01): {', '.join(map(str, best))} ({top:.2f}); "
-                       f"12 gives {scores.get(12, float('nan')):.2f}.", 12 in best))
+                       f"12 gives {scores.get(12, float('nan')):.2f}.", _verdict(12 in best)))
         claims.append(("learning fails when the latent vector is too small or too big (a narrow range works).",
                        f"latent {lo}: {scores[lo]:.2f}, latent {hi}: {scores[hi]:.2f}, best {top:.2f}.",
-                       top - max(scores[lo], scores[hi]) >= 0.2))
+                       _verdict(top - max(scores[lo], scores[hi]) >= 0.2)))
     return lines + _claim_lines(claims, since=start)
 
 
@@ -172,13 +214,15 @@ def _fig5_section(fig: dict[str, Any], level: str, claims: list) -> list[str]:
     if full and "dance" in reach:  # the claims are about 20 demonstrations: judged only when all were given
         d = reach["dance"]
         claims.append(("dance needs about 12 demonstrations for 100 % easy robustness.",
-                       f"dance reaches easy >= {FULL} after {_opt(d)}.", d is not None and d <= 14))
+                       f"dance reaches easy >= {FULL} after {_opt(d)}.",
+                       _verdict(d is not None and d <= 14, d is not None and d <= 12 - BETTER_DEMOS)))
     if full and "fly" in reach:
         f = reach["fly"]
         others = [v for k, v in reach.items() if k != "fly" and v is not None]
+        hardest = bool(others) and (f is None or all(f >= o for o in others))
         claims.append(("fly needs all 20 demonstrations for 100 % easy robustness, the most of the classes.",
                        f"fly reaches easy >= {FULL} after {_opt(f)}, the others after {others}.",
-                       bool(others) and (f is None or all(f >= o for o in others))))
+                       _verdict(hardest, hardest and f is not None and f <= 20 - BETTER_DEMOS)))
     return lines + _claim_lines(claims, since=start)
 
 
@@ -201,21 +245,23 @@ def _fig6_section(fig: dict[str, Any], fig5: dict[str, Any] | None, level: str, 
             claims.append(("the naive model forgets the previous task right after a new one is presented.",
                            f"an earlier class's robustness goes from {before:.2f} at the end of its training to "
                            f"{after:.2f} once the next class is trained (means).",
-                           before >= 0.5 and after <= before / 2))
+                           _verdict(before >= 0.5 and after <= before / 2)))
     rc, ra = finals.get("replay-continuous"), finals.get("replay-after")
     if rc is not None and ra is not None:
         claims.append(("both generative-replay scenarios reach similar final results.",
-                       f"final mean robustness {rc:.2f} (continuous) vs {ra:.2f} (after).", abs(rc - ra) <= 0.1))
+                       f"final mean robustness {rc:.2f} (continuous) vs {ra:.2f} (after).",
+                       _verdict(abs(rc - ra) <= 0.1)))
         dc, da = during.get("replay-continuous"), during.get("replay-after")
         if dc is not None and da is not None:
             claims.append(("continuous replay does better while a new task is presented.",
-                           f"old classes' mean robustness while new ones train: {dc:.2f} vs {da:.2f}.", dc > da))
+                           f"old classes' mean robustness while new ones train: {dc:.2f} vs {da:.2f}.",
+                           _verdict(dc > da)))
     if fig5 is not None and rc is not None:
         single = _avg([_mean(agg["classes"][lab], "final", "robustness", level) for lab, agg in fig5["values"].items()])
         if single is not None:
             claims.append(("the multi-class VAE's final performance is slightly lower than the class-specific VAEs'.",
                            f"replay-continuous {rc:.2f} vs class-specific {single:.2f}.",
-                           single - 0.2 <= rc <= single + 0.02))
+                           _verdict(single - 0.2 <= rc <= single + 0.02, rc > single + 0.02)))
     return lines + _claim_lines(claims, since=start)
 
 
@@ -271,8 +317,8 @@ def _checkpoint_table(fig: dict[str, Any], title: str, label: str, level: str) -
 
 def _claim_lines(claims: list, since: int) -> list[str]:
     out = [""]
-    for paper, ours, holds in claims[since:]:
-        out.append(f"- {'holds' if holds else 'differs'}: the paper says {paper} Ours: {ours}")
+    for paper, ours, verdict in claims[since:]:
+        out.append(f"- {verdict}: the paper says {paper} Ours: {ours}")
     return out
 
 

@@ -120,9 +120,9 @@ def reproduce(
     log: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run every experiment of `config` over `seeds` seeds on `data`; write the tables, figures and comparison."""
-    from evaluation.report_page import ReportPage, write_report_page
-    from experiments.reproduce.plots import plot_fig4, plot_fig5, plot_fig6, plot_tradeoff
-    from experiments.reproduce.report import table1_lines, write_paper_comparison, write_table1
+    from evaluation.report_page import write_report_page
+    from experiments.reproduce.plots import CAPTIONS, plot_fig4, plot_fig5, plot_fig6, plot_tradeoff
+    from experiments.reproduce.report import reproduction_page, write_paper_comparison, write_table1
 
     if seeds < 1:
         raise ValueError(f"seeds: {seeds} must be >= 1")
@@ -161,17 +161,9 @@ def reproduce(
         plot_fig5(out / "fig5.png", experiments["fig5"])
     if "fig6" in experiments:
         plot_fig6(out / "fig6.png", experiments["fig6"], config.level)
-    differences = write_paper_comparison(out / "paper_comparison.md", summary)
-    figures = [(name, f"{name}.png") for name in ("fig4", "fig5", "fig6", "tradeoff")
-               if (out / f"{name}.png").is_file()]
-    write_report_page(out, ReportPage(
-        title=f"Reproduction {out.name}: {summary['seeds']} seed(s), {summary['trials']} trials",
-        notes=f"Data {summary['data']}; robustness level {summary['level']}; mean ± SD over seeds, the paper's value "
-              "in brackets; paper_comparison.md checks each claim of the paper's text.",
-        tables=[("Table I", "\n".join(table1_lines(experiments["table1"], config.level, with_paper=True)))]
-        if "table1" in experiments else [],
-        images=figures, hints=differences,
-        settings={k: summary[k] for k in ("data", "seeds", "level", "demos", "trials", "wall_s")}))
+    verdicts = write_paper_comparison(out / "paper_comparison.md", summary)
+    figures = [(caption, f"{name}.png") for name, caption in CAPTIONS.items() if (out / f"{name}.png").is_file()]
+    write_report_page(out, reproduction_page(out.name, summary, verdicts, figures))
     return summary
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from evaluation.forgetting import accuracy_matrix, forgetting
-from evaluation.report_page import ReportPage, write_report_page
+from evaluation.report_page import ReportPage, legend_groups, write_report_page
 from experiments.run.config import RunConfig
 from experiments.run.state import MotorRange, RunState
 from pepper_sim.files.atomic_io import write_json, write_text
@@ -26,6 +26,13 @@ SUMMARY_FILE = "summary.md"
 PLOTS = {"learning_curves": "plots/learning_curves.png", "accuracy_matrix": "plots/accuracy_matrix.png"}
 MILESTONES = (5, 10, 15, 20)  # the paper's S5, S10, S15, S20
 VIDEO_CAPTION = "the first demonstration (mirrored), the robot performing its reconstruction, and a new sample"
+PLOT_CAPTIONS = {
+    "learning_curves": "learning curves: per class, robustness at the three tolerances, the samples' diversity and "
+                       "the test loss after each demonstration presented (blue: while the class itself was taught, "
+                       "grey: while another one was)",
+    "accuracy_matrix": "accuracy matrix: medium robustness of each class (row) once each class (column) had finished "
+                       "(-: not taught yet)",
+}
 
 
 def row_at(curve: list[dict[str, Any]], label: str, k: int) -> dict[str, Any] | None:
@@ -73,7 +80,7 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
 def summary_table(classes: dict[str, dict[str, Any]]) -> str:
     """The per-class summary as a Markdown table (also what `teach` and `train` print)."""
     lines = ["| class | demos | target reached | S5 | S10 | S15 | S20 | robustness d / m / e | executed m | in reach m "
-             "| diversity | coverage (top share) | novelty (real) | class success | safety rate | forgetting |",
+             "| diversity | coverage (top share) | novelty (held-out) | class success | safety rate | forgetting |",
              "|---|---:|:---:|" + "---:|" * 13]
     for label, s in classes.items():
         r = s["robustness"]
@@ -86,6 +93,42 @@ def summary_table(classes: dict[str, dict[str, Any]]) -> str:
                      f"{s['novelty']:.1f} ({_one(s['novelty_real'])}) | {_two(s['class_success'])} | "
                      f"{_two(s['safety_rate'])} | {s['forgetting']:.2f} |")
     return "\n".join(lines)
+
+
+def column_legend(cfg: dict[str, Any]) -> dict[str, str]:
+    """What each column of the summary table means, for the run's settings (``cfg``: `RunConfig.to_dict`)."""
+    return {
+        "class": "the class, in the order it was taught",
+        "demos": "demonstrations presented until the class ended",
+        "target reached": f"whether the class's medium robustness reached the target ({cfg['target']:.2f}) before "
+                          "it ended (teach runs only)",
+        **dict.fromkeys((f"S{k}" for k in MILESTONES), "Sk: medium robustness after the class's k-th "
+                        "demonstration (- when it got fewer than k)"),
+        "robustness d / m / e": f"after the whole curriculum: the fraction of {cfg['n_samples']} class-conditioned "
+                                "samples whose 8 features (mean and SD of each planar angle) lie inside the judge's "
+                                "intervals at the difficult / medium / easy tolerance (each interval widened by "
+                                "0 / 15 / 25 % of its width on each side)",
+        "executed m": f"medium robustness of the first {cfg['n_executed']} samples replayed in MuJoCo through the "
+                      "safety layer, judged on the motion measured there",
+        "in reach m": "the same replays judged against intervals of the judge's demonstrations as Pepper can show "
+                      "them (retargeted and clamped): a miss here is the learner's, not the limit of the arm's reach",
+        "diversity": "mean pairwise distance among the samples over that among the judge's demonstrations "
+                     "(1 = as varied as the person, 0 = copies of one motion)",
+        "coverage (top share)": "how many distinct judge demonstrations are some sample's nearest; in brackets the "
+                                "share of the samples that the most frequent one takes",
+        "novelty (held-out)": "median distance in degrees from a sample to its nearest judge demonstration (copies "
+                              "score 0); in brackets the same for the held-out demonstrations, the yardstick",
+        "class success": "medium pass rate of the reconstructions of the held-out demonstrations",
+        "safety rate": "fraction of the replays that the safety layer passed unchanged and without self-collision",
+        "forgetting": "best minus final medium robustness of the class",
+    }
+
+
+def failed_classes(report: dict[str, Any]) -> list[str]:
+    """The classes that missed their target or ended below it (final medium robustness < the run's target)."""
+    target = report["config"]["target"]
+    return [label for label, s in report["summary"]["classes"].items()
+            if s["reached_target"] is False or s["robustness"]["medium"] < target]
 
 
 def _medium(levels: dict[str, float] | None) -> float | None:
@@ -103,6 +146,7 @@ def _two(value: float | None) -> str:
 def summary_markdown(report: dict[str, Any]) -> str:
     """summary.md: settings, the table, the judge, motor commands, outputs."""
     cfg, s, motors = report["config"], report["summary"], report["motor_commands"]
+    legend = column_legend(cfg)
     source = cfg["data"] or "synthetic demonstrator"
     if cfg["protocol"] == "train":
         rule = "Every training demonstration is presented, class after class, in an order shuffled by the seed."
@@ -123,15 +167,9 @@ def summary_markdown(report: dict[str, Any]) -> str:
         f"Demonstrations in all: {s['demos_total']}; every class reached the target: "
         f"{'-' if s['all_reached'] is None else 'yes' if s['all_reached'] else 'no'}.",
         "",
-        f"Robustness: {cfg['n_samples']} class-conditioned samples per class judged as commands; S5..S20: medium "
-        f"robustness after the k-th demonstration of the class; executed: the first {cfg['n_executed']} replayed in "
-        "MuJoCo through the safety layer and judged on the measured motion (in reach: against intervals of the "
-        "judge's demonstrations clipped to the angles Pepper can show); safety rate: fraction of those the safety "
-        "layer passed unchanged and without self-collision; class success: reconstructions of the held-out "
-        "demonstrations (medium); coverage: distinct demonstrations of the judge that are some sample's nearest "
-        "(top share: the most any one takes); novelty: median distance in degrees from a sample to its nearest "
-        "demonstration (copies score 0; in brackets the held-out demonstrations' own); the other columns are after "
-        "the whole curriculum; forgetting: best minus final medium robustness.",
+        "What the columns mean (\"-\": not measured in this run):",
+        "",
+        *(f"- **{', '.join(columns)}**: {meaning}" for columns, meaning in legend_groups(list(legend), legend)),
         "",
         f"Judge: {report['judge']['source']}.",
         "",
@@ -197,17 +235,24 @@ def write_outputs(run_dir: Path, report: dict[str, Any]) -> None:
 
 
 def report_page(report: dict[str, Any], run_dir: Path) -> ReportPage:
-    """What ``report.html`` shows of a run: summary, hints of the last evaluation, plots, videos."""
+    """What ``report.html`` shows of a run: summary with its legend, the hints of the classes that failed (from the
+    last evaluation), plots, videos."""
     last = report["curve"][-1] if report["curve"] else {}
-    hints = [h for h in (last.get("hint") or {}).values() if h]
     cfg = report["config"]
+    failed = failed_classes(report)
+    hints = [h for label, h in (last.get("hint") or {}).items() if h and label in failed]
+    target = f"medium robustness >= {cfg['target']:.2f}"
+    note = (f"Why these classes are below their target ({target}), from the last evaluation:" if failed else
+            f"Every class ended at its target ({target}): no failure to explain.")
     return ReportPage(
         title=f"{cfg['protocol'].capitalize()} run {run_dir.name}: {cfg['strategy']}, seed {cfg['seed']}",
         notes=f"{report['summary']['demos_total']} demonstrations; judge: {report['judge']['source']}. "
-              "See summary.md for what each column means.",
+              "Hover a column's header or read the legend under the table for what it means; columns with no "
+              "value in this run are left out.",
         tables=[("Summary per class", report["summary"]["table"])],
-        images=[(name.replace("_", " "), rel) for name, rel in report["plots"].items()],
+        legend=column_legend(cfg),
+        images=[(PLOT_CAPTIONS.get(name, name.replace("_", " ")), rel) for name, rel in report["plots"].items()],
         videos=[(f"{label}: {VIDEO_CAPTION}", v["path"]) for label, v in report["videos"].items()],
-        hints=hints,
+        hints=hints, hints_note=note,
         settings={"run": report["config"], "learner": report["learner"]},
     )

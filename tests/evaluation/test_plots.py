@@ -7,6 +7,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from evaluation.errors import EvaluationError
 from evaluation.features import sequence_features
@@ -39,18 +40,39 @@ def test_learning_curves_draw_each_class_and_level() -> None:
     rows = _rows()
     fig = learning_curves_figure(rows, title="naive")
     axes = fig.axes
-    assert len(axes) == 4  # 2 classes x (robustness, test loss)
-    top_wave, top_fly, loss_wave = axes[0], axes[1], axes[2]
-    assert [ln.get_label() for ln in top_wave.get_lines()] == ["difficult", "medium", "easy", "diversity"]
+    assert len(axes) == 6  # 2 classes x (robustness, diversity, test loss)
+    top_wave, top_fly, div_wave, div_fly, loss_wave = axes[:5]
+    assert [ln.get_label() for ln in top_wave.get_lines()] == ["difficult", "medium", "easy"]
     np.testing.assert_allclose(top_wave.get_lines()[1].get_ydata(), [0.12 * s for s in range(1, 7)])
     fly_medium = np.asarray(top_fly.get_lines()[1].get_ydata(), dtype=float)
     assert np.isnan(fly_medium[:3]).all() and np.allclose(fly_medium[3:], [0.2, 0.4, 0.6])
+    np.testing.assert_allclose(div_fly.get_lines()[0].get_ydata()[3:], 0.8)
     np.testing.assert_allclose(loss_wave.get_lines()[0].get_ydata(), [1.0 / s for s in range(1, 7)])
     assert top_wave.get_title() == "wave" and top_fly.get_title() == "fly"
+    assert top_wave.get_ylim() == (0.0, 1.05) and div_wave.get_ylim() == div_fly.get_ylim()  # its own axis
     assert fig.get_suptitle() == "naive"
-    legend = [t.get_text() for t in top_fly.get_legend().get_texts()]
-    assert legend == ["difficult", "medium", "easy", "diversity", "this class taught", "another class taught"]
+    # one legend for the figure, outside every axes, so that it hides no curve
+    assert all(ax.get_legend() is None for ax in axes) and len(fig.legends) == 1
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert legend == ["difficult", "medium", "easy", "diversity (1 = as varied as the demonstrations)", "test loss",
+                      "this class taught", "another class taught"]
     assert learning_curves_figure(rows).get_suptitle().startswith("Learning curves")
+
+
+def test_the_legend_and_the_diversity_axis_leave_every_curve_visible() -> None:
+    rows = _rows()
+    for row in rows:
+        row["diversity"] = dict.fromkeys(row["robustness"], 1.32)  # above the robustness axis' 1.05
+    fig = learning_curves_figure(rows)
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    legend = fig.legends[0].get_window_extent(renderer)
+    assert not any(legend.overlaps(ax.get_window_extent(renderer)) for ax in fig.axes)
+    robustness, diversity = fig.axes[:2], fig.axes[2:4]  # rows: robustness, diversity, test loss
+    assert all(ax.get_ylim()[1] >= 1.32 for ax in diversity) and all(ax.get_ylim()[1] == 1.05 for ax in robustness)
+    # the shading of the steps another class was taught is visibly darker than white
+    shades = {tuple(p.get_facecolor()[:3]) for ax in fig.axes for p in ax.patches}
+    assert min(sum(c) / 3 for c in shades) < 0.9
 
 
 def test_learning_curve_file_is_a_png(tmp_path: Path) -> None:

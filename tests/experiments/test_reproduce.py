@@ -54,6 +54,11 @@ def test_the_report_page_shows_table_i_and_every_figure(reproduced: Path, tmp_pa
     state = check_report_page(reproduced / "report.html", tmp_path / "page.png",
                               images=["fig4.png", "fig5.png", "fig6.png", "tradeoff.png"])
     assert state["tables"] == [1 + 3 * 2 + 1]  # header, 3 metrics x 2 batch sizes, the paper's code
+    # every claim of the paper is listed with its verdict, as in paper_comparison.md
+    text = (reproduced / "paper_comparison.md").read_text()
+    verdicts = ("holds: ", "better than the paper: ", "differs: ")
+    assert state["hints"] and all(h.startswith(verdicts) for h in state["hints"])
+    assert all(f"- {h}" in text for h in state["hints"])
 
 
 def test_shared_trials_run_once(reproduced: Path) -> None:

@@ -59,7 +59,7 @@ def _verdicts(tmp_path: Path, experiments: dict[str, Any]) -> list[str]:
     stay = write_paper_comparison(tmp_path / "cmp.md", _summary(experiments))
     text = (tmp_path / "cmp.md").read_text()
     assert all(f"- {line}" in text for line in stay)  # the differences that stay, as returned
-    return [line for line in text.splitlines() if line.startswith(("- holds", "- differs"))]
+    return [line for line in text.splitlines() if line.startswith(("- holds", "- better than the paper", "- differs"))]
 
 
 def test_table1_verdicts_follow_the_numbers(tmp_path: Path) -> None:
@@ -83,6 +83,25 @@ def test_fig5_reach_claims(tmp_path: Path) -> None:
     lines = _verdicts(tmp_path, {"fig5": fig5})
     assert lines[0].startswith("- holds: the paper says dance needs about 12") and "after 12" in lines[0]
     assert lines[1].startswith("- holds: the paper says fly needs all 20")  # fly never gets there, dance does
+
+
+def test_fewer_demonstrations_or_more_robustness_than_the_paper_is_better_not_equal(tmp_path: Path) -> None:
+    fast = [min(1.0, k / 4) for k in range(1, 21)]  # easy 1.0 from the 4th demonstration: the paper needs about 12
+    fig5 = {"axis": "classes", "values": {"dance": _single(fast)}}
+    fly = _single([min(1.0, k / 6) for k in range(1, 21)])  # the hardest class still, after 6 instead of 20
+    fly["classes"] = {"fly": fly["classes"]["dance"]}
+    fig5["values"]["fly"] = fly
+    table1 = {"axis": "train.batch_size", "values": {"1": _single([1.0] * 20), "5": _single([0.0] * 20)}}
+    lines = _verdicts(tmp_path, {"fig5": fig5, "table1": table1})
+    assert lines[1].startswith("- better than the paper: the paper says batch 1 reaches robustness 0.78")
+    assert lines[2].startswith("- better than the paper: the paper says dance needs about 12") and "after 4" in lines[2]
+    assert lines[3].startswith("- better than the paper: the paper says fly needs all 20") and "after 6" in lines[3]
+    text = (tmp_path / "cmp.md").read_text()
+    assert "## Where ours is better than the paper\n\n- Paper: batch 1 reaches robustness 0.78" in text
+    assert "## Differences that stay\n\n- Every checked claim holds or ours is better." in text
+    fig5["values"]["fly"] = _single([min(1.0, k / 2) for k in range(1, 21)])  # fly no longer the hardest: differs
+    fig5["values"]["fly"]["classes"] = {"fly": fig5["values"]["fly"]["classes"]["dance"]}
+    assert _verdicts(tmp_path, {"fig5": fig5})[1].startswith("- differs: the paper says fly needs all 20")
 
 
 def test_naive_forgetting_and_replay_claims(tmp_path: Path) -> None:

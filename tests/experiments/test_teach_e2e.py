@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from experiments.cli import main
+from experiments.run.outputs import failed_classes
 from experiments.run.session import REHEARSAL_BUDGET, SLACK
 from pepper_sim.robot.joints import ARM_JOINTS, limit_arrays
 
@@ -245,6 +246,17 @@ def test_the_report_page_loads_every_table_image_and_video_in_a_browser(runs, tm
                               images=["plots/accuracy_matrix.png", "plots/learning_curves.png"],
                               videos=[f"videos/{c}.mp4" for c in CLASSES])
     assert state["tables"] == [1 + len(CLASSES)]  # header + one row per class
+    # the page explains itself (check_report_page: a tooltip and a legend entry per column, no empty column, the
+    # table inside its section); "real" is no word for the synthetic demonstrator's held-out demonstrations
+    headers = [h["text"] for h in state["headers"][0]]
+    assert "S20" not in headers and not any("real" in h for h in headers)  # 3 demos at most: S10-S20 are empty
+    # hints only for the classes that ended below their target, each of those with a hint in the last row
+    report = _report(runs["full"])
+    failed = failed_classes(report)
+    hinted = {label for label, hint in report["curve"][-1]["hint"].items() if hint and label in failed}
+    assert {hint.split(":")[0] for hint in state["hints"]} == hinted
+    assert set(failed) == {c for c, s in report["summary"]["classes"].items()
+                           if not s["reached_target"] or s["robustness"]["medium"] < report["config"]["target"]}
     shot = iio.imread(tmp_path / "report.png")
     assert shot.shape[1] == 1200 and shot.shape[0] > 900 and shot.std() > 10
 

@@ -24,9 +24,22 @@ FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--autoplay-policy=no-user-gesture-required", "--remote-debugging-address=127.0.0.1",
          "--remote-debugging-port=0")
-# Evaluated in the page: the state of every table, image and video.
+# Cells that hold no value (as the report page writes them).
+EMPTY_CELLS = ("", "-", "n/a")
+# Evaluated in the page: the state of every table (rows, headers with their tooltips, columns without any value,
+# width against its section), the legend's terms, the hints, every image and video, and whether the page is wider
+# than the window.
 _CHECK = """JSON.stringify({
   tables: [...document.querySelectorAll('table')].map(t => t.rows.length),
+  headers: [...document.querySelectorAll('table')].map(t => [...t.tHead.rows[0].cells].map(
+    c => ({text: c.textContent, title: c.getAttribute('title')}))),
+  empty_columns: [...document.querySelectorAll('table')].map(t => [...t.tHead.rows[0].cells].map((c, j) => j).filter(
+    j => j > 0 && [...t.tBodies[0].rows].every(r => EMPTY.includes(r.cells[j].textContent.trim())))),
+  overflow: [...document.querySelectorAll('table')].map(t => t.getBoundingClientRect().width
+    - t.parentElement.getBoundingClientRect().width),
+  legend: [...document.querySelectorAll('dl.legend dt')].map(d => d.textContent),
+  hints: [...document.querySelectorAll('ul.hints li')].map(li => li.textContent),
+  page_overflow: document.documentElement.scrollWidth - document.documentElement.clientWidth,
   images: [...document.images].map(i => ({src: i.getAttribute('src'), ok: i.complete && i.naturalWidth > 0})),
   videos: [...document.querySelectorAll('video')].map(v => ({src: v.getAttribute('src'), ready: v.readyState,
                                                               error: v.error ? v.error.code : null,
@@ -92,10 +105,11 @@ def inspect_page(page: Path, screenshot: Path, width: int = 1200, settle_s: floa
             tab.call("Page.navigate", url=page.resolve().as_uri())
             tab.wait_for("Page.loadEventFired", timeout=30)
             deadline = time.monotonic() + settle_s
-            state = tab.evaluate(_CHECK)
+            check = _CHECK.replace("EMPTY", json.dumps(EMPTY_CELLS))
+            state = tab.evaluate(check)
             while any(v["ready"] < 2 and v["error"] is None for v in state["videos"]) and time.monotonic() < deadline:
                 time.sleep(0.2)
-                state = tab.evaluate(_CHECK)
+                state = tab.evaluate(check)
             tab.call("Emulation.setDeviceMetricsOverride", width=width, height=min(int(state["height"]), 8000),
                      deviceScaleFactor=1, mobile=False)
             shot = tab.call("Page.captureScreenshot", format="png")
@@ -113,7 +127,9 @@ def inspect_page(page: Path, screenshot: Path, width: int = 1200, settle_s: floa
 
 
 def check_report_page(page: Path, screenshot: Path, images: list[str], videos: list[str] = ()) -> dict[str, Any]:
-    """Open a run's report.html: every table, image and video must load, with no console error.
+    """Open a run's report.html: every table, image and video must load, with no console error, and the page
+    must explain itself: every column header has a tooltip and a legend entry, no column is empty in every row,
+    and no table is wider than its section (nor the page than the window).
 
     In CI (``CI=true``) a missing Chromium fails; elsewhere the calling test is skipped.
     """
@@ -126,6 +142,13 @@ def check_report_page(page: Path, screenshot: Path, images: list[str], videos: l
     state = inspect_page(page, screenshot)
     assert state["console_errors"] == []
     assert state["tables"] and all(rows >= 2 for rows in state["tables"])
+    explained = {term for entry in state["legend"] for term in entry.split(", ")}
+    for headers in state["headers"]:
+        assert all(h["title"] for h in headers), [h["text"] for h in headers if not h["title"]]
+        assert {h["text"] for h in headers} <= explained, {h["text"] for h in headers} - explained
+    assert state["empty_columns"] == [[] for _ in state["tables"]], state["empty_columns"]
+    assert all(excess <= 0.5 for excess in state["overflow"]), state["overflow"]
+    assert state["page_overflow"] <= 0, state["page_overflow"]
     assert sorted(i["src"] for i in state["images"]) == sorted(images)
     assert all(i["ok"] for i in state["images"]), state["images"]
     assert sorted(v["src"] for v in state["videos"]) == sorted(videos)
