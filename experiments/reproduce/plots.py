@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from evaluation.intervals import LEVELS
+from evaluation.plots import LEVEL_COLORS
 from pepper_sim.files.atomic_io import atomic_write
 
 # The report page's caption of each figure file.
@@ -44,9 +45,9 @@ def plot_fig5(path: Path, fig5: dict[str, Any]) -> Path:
     for j, label in enumerate(labels):
         curve = fig5["values"][label]["classes"][label]["curve"]
         for lv in LEVELS:
-            _band(axes[0, j], curve["x"], curve["robustness"][lv], label=lv)
+            _band(axes[0, j], curve["x"], curve["robustness"][lv], label=lv, color=LEVEL_COLORS[lv])
         _style(axes[0, j], label, "demonstrations", "robustness", ylim=(0, 1.02))
-        _band(axes[1, j], curve["x"], curve["test_loss"], label="test loss")
+        _band(axes[1, j], curve["x"], curve["test_loss"], label="test loss", color="tab:blue")
         _style(axes[1, j], "", "demonstrations", "test loss")
     return _save(fig, path, legend=_figure_legend(fig, axes))
 
@@ -102,10 +103,10 @@ def _pyplot() -> Any:
     return plt
 
 
-def _band(ax: Any, x: list[int], series: dict[str, list[float | None]], label: str) -> None:
+def _band(ax: Any, x: list[int], series: dict[str, list[float | None]], label: str, color: str | None = None) -> None:
     mean = np.array([np.nan if v is None else v for v in series["mean"]], dtype=float)
     std = np.array([np.nan if v is None else v for v in series["std"]], dtype=float)
-    (line,) = ax.plot(x, mean, marker=".", label=label)
+    (line,) = ax.plot(x, mean, marker=".", label=label, color=color)
     ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2, linewidth=0)
 
 

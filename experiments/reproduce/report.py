@@ -117,7 +117,7 @@ def table1_legend(level: str) -> dict[str, str]:
         "Metric": "class success: the medium pass rate of the reconstructions of the 10 test demonstrations; "
                   f"robustness: the pass rate of 100 class-conditioned samples at the {level} tolerance; diversity: "
                   "the samples' mean pairwise distance over that of the training demonstrations (1 = as varied)",
-        **dict.fromkeys((f"S{k}" for k in MILESTONES), "Sk: after the k-th dance demonstration, mean ± SD over the "
+        **dict.fromkeys((f"S{k}" for k in MILESTONES), "Sk = after the k-th dance demonstration: mean ± SD over the "
                         "seeds, the paper's value in brackets (n/a: the run gave fewer than k)"),
     }
 

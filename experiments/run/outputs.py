@@ -102,7 +102,7 @@ def column_legend(cfg: dict[str, Any]) -> dict[str, str]:
         "demos": "demonstrations presented until the class ended",
         "target reached": f"whether the class's medium robustness reached the target ({cfg['target']:.2f}) before "
                           "it ended (teach runs only)",
-        **dict.fromkeys((f"S{k}" for k in MILESTONES), "Sk: medium robustness after the class's k-th "
+        **dict.fromkeys((f"S{k}" for k in MILESTONES), "Sk = medium robustness after the class's k-th "
                         "demonstration (- when it got fewer than k)"),
         "robustness d / m / e": f"after the whole curriculum: the fraction of {cfg['n_samples']} class-conditioned "
                                 "samples whose 8 features (mean and SD of each planar angle) lie inside the judge's "
