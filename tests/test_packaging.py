@@ -15,7 +15,7 @@ from pepper_sim.files.shared_data import MODELS_DIR, SHARED_ENV, shared_root
 from pepper_sim.robot.joints import robot_path, scene_path, urdf_path
 
 REPO = Path(__file__).resolve().parents[1]
-TOP_LEVEL = ("pepper_sim", "vae", "evaluation", "experiments")
+TOP_LEVEL = ("validation", "pepper_sim", "vae", "evaluation", "experiments")
 
 
 def test_the_robot_files_are_found_inside_the_package() -> None:

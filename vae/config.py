@@ -1,4 +1,4 @@
-"""Configuration dataclasses of the learner, validated on construction (`vae.validation`), and `resolve`.
+"""Configuration dataclasses of the learner, validated on construction (`validation`), and `resolve`.
 
 Defaults are the paper's final choice (1 layer, 4 heads, Adam, batch size 1, latent 12 class-specific /
 16 multi-class, 10 repetitions multi-class) except where a note says "Deviation". The values the paper does
@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 from typing import Any, ClassVar
 
 from vae.errors import ConfigError
-from vae.validation import Validated, boolean, checked, choice, integer, number, numbers, optional
+from validation import Validated, boolean, checked, choice, integer, number, numbers, optional
 
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
@@ -30,6 +30,7 @@ class ModelConfig(Validated):
     The sizes' upper bounds are far above any useful setting, low enough that a typo cannot exhaust memory.
     """
 
+    error = ConfigError
     retired: ClassVar[dict[str, Any]] = {"memory_tokens": 1, "pooling": "tokens", "encoder_conditioned": False}
     introduced: ClassVar[dict[str, Any]] = {"phase_spread": 1.0}
 
@@ -90,6 +91,7 @@ class ModelConfig(Validated):
 class TrainConfig(Validated):
     """The online optimisation: what one presented batch of demonstrations does to the weights."""
 
+    error = ConfigError
     retired: ClassVar[dict[str, Any]] = {"free_bits": 0.0}
 
     # Optimiser: adam (paper), sgd or adabelief (pytorch_optimizer.AdaBelief).
@@ -138,6 +140,7 @@ class TrainConfig(Validated):
 class StrategyConfig(Validated):
     """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
 
+    error = ConfigError
     introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0}
 
     # Replayed samples per old class for each new demonstration in an update's batch.

@@ -36,7 +36,7 @@ from experiments.errors import ExperimentError
 from experiments.run.config import labels_rule
 from pepper_sim.files.shared_data import icdl2022_dir
 from vae.config import STRATEGIES, resolve
-from vae.validation import Rule, Validated, checked, choice, integer, optional
+from validation import Rule, Validated, checked, choice, integer, optional
 
 # Spec sections are the learner YAML's (`experiments.config_io.SECTIONS`); `strategy` names the strategy itself.
 TOP_KEYS = ("strategy", "classes", "demos")

@@ -30,7 +30,7 @@ from experiments.grid.run import run_trials
 from experiments.grid.spec import SECTIONS, GridSpec, Trial, read_yaml_mapping
 from experiments.run.outputs import MILESTONES
 from pepper_sim.files.atomic_io import write_json
-from vae.validation import REQUIRED, Rule, Validated, checked, choice, integer, optional
+from validation import REQUIRED, Rule, Validated, checked, choice, integer, optional
 
 EXPERIMENTS = ("table1", "fig4_optimizer", "fig4_latent", "fig5", "fig6")
 DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "configs" / "reproduce.yaml"

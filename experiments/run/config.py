@@ -11,7 +11,7 @@ from experiments.errors import ExperimentError
 from pepper_sim.files.labels import LABEL_RULE, is_label
 from pepper_sim.retarget.methods import METHODS as RETARGET_METHODS
 from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, ConfigError
-from vae.validation import Rule, Validated, boolean, checked, choice, integer, number, optional
+from validation import Rule, Validated, boolean, checked, choice, integer, number, optional
 
 PROTOCOLS = ("teach", "train")
 # Tags that keep the seeds of the different random streams of a run apart.

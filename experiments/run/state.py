@@ -28,7 +28,7 @@ from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
 from pepper_sim.files.atomic_io import sweep_temporaries, write_json
 from pepper_sim.files.bounded_read import read_bounded_text
-from vae.validation import Rule, Validated, checked, integer
+from validation import Rule, Validated, checked, integer
 
 log = logging.getLogger(__name__)
 CONFIG_FILE = "run_config.json"

@@ -54,12 +54,12 @@ from functools import cached_property, lru_cache
 import mujoco
 import numpy as np
 
-from pepper_sim.robot.joints import ARM_JOINTS, home_vector, limit_arrays, robot_path
+from pepper_sim.robot.joints import ARM_JOINTS, SAFETY_MARGIN_RAD, home_vector, limit_arrays, robot_path
 
 PHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0)  # upper-arm leans towards the viewer
 CHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0)  # forearm leans
 KEEP = 6  # candidates per 2D arm and frame that enter the Viterbi pass
-MARGIN_RAD = 0.004  # kept clear of every joint limit (twice the safety layer's margin)
+MARGIN_RAD = 2 * SAFETY_MARGIN_RAD  # kept clear of every joint limit, so the safety layer clamps nothing
 CLEARANCE_M = 0.01  # distance kept between the arm's collision geoms and the body's
 VELOCITY_FRACTION = 0.6  # planned steps stay below this share of each velocity limit: the servos lag
 # near full speed (the passive damping eats the effort), so faster plans are not tracked within 3 deg

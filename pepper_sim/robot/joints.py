@@ -47,6 +47,9 @@ SITE_LINKS: dict[str, str] = {
 # Pepper's forehead camera: the link carrying it (ours; SoftBank's URDF calls it CameraTop_frame).
 CAMERA_LINKS: dict[str, str] = {"CameraTop": "CameraTop", "CameraTop_frame": "CameraTop"}
 VELOCITY_NUMERIC = "velocity_limit_"
+# rad the safety layer keeps clear of each position limit by clamping (about 0.11 deg); the 3D retargeting plans
+# twice as far inside, so nothing it sends is clamped.
+SAFETY_MARGIN_RAD = 0.002
 
 
 def urdf_path() -> Path:

@@ -39,55 +39,49 @@ see the README's servo table for the figures. The misses are the shoulder rolls 
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
+
+from pepper_sim.errors import PepperSimError
+from validation import NON_NEGATIVE, POSITIVE, REQUIRED, Rule, Validated, boolean, checked
 
 
 @dataclass(frozen=True)
-class ServoGains:
+class ServoGains(Validated):
     """Servo and joint-dynamics parameters of one size class (revolute units; N and m for prismatic)."""
 
-    kp: float  # position gain, N m / rad
-    kv: float  # velocity gain of the actuator, N m s / rad
-    armature: float  # reflected rotor inertia added to the joint, kg m^2
-    damping: float  # passive joint viscous damping, N m s / rad
+    error = PepperSimError
 
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"ServoGains: field '{f.name}' must be a finite number >= 0, got {value!r}")
-        if self.kp <= 0:
-            raise ValueError(f"ServoGains: field 'kp' must be > 0, got {self.kp!r}")
+    kp: float = checked(REQUIRED, POSITIVE)  # position gain, N m / rad
+    kv: float = checked(REQUIRED, NON_NEGATIVE)  # velocity gain of the actuator, N m s / rad
+    armature: float = checked(REQUIRED, NON_NEGATIVE)  # reflected rotor inertia added to the joint, kg m^2
+    damping: float = checked(REQUIRED, NON_NEGATIVE)  # passive joint viscous damping, N m s / rad
+
+
+_GAINS = Rule(lambda v: isinstance(v, ServoGains), "must be a ServoGains")
 
 
 @dataclass(frozen=True)
-class ServoTuning:
+class ServoTuning(Validated):
     """Gains of the three size classes and the effort thresholds that assign a joint to a class."""
 
-    # ShoulderPitch, ElbowYaw, HeadYaw (5.428 N m, 7.34 rad/s): they carry the whole arm or head.
-    large: ServoGains = field(default_factory=lambda: ServoGains(kp=60.0, kv=3.3, armature=0.025, damping=0.74))
-    # ShoulderRoll, ElbowRoll, HeadPitch (2.666 N m, 9.23 rad/s).
-    medium: ServoGains = field(default_factory=lambda: ServoGains(kp=80.0, kv=4.0, armature=0.025, damping=0.29))
-    # WristYaw (0.2014 N m, 17.4 rad/s): only the hand's small inertia about the forearm axis.
-    small: ServoGains = field(default_factory=lambda: ServoGains(kp=10.0, kv=0.35, armature=0.003, damping=0.0116))
-    large_min_effort: float = 4.0  # joints with effort >= this (N m) are "large"
-    medium_min_effort: float = 1.0  # joints with effort >= this (N m) and below large are "medium"
-    gravity_compensation: bool = True  # motors also carry the links' weight, within their effort (a simulator choice)
+    error = PepperSimError
 
-    def __post_init__(self) -> None:
-        for name in ("large", "medium", "small"):
-            if not isinstance(getattr(self, name), ServoGains):
-                raise ValueError(f"ServoTuning: field '{name}' must be a ServoGains, got {getattr(self, name)!r}")
-        if not isinstance(self.gravity_compensation, bool):
-            raise ValueError(
-                f"ServoTuning: field 'gravity_compensation' must be a bool, got {self.gravity_compensation!r}"
-            )
-        if not (0 < self.medium_min_effort < self.large_min_effort < math.inf):
-            raise ValueError(
-                f"ServoTuning: fields 'medium_min_effort' < 'large_min_effort' must be positive and finite, got "
-                f"{self.medium_min_effort!r}, {self.large_min_effort!r}"
-            )
+    # ShoulderPitch, ElbowYaw, HeadYaw (5.428 N m, 7.34 rad/s): they carry the whole arm or head.
+    large: ServoGains = checked(None, _GAINS, factory=lambda: ServoGains(kp=60.0, kv=3.3, armature=0.025, damping=0.74))
+    # ShoulderRoll, ElbowRoll, HeadPitch (2.666 N m, 9.23 rad/s).
+    medium: ServoGains = checked(None, _GAINS, factory=lambda: ServoGains(kp=80.0, kv=4.0, armature=0.025,
+                                                                           damping=0.29))
+    # WristYaw (0.2014 N m, 17.4 rad/s): only the hand's small inertia about the forearm axis.
+    small: ServoGains = checked(None, _GAINS, factory=lambda: ServoGains(kp=10.0, kv=0.35, armature=0.003,
+                                                                          damping=0.0116))
+    large_min_effort: float = checked(4.0, POSITIVE)  # joints with effort >= this (N m) are "large"
+    medium_min_effort: float = checked(1.0, POSITIVE)  # joints with effort >= this (N m) and below large are "medium"
+    # Motors also carry the links' weight, within their effort (a simulator choice).
+    gravity_compensation: bool = checked(True, boolean())
+
+    def check(self) -> None:
+        self.require(self.medium_min_effort < self.large_min_effort, "medium_min_effort",
+                     f"must be below large_min_effort={self.large_min_effort!r}")
 
     def size_class(self, effort: float) -> str:
         """The class name ("large", "medium" or "small") of a joint with this URDF effort."""

@@ -20,11 +20,13 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from pepper_sim.errors import PepperSimError
-from pepper_sim.robot.joints import ARM_JOINTS, read_urdf_limits, urdf_path
+from pepper_sim.robot.joints import ARM_JOINTS, SAFETY_MARGIN_RAD, read_urdf_limits, urdf_path
+from validation import NON_NEGATIVE, REQUIRED, Rule, Validated, checked
 
 FORCE_SATURATION = 0.999  # peak force / effort at or above this counts as an actuator at its limit
 
@@ -35,33 +37,44 @@ def clip(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     return np.minimum(np.maximum(x, low), high)
 
 
+def _values(positive: bool) -> Rule:
+    """A list or 1-D array of finite numbers (each > 0 if ``positive``), stored as a float64 array."""
+    def test(v: Any) -> bool:
+        try:
+            a = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            return False
+        return a.ndim == 1 and bool(np.isfinite(a).all()) and not (positive and np.any(a <= 0))
+    return Rule(test, f"must be a list of finite numbers{' > 0' if positive else ''}",
+                lambda v: np.asarray(v, dtype=np.float64))
+
+
+_NAMES = Rule(lambda v: isinstance(v, tuple | list) and len(v) > 0 and all(isinstance(n, str) for n in v),
+              "must be a non-empty list of joint names", tuple)
+
+
 @dataclass(frozen=True)
-class SafetyLimits:
+class SafetyLimits(Validated):
     """Per-joint limits the filter enforces (arrays in ``joints`` order)."""
 
-    joints: tuple[str, ...]  # joint names, the column order of every command
-    lower: np.ndarray  # rad, lower position limit (URDF)
-    upper: np.ndarray  # rad, upper position limit (URDF)
-    velocity: np.ndarray  # rad/s, velocity limit (URDF)
-    effort: np.ndarray  # N m, effort limit (URDF; the actuators' forcerange)
-    margin: float = 0.002  # rad kept clear of each limit by clamping (about 0.11 deg)
+    error = PepperSimError
 
-    def __post_init__(self) -> None:
+    joints: tuple[str, ...] = checked(REQUIRED, _NAMES)  # joint names, the column order of every command
+    lower: np.ndarray = checked(REQUIRED, _values(positive=False))  # rad, lower position limit (URDF)
+    upper: np.ndarray = checked(REQUIRED, _values(positive=False))  # rad, upper position limit (URDF)
+    velocity: np.ndarray = checked(REQUIRED, _values(positive=True))  # rad/s, velocity limit (URDF)
+    effort: np.ndarray = checked(REQUIRED, _values(positive=True))  # N m, effort limit (URDF; actuator forcerange)
+    margin: float = checked(SAFETY_MARGIN_RAD, NON_NEGATIVE)  # rad kept clear of each position limit by clamping
+
+    def check(self) -> None:
         n = len(self.joints)
         for name in ("lower", "upper", "velocity", "effort"):
-            value = np.asarray(getattr(self, name), dtype=np.float64)
-            if value.shape != (n,) or not np.isfinite(value).all():
-                raise PepperSimError(f"SafetyLimits: field '{name}' must be {n} finite values, got {value}")
-            object.__setattr__(self, name, value)
-        if np.any(self.upper - self.lower <= 2 * self.margin):
-            j = int(np.argmax(self.upper - self.lower <= 2 * self.margin))
-            raise PepperSimError(f"SafetyLimits: field 'lower'/'upper': range of {self.joints[j]} "
-                                 f"[{self.lower[j]}, {self.upper[j]}] is narrower than 2 * margin")
-        for name in ("velocity", "effort"):
-            if np.any(getattr(self, name) <= 0):
-                raise PepperSimError(f"SafetyLimits: field '{name}' must be positive, got {getattr(self, name)}")
-        if not (np.isfinite(self.margin) and self.margin >= 0):
-            raise PepperSimError(f"SafetyLimits: field 'margin' must be >= 0, got {self.margin}")
+            self.require(getattr(self, name).shape == (n,), name, f"must hold {n} values, one per joint")
+        narrow = self.upper - self.lower <= 2 * self.margin
+        if narrow.any():
+            j = int(np.argmax(narrow))
+            self.require(False, "upper", f"the range of {self.joints[j]}, [{self.lower[j]}, {self.upper[j]}], is "
+                                         f"narrower than 2 * margin")
 
     @cached_property
     def low(self) -> np.ndarray:
@@ -75,7 +88,7 @@ class SafetyLimits:
 
     @classmethod
     def from_urdf(cls, path: str | Path | None = None, joints: tuple[str, ...] = ARM_JOINTS,
-                  margin: float = 0.002) -> SafetyLimits:
+                  margin: float = SAFETY_MARGIN_RAD) -> SafetyLimits:
         """Range, velocity and effort of ``joints`` from a URDF's ``<limit>`` tags (default: ours)."""
         try:
             limits = read_urdf_limits(path)

@@ -23,10 +23,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pepper_sim.errors import SimulationError
+from pepper_sim.errors import PepperSimError, SimulationError
 from pepper_sim.retarget.frontal import joint_qpos_addresses, sites_to_planar
 from pepper_sim.robot.joints import ARM_JOINTS, SITES, scene_path
 from pepper_sim.sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
+from validation import NON_NEGATIVE, POSITIVE, Validated, checked, number
 
 HOME_KEY = "home"
 SITE_ORDER = (*SITES["L"], *SITES["R"])  # the order of `pepper_sim.retarget.frontal.sites_to_planar`
@@ -34,21 +35,17 @@ _FORCE_PREFIX, _CONTACT_PREFIX, _SITE_PREFIX = "safety/force/", "safety/contact/
 
 
 @dataclass(frozen=True)
-class LeadIn:
+class LeadIn(Validated):
     """How ``replay`` moves from the current pose to a trajectory's first frame."""
 
-    speed: float = 0.25  # fraction of each velocity limit moved at on average (the passive damping eats the
-    # effort near full speed)
-    min_s: float = 0.3  # s, shortest move (small moves too must start gently)
-    hold_s: float = 0.3  # s holding the first pose before frame 0, for the servos to settle
-    rate: float = 100.0  # frames per second of the lead-in (fine, so the ease stays smooth at the servos)
+    error = PepperSimError
 
-    def __post_init__(self) -> None:
-        checks = {"speed": 0 < self.speed <= 1, "min_s": self.min_s > 0, "hold_s": self.hold_s >= 0,
-                  "rate": self.rate > 0}
-        for name, ok in checks.items():
-            if not (ok and np.isfinite(getattr(self, name))):
-                raise ValueError(f"LeadIn: field '{name}' is out of range: {getattr(self, name)!r}")
+    # Fraction of each velocity limit moved at on average (the passive damping eats the effort near full speed).
+    speed: float = checked(0.25, number(0.0, 1.0, low_open=True))
+    min_s: float = checked(0.3, POSITIVE)  # s, shortest move (small moves too must start gently)
+    hold_s: float = checked(0.3, NON_NEGATIVE)  # s holding the first pose before frame 0, for the servos to settle
+    # Frames per second of the lead-in (fine, so the ease stays smooth at the servos).
+    rate: float = checked(100.0, POSITIVE)
 
 
 @dataclass(frozen=True)

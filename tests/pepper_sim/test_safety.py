@@ -85,7 +85,7 @@ def test_limits_validate_their_fields() -> None:
         SafetyLimits(("a",), [0.0], [1.0], [0.0], [1.0])
     with pytest.raises(PepperSimError, match="narrower"):
         SafetyLimits(("a",), [0.0], [0.001], [1.0], [1.0])
-    with pytest.raises(PepperSimError, match="'lower'"):
+    with pytest.raises(PepperSimError, match=r"^SafetyLimits\.lower: .* is invalid \(must hold 2 values"):
         SafetyLimits(("a", "b"), [0.0], [1.0], [1.0], [1.0])
     with pytest.raises(PepperSimError, match="not found"):
         SafetyLimits.from_urdf(joints=("NoSuchJoint",))

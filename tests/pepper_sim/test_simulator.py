@@ -236,7 +236,7 @@ def test_set_targets_by_name_then_step(sim: PepperSimulator) -> None:
 
 @pytest.mark.parametrize("field", ["speed", "min_s", "hold_s", "rate"])
 def test_lead_in_config_is_validated(field: str) -> None:
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(PepperSimError, match=rf"^LeadIn\.{field}: -1\.0 is invalid \(must be "):
         LeadIn(**{field: -1.0})
 
 

@@ -255,11 +255,11 @@ def test_servo_tuning_sets_the_classes_and_is_validated(tiny_urdf: Path):
     assert finger.gainprm[0] == 7.0 and finger.biasprm[1:3].tolist() == [-7.0, -0.5]
     assert model.dof_armature[model.joint("finger").dofadr[0]] == 0.003
     assert model.actuator("slide").gainprm[0] == tuning.large.kp  # effort 40 N m -> large
-    with pytest.raises(ValueError, match="field 'kp' must be > 0"):
+    with pytest.raises(PepperSimError, match=r"^ServoGains\.kp: 0\.0 is invalid \(must be a finite number in \(0"):
         ServoGains(kp=0.0, kv=1.0, armature=0.0, damping=0.0)
-    with pytest.raises(ValueError, match="field 'damping' must be a finite number >= 0"):
+    with pytest.raises(PepperSimError, match=r"^ServoGains\.damping: nan is invalid \(must be a finite number in \[0"):
         ServoGains(kp=1.0, kv=1.0, armature=0.0, damping=float("nan"))
-    with pytest.raises(ValueError, match="medium_min_effort"):
+    with pytest.raises(PepperSimError, match=r"ServoTuning\.medium_min_effort: 5\.0 is invalid \(must be below large_"):
         ServoTuning(medium_min_effort=5.0, large_min_effort=4.0)
 
 
@@ -276,7 +276,7 @@ def test_gravity_compensation_goes_through_the_motors(tiny_urdf: Path):
         [-model.actuator("spin").forcerange[1], model.actuator("spin").forcerange[1]])
     off = mujoco.MjModel.from_xml_string(_convert(tiny_urdf, tuning=ServoTuning(gravity_compensation=False)))
     assert not off.body_gravcomp.any() and not off.jnt_actgravcomp.any()
-    with pytest.raises(ValueError, match="gravity_compensation"):
+    with pytest.raises(PepperSimError, match=r"ServoTuning\.gravity_compensation: 1 is invalid"):
         ServoTuning(gravity_compensation=1)
 
 

@@ -1,12 +1,16 @@
-"""Declarative validation of configuration dataclasses, and their dict round trip.
+"""Declarative validation of settings dataclasses, and their dict round trip: the project's one mechanism.
 
-Each field carries its rule in its metadata; the rules run on construction, so an instance is always valid::
+A package of its own, below every other (it imports only the standard library), because both `pepper_sim` and
+`vae` validate their configs with it and neither may import the other. Each field carries its rule in its
+metadata; the rules run on construction, so an instance is always valid::
 
     from dataclasses import dataclass
-    from vae.validation import Validated, checked, choice, integer, number, optional
+    from validation import Validated, checked, choice, integer, number, optional
 
     @dataclass(frozen=True)
     class Settings(Validated):
+        error = MyPackageError                                           # the package's ValueError subclass
+
         size: int = checked(8, integer(1, 64))                          # an integer in 1..64
         rate: float = checked(1e-3, number(0.0, 1.0, low_open=True))    # a finite number in (0, 1]
         mode: str = checked("fast", choice("fast", "slow"))
@@ -16,16 +20,18 @@ Each field carries its rule in its metadata; the rules run on construction, so a
             self.require(self.size % 2 == 0, "size", "must be even")
 
 Rules: `integer(low=1, high=1_000_000)` (bools refused), `number(low, high, low_open=False, high_open=False)` (finite,
-int or float, bools refused), `numbers(count, low, high, ...)` (a list or tuple of that many; stored as a tuple of
-floats), `choice(*options)`, `boolean()`, `optional(rule)` (None or the rule), and `Rule(test, text, convert)` for
-anything else (``text`` says what ``test`` requires, "must be ..."; ``convert`` normalises an accepted value, e.g.
-``tuple``). A required field is ``checked(REQUIRED, rule)``; ``factory=`` gives a default factory instead. Fields
-with mutable annotations (``list``) trip ruff's RUF009: annotate them ``tuple`` and convert with ``tuple``.
+int or float, bools refused), `POSITIVE` and `NON_NEGATIVE` (finite numbers > 0, >= 0), `numbers(count, low, high,
+...)` (a list or tuple of that many; stored as a tuple of floats), `choice(*options)`, `boolean()`, `optional(rule)`
+(None or the rule), and `Rule(test, text, convert)` for anything else (``text`` says what ``test`` requires, "must
+be ..."; ``convert`` normalises an accepted value, e.g. ``tuple`` or an array). A required field is
+``checked(REQUIRED, rule)``; ``factory=`` gives a default factory instead. Fields with mutable annotations (``list``)
+trip ruff's RUF009: annotate them ``tuple`` and convert with ``tuple``.
 
 `Validated` (a mixin for dataclasses, frozen or not) provides:
 
-- construction errors ``Class.field: VALUE is invalid (RULE)`` of the class attribute ``error`` (default
-  `vae.errors.ConfigError`; override it with the package's own error);
+- construction errors ``Class.field: VALUE is invalid (RULE)`` of the class attribute ``error``, the package's own
+  `ValueError` subclass (`pepper_sim.errors.PepperSimError`, `vae.errors.ConfigError`, ...); a subclass that names
+  none is refused when it is defined;
 - ``to_dict()``: the fields as a JSON-ready dict (`dataclasses.asdict`);
 - ``from_dict(data, source)``: build from a mapping; errors are prefixed by ``source`` (a file, a section):
   ``SOURCE: Class.field: VALUE is invalid (RULE)``, ``SOURCE: unknown field Class.key (known: [...])``,
@@ -43,8 +49,6 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from typing import Any, ClassVar, Self
-
-from vae.errors import ConfigError
 
 REQUIRED = MISSING  # ``checked(REQUIRED, rule)``: the field has no default
 _RULE = "rule"  # the metadata key of a field's rule
@@ -94,6 +98,10 @@ def numbers(count: int, low: float, high: float, *, low_open: bool = False, high
                 f"must be {count} numbers in {interval}", lambda v: tuple(float(x) for x in v))
 
 
+POSITIVE = number(0.0, math.inf, low_open=True, high_open=True)  # a finite number > 0
+NON_NEGATIVE = number(0.0, math.inf, high_open=True)  # a finite number >= 0
+
+
 def choice(*options: Any) -> Rule:
     """One of ``options`` (of the same type: 1 is not True)."""
     return Rule(lambda v: any(v == o and type(v) is type(o) for o in options), f"must be one of {options}")
@@ -120,9 +128,15 @@ def checked(default: Any, rule: Rule, *, factory: Callable[[], Any] | None = Non
 class Validated:
     """Mixin of dataclasses whose fields are `checked`: validation on construction, ``to_dict``, ``from_dict``."""
 
-    error: ClassVar[type[Exception]] = ConfigError
+    error: ClassVar[type[ValueError]]
     retired: ClassVar[dict[str, Any]] = {}
     introduced: ClassVar[dict[str, Any]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        error = getattr(cls, "error", None)
+        if not (isinstance(error, type) and issubclass(error, ValueError)):
+            raise TypeError(f"{cls.__name__}: a Validated class names its package's ValueError subclass as `error`")
 
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
