@@ -6,6 +6,8 @@ import math
 
 import torch
 
+from vae.errors import VaeError
+
 
 def reconstruction(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, kind: str,
                    log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None,
@@ -28,10 +30,10 @@ def reconstruction(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, kin
         err = diff.abs()
     elif kind == "gaussian":
         if log_sigma is None:
-            raise ValueError("gaussian reconstruction needs log_sigma")
+            raise VaeError("gaussian reconstruction needs log_sigma")
         err = 0.5 * (diff / log_sigma.exp()).square() + log_sigma + 0.5 * math.log(2 * math.pi)
     else:
-        raise ValueError(f"unknown reconstruction loss {kind!r} (l1, mse, gaussian)")
+        raise VaeError(f"unknown reconstruction loss {kind!r} (l1, mse, gaussian)")
     w = mask.to(err.dtype)
     if weight is not None:
         w = w * weight[:, None]

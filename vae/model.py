@@ -15,6 +15,7 @@ import torch
 from torch import nn
 
 from vae.config import ModelConfig
+from vae.errors import VaeError
 from vae.layers import Stack
 
 PHASE_COARSE, PHASE_STEP = 2.0, 0.5  # frames between the coarse, then the fine phase shifts `SequenceVAE.align` tries
@@ -148,7 +149,7 @@ class SequenceVAE(nn.Module):
     def _class_rows(self, y: torch.Tensor) -> torch.Tensor:
         """(B, d_model) class biases of the rows y."""
         if int(y.max()) >= self.n_classes or int(y.min()) < 0:
-            raise IndexError(f"class index {y.tolist()} outside the class table of {self.n_classes} rows")
+            raise VaeError(f"class index {y.tolist()} outside the class table of {self.n_classes} rows")
         return torch.stack(list(self.class_bias))[y]
 
     def positional(self, mask: torch.Tensor, shift: torch.Tensor | None = None) -> torch.Tensor:

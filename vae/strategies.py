@@ -35,14 +35,14 @@ Accept = Callable[[str, np.ndarray, np.ndarray], np.ndarray]
 def check_sequences(sequences: list[np.ndarray], max_len: int) -> list[np.ndarray]:
     """Validate normalised (T_i, 4) sequences: non-empty list, finite, 1 <= T_i <= max_len."""
     if not isinstance(sequences, list | tuple) or len(sequences) == 0:
-        raise ValueError(f"sequences: expected a non-empty list of (T, 4) arrays, got {type(sequences).__name__}")
+        raise VaeError(f"sequences: expected a non-empty list of (T, 4) arrays, got {type(sequences).__name__}")
     out = []
     for i, s in enumerate(sequences):
         a = np.asarray(s, dtype=np.float32)
         if a.ndim != 2 or a.shape[1] != 4 or not 1 <= a.shape[0] <= max_len:
-            raise ValueError(f"sequences[{i}]: shape must be (T, 4) with 1 <= T <= {max_len}, got {a.shape}")
+            raise VaeError(f"sequences[{i}]: shape must be (T, 4) with 1 <= T <= {max_len}, got {a.shape}")
         if not np.isfinite(a).all():
-            raise ValueError(f"sequences[{i}]: non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
+            raise VaeError(f"sequences[{i}]: non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
         out.append(a)
     return out
 
@@ -169,7 +169,7 @@ class Strategy:
         """Train on one presented batch (N repetitions); returns the mean rc, kl and total of the updates."""
         seqs = check_sequences(sequences, self.model_cfg.max_len)
         if not isinstance(label, str) or not label:
-            raise ValueError(f"label: expected a non-empty str, got {label!r}")
+            raise VaeError(f"label: expected a non-empty str, got {label!r}")
         learner = self.learner_of(label) if label in self.classes else self.start_class(label)
         row = learner.row(label)
         demo = len(learner.lengths[row])
@@ -211,18 +211,18 @@ class Strategy:
         ``temperature`` scales the latent spread (and the phase SD): 0 gives the class template.
         """
         if not (np.isfinite(temperature) and temperature >= 0):
-            raise ValueError(f"temperature: must be a finite number >= 0, got {temperature}")
+            raise VaeError(f"temperature: must be a finite number >= 0, got {temperature}")
         learner = self.learner_of(label)
         row = learner.row(label)
         if n < 1:
-            raise ValueError(f"n: must be >= 1, got {n}")
+            raise VaeError(f"n: must be >= 1, got {n}")
         rng = RngState(seed)
         with rng.active():
             if lengths is None:
                 lengths = draw_lengths(learner.lengths[row], n)
             lengths = np.asarray(lengths, dtype=np.int64)
             if lengths.shape != (n,) or lengths.min() < 1 or lengths.max() > self.model_cfg.max_len:
-                raise ValueError(f"lengths: expected ({n},) values in 1..{self.model_cfg.max_len}, got {lengths}")
+                raise VaeError(f"lengths: expected ({n},) values in 1..{self.model_cfg.max_len}, got {lengths}")
             return generate(learner.trainer.sampler, row, lengths, temperature)[0], lengths
 
     def _posterior(self, sequences: list[np.ndarray], label: str):

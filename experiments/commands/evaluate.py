@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from experiments.errors import ExperimentError
 from vae.config import DEFAULT_TEMPERATURE
 
 
@@ -35,12 +36,12 @@ def run(args: argparse.Namespace) -> int:
     train, test = data.where(split="train"), data.where(split="test")
     missing = [c for c in learner.classes if c not in train.classes]
     if missing:
-        raise ValueError(f"{args.data}: class {missing[0]!r} of the run has no training demos to judge against")
+        raise ExperimentError(f"{args.data}: class {missing[0]!r} of the run has no training demos to judge against")
     if args.samples < 2:
-        raise ValueError(f"--samples: must be >= 2, got {args.samples}")
+        raise ExperimentError(f"--samples: must be >= 2, got {args.samples}")
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
     if not 0.0 <= args.temperature <= 10.0:
-        raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
+        raise ExperimentError(f"--temperature: must be in [0, 10], got {args.temperature}")
     metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed,
                                temperature=args.temperature)(learner)
     result = {"run": str(args.run), "data": str(args.data), "strategy": learner.name, "classes": learner.classes,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 
+from experiments.errors import ExperimentError
 from pepper_sim.retarget.methods import METHODS
 
 
@@ -83,7 +84,7 @@ def _run(args: argparse.Namespace) -> int:
         motions = motions.where(label=args.label, split=args.split)
     if args.index is not None:
         if not 0 <= args.index < len(motions):
-            raise ValueError(f"--index: {args.index} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
+            raise ExperimentError(f"--index: {args.index} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
         motions = motions.select([args.index])
     majority = arm_up_from_majority(read_motions(args.arm_up_from)) if args.arm_up_from else None
     if motions.arm_up is None and majority is None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 
+from experiments.errors import ExperimentError
 from vae.config import DEFAULT_TEMPERATURE
 
 
@@ -32,9 +33,9 @@ def run(args: argparse.Namespace) -> int:
     from vae.strategies import Strategy
 
     if args.n < 1:
-        raise ValueError(f"-n: must be >= 1, got {args.n}")
+        raise ExperimentError(f"-n: must be >= 1, got {args.n}")
     if not 0.0 <= args.temperature <= 10.0:
-        raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
+        raise ExperimentError(f"--temperature: must be in [0, 10], got {args.temperature}")
     learner = Strategy.load(learner_dir(args.run))
     x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
     motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),

@@ -6,6 +6,7 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
+from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
 from pepper_sim.retarget.methods import METHODS
 from vae.config import STRATEGIES
@@ -102,7 +103,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.resume:
         extra = sorted(given) + [opt for opt in ("out", "no_video") if getattr(args, opt)]
         if extra:
-            raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop option {extra[0]!r}")
+            raise ExperimentError(f"--resume {args.resume}: the run keeps its own settings; drop option {extra[0]!r}")
         run_dir = args.resume
         report = resume_run(run_dir, progress=not args.quiet)
     else:

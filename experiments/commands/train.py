@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from experiments.errors import ExperimentError
 from vae.config import DEFAULT_TEMPERATURE, STRATEGIES
 
 
@@ -44,17 +45,18 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     if args.resume:
         if args.data or args.out or args.strategy:
-            raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop DATA, --strategy, --out")
+            raise ExperimentError(f"--resume {args.resume}: the run keeps its own settings; drop DATA, --strategy, "
+                                  f"--out")
         report = resume_run(args.resume, progress=False)
         out = args.resume
     else:
         if not (args.data and args.strategy and args.out):
-            raise ValueError("train: DATA, --strategy and --out are needed (or --resume RUN)")
+            raise ExperimentError("train: DATA, --strategy and --out are needed (or --resume RUN)")
         data = load_dataset(args.data)
         classes = [c.strip() for c in args.classes.split(",") if c.strip()] if args.classes else data.classes
         missing = [c for c in classes if c not in data.classes]
         if missing:
-            raise ValueError(f"--classes: {missing[0]!r} is not a class of {args.data} (classes {data.classes})")
+            raise ExperimentError(f"--classes: {missing[0]!r} is not a class of {args.data} (classes {data.classes})")
         cfg = RunConfig(protocol="train", data=str(Path(args.data).resolve()), classes=tuple(classes),
                         strategy=args.strategy, seed=args.seed, n_samples=args.samples, n_executed=args.executed,
                         temperature=args.temperature,

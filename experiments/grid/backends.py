@@ -15,6 +15,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from experiments.errors import ExperimentError
 from experiments.grid.trial import run_trial
 
 # A Ray trial whose worker or node dies is restarted this many times (from scratch: a trial is deterministic).
@@ -67,7 +68,7 @@ def run_ray(
         import ray
         from ray import tune
     except ImportError as exc:
-        raise ValueError(f"backend 'ray' needs Ray Tune: pip install '.[distributed]' ({exc})") from None
+        raise ExperimentError(f"backend 'ray' needs Ray Tune: pip install '.[distributed]' ({exc})") from None
     failures: list[tuple[str, str]] = []
     if not payloads:
         return failures

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from experiments.errors import ExperimentError
+
 BACKENDS = ("local", "ray")  # where the trials run (`experiments.grid.backends`); here for a light CLI start-up
 
 
@@ -22,5 +24,5 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
 def backend_options(args: argparse.Namespace) -> dict[str, Any]:
     """The parsed backend options as keyword arguments of `experiments.grid.run.run_trials`."""
     if args.address is not None and args.backend != "ray":
-        raise ValueError(f"--address {args.address!r} needs --backend ray")
+        raise ExperimentError(f"--address {args.address!r} needs --backend ray")
     return {"backend": args.backend, "workers": args.workers, "address": args.address}

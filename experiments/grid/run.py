@@ -65,9 +65,9 @@ def run_trials(
     `workers` is the pool size (local; default: the CPU count) or the cap on concurrent trials (ray).
     """
     if backend not in BACKENDS:
-        raise ValueError(f"backend {backend!r} is not one of {BACKENDS}")
+        raise ExperimentError(f"backend {backend!r} is not one of {BACKENDS}")
     if workers is not None and workers < 1:
-        raise ValueError(f"workers: {workers} must be >= 1")
+        raise ExperimentError(f"workers: {workers} must be >= 1")
     say = log or logging.getLogger(__name__).info
     out = Path(out).resolve()
     results = load_finished(out, trials, data)

@@ -18,6 +18,7 @@ from typing import Any
 
 from evaluation.forgetting import forgetting
 from evaluation.intervals import LEVELS
+from experiments.errors import ExperimentError
 from experiments.run.outputs import MILESTONES, row_at
 
 SAMPLE_FIGURES = ("diversity", "coverage", "top_share", "novelty")  # how the samples spread (evaluation.coverage)
@@ -70,9 +71,9 @@ def class_figures(curve: list[dict[str, Any]], label: str) -> dict[str, Any]:
 def summarize_curve(curve: list[dict[str, Any]], classes: list[str], level: str) -> dict[str, Any]:
     """A trial's summary: per-class figures, and the class means the results table shows (`level` robustness)."""
     if not curve:
-        raise ValueError("learning curve is empty: the run presented no demonstration")
+        raise ExperimentError("learning curve is empty: the run presented no demonstration")
     if level not in LEVELS:
-        raise ValueError(f"level {level!r} is not one of {sorted(LEVELS)}")
+        raise ExperimentError(f"level {level!r} is not one of {sorted(LEVELS)}")
     per_class = {c: class_figures(curve, c) for c in classes}
     table: dict[str, float | None] = {}
     for name, lv in (("robustness", level), ("class_success", None), ("diversity", None)):

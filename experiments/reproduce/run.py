@@ -125,7 +125,7 @@ def reproduce(
     from experiments.reproduce.report import table1_lines, write_paper_comparison, write_table1
 
     if seeds < 1:
-        raise ValueError(f"seeds: {seeds} must be >= 1")
+        raise ExperimentError(f"seeds: {seeds} must be >= 1")
     out = Path(out).resolve()
     t0 = time.perf_counter()
     per_exp = {name: config.spec(name, data, seeds).trials() for name in config.names}

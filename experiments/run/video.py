@@ -8,6 +8,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from experiments.errors import ExperimentError
 from experiments.run.config import VIDEO_TAG, RunConfig, derive_seed
 from experiments.run.state import MotorRange
 from pepper_sim.sim.render import draw_caption
@@ -63,7 +64,7 @@ def stick_figure_clip(planar_deg: np.ndarray, arm_up: np.ndarray | None) -> list
 def _fit(frame: np.ndarray, width: int, height: int) -> np.ndarray:
     """Resize an RGB uint8 frame to (height, width, 3), letterboxed on white to keep its aspect."""
     if frame.ndim != 3 or frame.shape[2] != 3:
-        raise ValueError(f"video frame: shape must be (H, W, 3), got {frame.shape}")
+        raise ExperimentError(f"video frame: shape must be (H, W, 3), got {frame.shape}")
     h, w = frame.shape[:2]
     scale = min(width / w, height / h)
     nw, nh = max(1, round(w * scale)), max(1, round(h * scale))
@@ -78,7 +79,7 @@ def side_by_side(clips: list[list[np.ndarray]], width: int, height: int, caption
     """Frames (height, len(clips) * width, 3): the clips left to right, captioned; a shorter clip holds its last
     frame, so the result has the longest clip's length."""
     if not clips or any(not clip for clip in clips) or len(captions) != len(clips):
-        raise ValueError(f"side_by_side: every clip needs frames and a caption, got {[len(c) for c in clips]} "
+        raise ExperimentError(f"side_by_side: every clip needs frames and a caption, got {[len(c) for c in clips]} "
                          f"and {len(captions)} captions")
     return [np.concatenate([draw_caption(_fit(clip[min(i, len(clip) - 1)], width, height), caption)
                             for clip, caption in zip(clips, captions, strict=True)], axis=1)

@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 
 from pepper_sim.envs.imitation import make_environment
+from pepper_sim.errors import PepperSimError
 from pepper_sim.sim.render import CAMERAS
 from pepper_sim.sim.simulator import PepperSimulator
 
@@ -28,7 +29,7 @@ class PepperImitationEnv(gym.Env):
                  render_mode: str | None = None, render_size: tuple[int, int] = (240, 320),
                  sim: PepperSimulator | None = None) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"field 'render_mode': {render_mode!r} is not one of {self.metadata['render_modes']}")
+            raise PepperSimError(f"field 'render_mode': {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
         self.render_size = render_size  # (height, width) of render()
         self.metadata = {**self.metadata, "render_fps": fps}

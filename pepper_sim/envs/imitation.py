@@ -24,6 +24,7 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.retarget.frontal import planar_to_joints
 from pepper_sim.sim.simulator import PepperSimulator
 
@@ -134,7 +135,7 @@ def make_environment(reference_rad: np.ndarray, fps: float = 10.0, camera: tuple
     sim = PepperSimulator() if sim is None else sim
     substeps = 1.0 / (float(fps) * sim.timestep) if fps > 0 else 0.0
     if not (substeps >= 1 and abs(substeps - round(substeps)) < 1e-6):
-        raise ValueError(f"field 'fps': {fps!r} must divide the physics rate of {1 / sim.timestep:g} Hz")
+        raise PepperSimError(f"field 'fps': {fps!r} must divide the physics rate of {1 / sim.timestep:g} Hz")
     task = ImitationTask(reference_rad, sim, fps=fps, camera=camera, random=seed)
     physics = dm_mujoco.Physics.from_byte_string(model_bytes(sim.model))
     return control.Environment(physics, task, time_limit=task.frames / task.fps, control_timestep=1.0 / task.fps)

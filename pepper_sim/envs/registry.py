@@ -39,10 +39,10 @@ def reference_motion(label: str | None = None, motion: str | os.PathLike[str] | 
     """(planar (T, 4) deg, arm-up flags (T, 2) or None, fps) of a built-in class or of sequence ``index`` of a file."""
     if motion is not None:
         if label is not None:
-            raise ValueError("give either 'label' (a built-in class) or 'motion' (a motion file), not both")
+            raise PepperSimError("give either 'label' (a built-in class) or 'motion' (a motion file), not both")
         motions = read_motions(motion)
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(motions):
-            raise ValueError(f"{motion}: field 'index': {index!r} is not in 0..{len(motions) - 1}")
+            raise PepperSimError(f"{motion}: field 'index': {index!r} is not in 0..{len(motions) - 1}")
         return motions.sequence(index).astype(np.float64), motion_flags(motions, index), motions.fps
     specs = load_specs()
     label = DEFAULT_LABEL if label is None else label

@@ -10,6 +10,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
 
+from pepper_sim.errors import PepperSimError
+
 
 def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], Any]) -> Path:
     """Call ``write(fileobj)`` on a temporary file beside ``path``, fsync, then rename over ``path``."""
@@ -34,7 +36,7 @@ def path_inside(root: str | os.PathLike[str], relative: str) -> Path:
     base = Path(root).resolve()
     path = (base / relative).resolve()
     if not path.is_relative_to(base) or path == base:
-        raise ValueError(f"{root}: refused path {relative!r}: it leaves the folder")
+        raise PepperSimError(f"{root}: refused path {relative!r}: it leaves the folder")
     return path
 
 

@@ -214,7 +214,7 @@ def joint_qpos_addresses(model: mujoco.MjModel, joints: tuple[str, ...] = ARM_JO
     ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joints]
     missing = [n for n, i in zip(joints, ids, strict=True) if i < 0]
     if missing:
-        raise ValueError(f"model: joint {missing[0]!r} not found")
+        raise PepperSimError(f"model: joint {missing[0]!r} not found")
     return model.jnt_qposadr[ids]
 
 

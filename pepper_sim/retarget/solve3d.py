@@ -54,6 +54,7 @@ from functools import cached_property, lru_cache
 import mujoco
 import numpy as np
 
+from pepper_sim.errors import PepperSimError
 from pepper_sim.robot.joints import ARM_JOINTS, SAFETY_MARGIN_RAD, home_vector, limit_arrays, robot_path
 
 PHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0)  # upper-arm leans towards the viewer
@@ -149,7 +150,7 @@ def _geom_segment(model: mujoco.MjModel, g: int, frame_pos: np.ndarray,
         k = int(np.argmax(size))
         axis = rot[:, k] * size[k]
         return centre - axis, centre + axis, float(np.linalg.norm(np.delete(size, k)))
-    raise ValueError(f"model: geom {g} has a type the collision check does not cover ({kind})")
+    raise PepperSimError(f"model: geom {g} has a type the collision check does not cover ({kind})")
 
 
 def _spheres(a: np.ndarray, b: np.ndarray, r: float) -> np.ndarray:
@@ -166,7 +167,7 @@ def _spheres(a: np.ndarray, b: np.ndarray, r: float) -> np.ndarray:
 def _body_id(model: mujoco.MjModel, name: str) -> int:
     i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if i < 0:
-        raise ValueError(f"model: body {name!r} not found")
+        raise PepperSimError(f"model: body {name!r} not found")
     return i
 
 

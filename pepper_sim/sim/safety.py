@@ -225,7 +225,7 @@ class SafetyReport:
 def summarize_reports(reports: list[SafetyReport]) -> dict:
     """Totals over several actions: safe fraction, actions failing each check, frames per joint, collisions."""
     if not reports:
-        raise ValueError("summarize_reports: no reports")
+        raise PepperSimError("summarize_reports: no reports")
     joints = list(reports[0].clamped_frames)
     return {
         "actions": len(reports),

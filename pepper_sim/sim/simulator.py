@@ -140,7 +140,7 @@ def _columns(addresses: np.ndarray) -> slice | np.ndarray:
 
 def _check_fps(fps: float) -> None:
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
-        raise ValueError(f"field 'fps': must be a positive number, got {fps!r}")
+        raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
 
 
 class PepperSimulator:
@@ -158,15 +158,15 @@ class PepperSimulator:
         self.arm_dofs = m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ARM_JOINTS]]
         self.arm_actuators = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in ARM_JOINTS])
         if np.any(self.arm_actuators < 0):
-            raise ValueError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
+            raise PepperSimError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
         ctrl = m.actuator_ctrlrange[self.arm_actuators]
         self._ctrl_low, self._ctrl_high = ctrl.T.copy()[:, :, None]  # (10, 1): joints along the first axis
         lim = self.filter.limits
         if np.any(ctrl[:, 0] > lim.low + 1e-9) or np.any(ctrl[:, 1] < lim.high - 1e-9):
-            raise ValueError("model: an arm actuator's ctrlrange is narrower than the safety limits")
+            raise PepperSimError("model: an arm actuator's ctrlrange is narrower than the safety limits")
         self.home_key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, HOME_KEY)
         if self.home_key < 0:
-            raise ValueError(f"model: keyframe {HOME_KEY!r} not found")
+            raise PepperSimError(f"model: keyframe {HOME_KEY!r} not found")
         def adr(name: str) -> int:
             return int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)])
 
@@ -222,7 +222,7 @@ class PepperSimulator:
         """Set the arm targets of the named joints (rad); others keep theirs. ``step`` moves towards them."""
         unknown = sorted(set(targets) - set(ARM_JOINTS))
         if unknown:
-            raise ValueError(f"field 'targets': unknown arm joint {unknown[0]!r}")
+            raise PepperSimError(f"field 'targets': unknown arm joint {unknown[0]!r}")
         target = self._target.copy()
         for name, value in targets.items():
             target[ARM_JOINTS.index(name)] = value
@@ -232,7 +232,7 @@ class PepperSimulator:
     def step(self, n: int = 1) -> ReplayResult:
         """Advance ``n`` physics steps towards the targets (through the safety layer)."""
         if not (isinstance(n, int) and n >= 1):
-            raise ValueError(f"field 'n': must be a positive integer of steps, got {n!r}")
+            raise PepperSimError(f"field 'n': must be a positive integer of steps, got {n!r}")
         return self.run(self._target[None], fps=1.0 / (n * self.timestep))
 
     def lead_in(self, first_rad: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
@@ -265,7 +265,7 @@ class PepperSimulator:
         Same numbers as one ``replay`` after another; the simulator is left reset at ``home``.
         """
         if not trajectories:
-            raise ValueError("field 'trajectories': empty list")
+            raise PepperSimError("field 'trajectories': empty list")
         plans = [self._plan_replay(t, fps, lead_in) for t in trajectories]
         longest = max(len(p.ctrl) for p in plans)
         ctrl = np.stack([np.vstack([p.ctrl, np.repeat(p.ctrl[-1:], longest - len(p.ctrl), axis=0)]) for p in plans])

@@ -11,6 +11,7 @@ import torch
 from tests.helpers.learner_data import SMALL_MODEL, demos
 from vae.config import ConfigError, ModelConfig
 from vae.data import make_batch
+from vae.errors import VaeError
 from vae.model import SequenceVAE, sinusoidal_encoding
 
 
@@ -77,7 +78,7 @@ def test_class_table_grows_and_keeps_old_rows() -> None:
     for old, p in zip(before, model.class_bias, strict=False):
         torch.testing.assert_close(old, p.detach())
     assert model.stat_mean.shape == (3, 4)
-    with pytest.raises(IndexError, match="class table"):
+    with pytest.raises(VaeError, match="class table"):
         model.decode(torch.zeros(1, 4), torch.tensor([3]), torch.ones(1, 5, dtype=torch.bool))
 
 
