@@ -21,6 +21,7 @@ STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
 # Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.15 or 1.25:
 # with them the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
+TEMPERATURE = number(0.0, 10.0)  # the range of a sampling temperature (0: the class template)
 
 
 @dataclass(frozen=True)
@@ -190,3 +191,10 @@ def resolve(strategy: str, model: ModelConfig | None = None, train: TrainConfig 
 def _unset(cfg: ModelConfig | TrainConfig, section: str, kind: int) -> dict[str, Any]:
     """The per-strategy values (`PER_STRATEGY`) of the fields ``cfg`` leaves None."""
     return {name: values[kind] for name, values in PER_STRATEGY[section].items() if getattr(cfg, name) is None}
+
+
+def check_temperature(value: float, name: str = "temperature") -> float:
+    """``value`` if it is a sampling temperature (`TEMPERATURE`), else a ConfigError naming ``name`` and the value."""
+    if not TEMPERATURE.test(value):
+        raise ConfigError(f"{name}: {value!r} is invalid ({TEMPERATURE.text})")
+    return value

@@ -35,17 +35,27 @@ def denormalize(x: np.ndarray | torch.Tensor) -> np.ndarray:
     return (np.asarray(x, dtype=np.float64) * SCALE_DEG).astype(np.float32)
 
 
-def _as_sequence(s: np.ndarray | torch.Tensor, i: int) -> np.ndarray:
+def as_sequence(s: np.ndarray | torch.Tensor, i: int, max_len: int | None = None) -> np.ndarray:
+    """Sequence ``i`` of a list as float32 (T, 4): numeric, finite, 1 <= T (<= ``max_len`` if given)."""
     if isinstance(s, torch.Tensor):
         s = s.detach().cpu().numpy()
     a = np.asarray(s)
     if a.dtype.kind not in "fiu":
         raise VaeError(f"field 'sequences[{i}]': non-numeric dtype {a.dtype}")
-    if a.ndim != 2 or a.shape[1] != N_ANGLES or a.shape[0] == 0:
-        raise VaeError(f"field 'sequences[{i}]': shape must be (T>=1, {N_ANGLES}), got {a.shape}")
+    if a.ndim != 2 or a.shape[1] != N_ANGLES or a.shape[0] == 0 or (max_len is not None and a.shape[0] > max_len):
+        most = "" if max_len is None else f" <= {max_len}"
+        raise VaeError(f"field 'sequences[{i}]': shape must be (T, {N_ANGLES}) with 1 <= T{most}, got {a.shape}")
     if not np.isfinite(a).all():
         raise VaeError(f"field 'sequences[{i}]': non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
     return a.astype(np.float32)
+
+
+def check_sequences(sequences: Sequence[np.ndarray | torch.Tensor], max_len: int) -> list[np.ndarray]:
+    """A non-empty list of normalised sequences, each checked by `as_sequence` (at most ``max_len`` frames)."""
+    if not isinstance(sequences, list | tuple) or len(sequences) == 0:
+        raise VaeError(f"field 'sequences': expected a non-empty list of (T, {N_ANGLES}) arrays, got "
+                       f"{type(sequences).__name__}")
+    return [as_sequence(s, i, max_len) for i, s in enumerate(sequences)]
 
 
 def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[int]) -> dict[str, torch.Tensor]:
@@ -57,7 +67,7 @@ def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[
         raise VaeError("field 'sequences': empty batch")
     if len(labels) != len(sequences):
         raise VaeError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
-    arrays = [_as_sequence(s, i) for i, s in enumerate(sequences)]
+    arrays = [as_sequence(s, i) for i, s in enumerate(sequences)]
     y = np.asarray(labels)
     if y.dtype.kind not in "iu" or (y < 0).any():
         raise VaeError(f"field 'labels': must be non-negative integers, got {y.tolist()}")
@@ -98,7 +108,7 @@ class DemoStream:
             raise VaeError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
         if len(sequences) == 0:
             raise VaeError("field 'sequences': empty stream")
-        self._sequences = [_as_sequence(s, i) for i, s in enumerate(sequences)]
+        self._sequences = [as_sequence(s, i) for i, s in enumerate(sequences)]
         self._labels = [str(label) for label in labels]
         present = list(dict.fromkeys(self._labels))
         if order is not None:

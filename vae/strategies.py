@@ -23,28 +23,13 @@ import numpy as np
 import torch
 
 from vae.checkpoint import read_checkpoint, write_checkpoint
-from vae.config import DEFAULT_TEMPERATURE, ModelConfig, StrategyConfig, TrainConfig, resolve
-from vae.data import make_batch
+from vae.config import DEFAULT_TEMPERATURE, ModelConfig, StrategyConfig, TrainConfig, check_temperature, resolve
+from vae.data import check_sequences, make_batch
 from vae.errors import VaeError
 from vae.model import SequenceVAE
 from vae.trainer import OnlineTrainer, RngState, loss_terms
 
 Accept = Callable[[str, np.ndarray, np.ndarray], np.ndarray]
-
-
-def check_sequences(sequences: list[np.ndarray], max_len: int) -> list[np.ndarray]:
-    """Validate normalised (T_i, 4) sequences: non-empty list, finite, 1 <= T_i <= max_len."""
-    if not isinstance(sequences, list | tuple) or len(sequences) == 0:
-        raise VaeError(f"sequences: expected a non-empty list of (T, 4) arrays, got {type(sequences).__name__}")
-    out = []
-    for i, s in enumerate(sequences):
-        a = np.asarray(s, dtype=np.float32)
-        if a.ndim != 2 or a.shape[1] != 4 or not 1 <= a.shape[0] <= max_len:
-            raise VaeError(f"sequences[{i}]: shape must be (T, 4) with 1 <= T <= {max_len}, got {a.shape}")
-        if not np.isfinite(a).all():
-            raise VaeError(f"sequences[{i}]: non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
-        out.append(a)
-    return out
 
 
 def unpad(x: np.ndarray, lengths: np.ndarray) -> list[np.ndarray]:
@@ -210,8 +195,7 @@ class Strategy:
 
         ``temperature`` scales the latent spread (and the phase SD): 0 gives the class template.
         """
-        if not (np.isfinite(temperature) and temperature >= 0):
-            raise VaeError(f"temperature: must be a finite number >= 0, got {temperature}")
+        check_temperature(temperature)
         learner = self.learner_of(label)
         row = learner.row(label)
         if n < 1:
