@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from evaluation.errors import EvaluationError
-from evaluation.intervals import LEVELS
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS
 
 REQUIRED_KEYS = ("class", "demos_seen", "step", "robustness")
 PER_CLASS_KEYS = ("diversity", "coverage", "top_share", "novelty", "class_success", "test_loss")  # {label: float}
@@ -86,7 +86,7 @@ def _robustness(row: Mapping[str, Any], label: str, level: str) -> float:
 
 
 def accuracy_matrix(curve_rows: Sequence[Mapping[str, Any]], classes: Sequence[str],
-                    level: str = "medium") -> np.ndarray:
+                    level: str = DEFAULT_LEVEL) -> np.ndarray:
     """(C, C) R[i, j]: robustness of classes[i] after finishing classes[j]; NaN where not measured or not taught."""
     validate_rows(curve_rows)
     if level not in LEVELS:
@@ -100,7 +100,7 @@ def accuracy_matrix(curve_rows: Sequence[Mapping[str, Any]], classes: Sequence[s
 
 
 def forgetting(curve_rows: Sequence[Mapping[str, Any]], classes: Sequence[str],
-               level: str = "medium") -> dict[str, float]:
+               level: str = DEFAULT_LEVEL) -> dict[str, float]:
     """Per taught class: best robustness (from its first taught row on) minus the last measured one."""
     validate_rows(curve_rows)
     if level not in LEVELS:

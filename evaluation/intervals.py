@@ -21,6 +21,7 @@ from evaluation.features import FEATURES, sequence_features
 from pepper_sim.files.motion_file import PLANAR_COLUMNS
 
 LEVELS = {"difficult": 0.0, "medium": 0.15, "easy": 0.25}  # the paper's tolerance levels
+DEFAULT_LEVEL = "medium"  # the level results are ranked, explained and filtered at unless told otherwise
 
 
 

@@ -20,7 +20,7 @@ from matplotlib.patches import Patch
 from evaluation.errors import EvaluationError
 from evaluation.features import FEATURES, sequence_features
 from evaluation.forgetting import validate_rows
-from evaluation.intervals import LEVELS
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS
 from pepper_sim.files.atomic_io import atomic_write
 from pepper_sim.files.motion_file import PLANAR_COLUMNS, Motions
 
@@ -100,12 +100,12 @@ def _taught_spans(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, tuple[in
 
 
 def plot_accuracy_matrix(matrix: np.ndarray, classes: Sequence[str], path: str | os.PathLike[str],
-                         level: str = "medium") -> Path:
+                         level: str = DEFAULT_LEVEL) -> Path:
     """Write `accuracy_matrix_figure` to ``path``."""
     return _save(accuracy_matrix_figure(matrix, classes, level), path)
 
 
-def accuracy_matrix_figure(matrix: np.ndarray, classes: Sequence[str], level: str = "medium") -> Figure:
+def accuracy_matrix_figure(matrix: np.ndarray, classes: Sequence[str], level: str = DEFAULT_LEVEL) -> Figure:
     """Heatmap of R[i, j] (robustness of class i after finishing class j), annotated; NaN cells show '-'."""
     m = np.asarray(matrix, dtype=float)
     if m.shape != (len(classes), len(classes)):

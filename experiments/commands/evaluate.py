@@ -6,7 +6,8 @@ import argparse
 import json
 
 from experiments.errors import ExperimentError
-from vae.config import DEFAULT_TEMPERATURE
+from experiments.run.config import N_SAMPLES
+from vae.config import DEFAULT_TEMPERATURE, check_temperature
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -14,7 +15,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("evaluate", help="score a trained run on a dataset (robustness, diversity, ...)")
     p.add_argument("run", help="run folder (of teach, train or a grid trial) or a learner checkpoint folder")
     p.add_argument("--data", required=True, help="ICDL 2022 folder or motion file with a train/test split")
-    p.add_argument("--samples", type=int, default=100, help="prior samples per class")
+    p.add_argument("--samples", type=int, default=N_SAMPLES, help=f"prior samples per class (default {N_SAMPLES})")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
     p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
                    help=f"latent and phase spread of the samples (default {DEFAULT_TEMPERATURE})")
@@ -40,8 +41,7 @@ def run(args: argparse.Namespace) -> int:
     if args.samples < 2:
         raise ExperimentError(f"--samples: must be >= 2, got {args.samples}")
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
-    if not 0.0 <= args.temperature <= 10.0:
-        raise ExperimentError(f"--temperature: must be in [0, 10], got {args.temperature}")
+    check_temperature(args.temperature, "--temperature")
     metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed,
                                temperature=args.temperature)(learner)
     result = {"run": str(args.run), "data": str(args.data), "strategy": learner.name, "classes": learner.classes,

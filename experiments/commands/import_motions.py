@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from pepper_sim.files.motion_file import FPS
+
 FORMATS = ("icdl2022", "openpose")
 
 
@@ -19,7 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("src", metavar="SRC", help="ICDL 2022 root, or an OpenPose folder (or a folder of them)")
     p.add_argument("--format", required=True, choices=FORMATS, help="layout of SRC")
     p.add_argument("--label", help="class label (openpose: for every sequence; icdl2022: keep only this class)")
-    p.add_argument("--fps", type=float, default=10.0, help="frame rate of OpenPose input (default 10, the paper's)")
+    p.add_argument("--fps", type=float, default=FPS,
+                   help=f"frame rate of OpenPose input (default {FPS:g}, the paper's)")
     p.add_argument("--out", required=True, metavar="MOTIONS.npz", help="motion file to write")
     p.set_defaults(func=run)
 

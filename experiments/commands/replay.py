@@ -6,7 +6,7 @@ import argparse
 import logging
 
 from experiments.errors import ExperimentError
-from pepper_sim.retarget.methods import METHODS
+from pepper_sim.retarget.methods import DEFAULT_METHOD, METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -33,9 +33,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="only sequence I (0-based, after --label and --split)")
     p.add_argument("--arm-up-from", default=None, metavar="TRAIN.npz",
                    help="motion file whose per-class arm_up majority is used where MOTIONS.npz has no flags")
-    p.add_argument("--retarget", default="3d", choices=METHODS,
-                   help="3d (default): joints whose frontal-plane picture shows the planar angles; planar: arms in "
-                   "the frontal plane (ShoulderPitch +-90 deg)")
+    p.add_argument("--retarget", default=DEFAULT_METHOD, choices=METHODS,
+                   help="3d: joints whose frontal-plane picture shows the planar angles; planar: arms in the frontal "
+                   f"plane (ShoulderPitch +-90 deg) (default {DEFAULT_METHOD})")
     p.add_argument("--measured", default=None, metavar="OUT.npz",
                    help="write the measured motion (planar angles and arm-up flags read back from MuJoCo at the "
                    "frame times) as a motion file with the same labels, lengths, fps and split")
@@ -72,7 +72,7 @@ def _run(args: argparse.Namespace) -> int:
     from pepper_sim.files.atomic_io import write_json
     from pepper_sim.files.motion_file import read_motions, write_motions
     from pepper_sim.retarget.frontal import arm_up_from_majority, picture_error_deg
-    from pepper_sim.sim.execute import measured_motions, retarget_motions
+    from pepper_sim.sim.execute import execute_motions, measured_motions
     from pepper_sim.sim.render import check_video_path, write_replays_video
     from pepper_sim.sim.safety import summarize_reports
     from pepper_sim.sim.simulator import PepperSimulator
@@ -91,9 +91,8 @@ def _run(args: argparse.Namespace) -> int:
         logging.getLogger(__name__).warning(
             "%s: no arm_up flags and no --arm-up-from: %s", args.motions,
             "both arms down" if args.retarget == "planar" else "each arm shows its wrist where it fits best")
-    trajectories = retarget_motions(motions, majority, args.retarget)  # every sequence checked before any runs
     sim = PepperSimulator()
-    results = sim.replay_many(trajectories, fps=motions.fps)
+    results = execute_motions(motions, sim, majority, args.retarget)  # every sequence checked before any runs
     errors = [picture_error_deg(motions.sequence(i), r.commanded_rad) for i, r in enumerate(results)]
     for i, result in enumerate(results):
         print(f"{i:4d} {motions.labels[i]:>10s}: safe={result.safety.safe!s:5s} rms max="

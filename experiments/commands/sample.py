@@ -1,4 +1,4 @@
-"""`pepper-imitate sample RUN --label L [-n 100] [--seed N] [--temperature T] --out samples.npz` (a motion file in
+"""`pepper-imitate sample RUN --label L [-n N] [--seed N] [--temperature T] --out samples.npz` (a motion file in
 degrees)."""
 
 from __future__ import annotations
@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 
 from experiments.errors import ExperimentError
-from vae.config import DEFAULT_TEMPERATURE
+from experiments.run.config import N_SAMPLES
+from vae.config import DEFAULT_TEMPERATURE, check_temperature
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -14,7 +15,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("sample", help="draw class-conditioned samples from a trained run into a motion file")
     p.add_argument("run", help="run folder (of teach, train or a grid trial) or a learner checkpoint folder")
     p.add_argument("--label", required=True, help="class to sample")
-    p.add_argument("-n", type=int, default=100, help="number of samples")
+    p.add_argument("-n", type=int, default=N_SAMPLES, help=f"number of samples (default {N_SAMPLES})")
     p.add_argument("--seed", type=int, default=0, help="sampling seed")
     p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
                    help="scale of the latent and phase spread: 0 = the class template, higher = more varied and "
@@ -34,8 +35,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.n < 1:
         raise ExperimentError(f"-n: must be >= 1, got {args.n}")
-    if not 0.0 <= args.temperature <= 10.0:
-        raise ExperimentError(f"--temperature: must be in [0, 10], got {args.temperature}")
+    check_temperature(args.temperature, "--temperature")
     learner = Strategy.load(learner_dir(args.run))
     x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
     motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),

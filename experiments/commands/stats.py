@@ -9,9 +9,9 @@ import numpy as np
 
 from evaluation.coverage import NEAR_DUPLICATE_DEG, duplicates
 from evaluation.diversity import diversity
-from evaluation.intervals import LEVELS, Intervals
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS, Intervals
 from pepper_sim.files.motion_file import Motions
-from pepper_sim.retarget.methods import METHODS
+from pepper_sim.retarget.methods import DEFAULT_METHOD, METHODS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -31,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--executed", action="store_true",
                    help="also replay every demonstration in MuJoCo and score the measured motion (planar angles "
                    "after the inverse retargeting) against the same intervals")
-    p.add_argument("--retarget", choices=METHODS, default="3d",
+    p.add_argument("--retarget", choices=METHODS, default=DEFAULT_METHOD,
                    help="retargeting of --executed: 3d (default, the picture in 3D) or planar (arms in the frontal "
                    "plane)")
     p.set_defaults(func=run)
@@ -62,7 +62,7 @@ def motion_stats(motions: Motions, intervals: Intervals) -> dict[str, Any]:
         if train is not None and test is not None and len(train) > 1 and len(test) > 1:
             diversities[c] = diversity(test.angles_deg, test.lengths, train.angles_deg, train.lengths)
     rejection = {
-        judge: {other: 1.0 - intervals.sample_accuracy(judge, m.angles_deg, m.lengths, "medium")
+        judge: {other: 1.0 - intervals.sample_accuracy(judge, m.angles_deg, m.lengths, DEFAULT_LEVEL)
                 for other in intervals.classes
                 if other != judge and (m := _subset(motions, other, "all")) is not None}
         for judge in intervals.classes
@@ -94,7 +94,7 @@ def duplicate_report(motions: Motions) -> list[dict[str, Any]]:
             for pair in duplicates(motions.angles_deg, motions.lengths)]
 
 
-def executed_motions(motions: Motions, method: str = "3d") -> Motions:
+def executed_motions(motions: Motions, method: str = DEFAULT_METHOD) -> Motions:
     """Replay every sequence on the simulated Pepper (``method`` retargeting, safety layer included): the
     measured planar angles."""
     from pepper_sim.sim.execute import execute_motions, measured_motions
@@ -106,7 +106,7 @@ def executed_hints(executed: Motions, intervals: Intervals) -> dict[str, str]:
     """Per class, what keeps the executed demonstrations out of their intervals at medium."""
     from evaluation.failures import describe_failures, failure_breakdown
 
-    return {c: describe_failures(failure_breakdown(intervals, c, m.angles_deg, m.lengths, "medium"))
+    return {c: describe_failures(failure_breakdown(intervals, c, m.angles_deg, m.lengths, DEFAULT_LEVEL))
             for c in intervals.classes if (m := _subset(executed, c, "all")) is not None}
 
 

@@ -4,10 +4,15 @@ learning-curve protocol in the session loop (every training demonstration, judge
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields
 from pathlib import Path
 
 from experiments.errors import ExperimentError
-from vae.config import DEFAULT_TEMPERATURE, STRATEGIES
+from experiments.run.config import TRAIN_DEFAULTS, RunConfig
+from vae.config import STRATEGIES
+
+# RunConfig's defaults, a training run's where they differ (the options' defaults).
+_DEFAULTS = {**{f.name: f.default for f in fields(RunConfig)}, **TRAIN_DEFAULTS}
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -17,17 +22,20 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--strategy", choices=STRATEGIES, help="incremental strategy")
     p.add_argument("--classes", default=None, help="comma-separated class order (default: the data's order)")
     p.add_argument("--config", default=None, help="learner YAML (sections model, train, replay)")
-    p.add_argument("--seed", type=int, default=0, help="seed of initialisation, demo order and evaluation")
-    p.add_argument("--samples", type=int, default=100, help="prior samples per class for robustness (paper: 100)")
-    p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
+    d = _DEFAULTS
+    p.add_argument("--seed", type=int, default=d["seed"],
+                   help=f"seed of initialisation, demo order and evaluation (default {d['seed']})")
+    p.add_argument("--samples", type=int, default=d["n_samples"],
+                   help=f"prior samples per class for robustness (default {d['n_samples']}, the paper's)")
+    p.add_argument("--temperature", type=float, default=d["temperature"],
                    help=f"latent and phase spread of the judged samples (0: the class template; default "
-                   f"{DEFAULT_TEMPERATURE})")
-    p.add_argument("-k", "--executed", type=int, default=0,
-                   help="of those, how many are replayed in MuJoCo and scored as executed (default 0)")
+                   f"{d['temperature']})")
+    p.add_argument("-k", "--executed", type=int, default=d["n_executed"],
+                   help=f"of those, how many are replayed in MuJoCo and scored as executed (default {d['n_executed']})")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--checkpoints", choices=("step", "class"), default="class",
-                   help="checkpoint after every demonstration or only when a class ends (default class: a killed "
-                   "run resumes from the last finished class)")
+    p.add_argument("--checkpoints", choices=("step", "class"), default=d["checkpoints"],
+                   help=f"checkpoint after every demonstration or only when a class ends (default {d['checkpoints']}: "
+                   "a killed run resumes from the last finished class)")
     p.add_argument("--out", help="run folder: report.json, summary.md, report.html, checkpoint/, plots/")
     p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
     p.set_defaults(func=run)
@@ -38,7 +46,6 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from experiments.config_io import read_learner_document
-    from experiments.run.config import RunConfig
     from experiments.run.session import resume_run, start_run
     from experiments.run.sources import load_dataset
 
@@ -57,10 +64,9 @@ def run(args: argparse.Namespace) -> int:
         missing = [c for c in classes if c not in data.classes]
         if missing:
             raise ExperimentError(f"--classes: {missing[0]!r} is not a class of {args.data} (classes {data.classes})")
-        cfg = RunConfig(protocol="train", data=str(Path(args.data).resolve()), classes=tuple(classes),
-                        strategy=args.strategy, seed=args.seed, n_samples=args.samples, n_executed=args.executed,
-                        temperature=args.temperature,
-                        videos=False, plots=not args.no_plots, checkpoints=args.checkpoints,
+        cfg = RunConfig(**TRAIN_DEFAULTS | {"n_executed": args.executed, "checkpoints": args.checkpoints},
+                        data=str(Path(args.data).resolve()), classes=tuple(classes), strategy=args.strategy,
+                        seed=args.seed, n_samples=args.samples, temperature=args.temperature, plots=not args.no_plots,
                         learner={} if args.config is None else read_learner_document(args.config))
         report = start_run(cfg, args.out, progress=False)
         out = args.out

@@ -30,10 +30,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from evaluation.intervals import LEVELS
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS
 from experiments.config_io import SECTIONS, read_yaml
 from experiments.errors import ExperimentError
-from experiments.run.config import labels_rule
+from experiments.run.config import DEFAULT_CLASSES, labels_rule
 from pepper_sim.files.shared_data import icdl2022_dir
 from vae.config import STRATEGIES, resolve
 from validation import Rule, Validated, checked, choice, integer, optional
@@ -41,9 +41,9 @@ from validation import Rule, Validated, checked, choice, integer, optional
 # Spec sections are the learner YAML's (`experiments.config_io.SECTIONS`); `strategy` names the strategy itself.
 TOP_KEYS = ("strategy", "classes", "demos")
 MAX_TRIALS = 100_000  # the paper's full grid is 10368
-# The data's own class order (the ICDL folder's), the order of the paper's learning-curve figures; a teaching run
-# uses the order the paper names them in (`experiments.run.config.DEFAULT_CLASSES`).
-DEFAULT_CLASSES = ("dance", "fly", "wave")
+# The classes in the data's own order (the ICDL folder's, sorted), the order of the paper's learning-curve figures;
+# a teaching run uses the order the paper names them in (`DEFAULT_CLASSES`).
+DATA_ORDER = tuple(sorted(DEFAULT_CLASSES))
 
 
 
@@ -103,8 +103,8 @@ class TrialSettings(Validated):
     # The incremental strategy: class-specific by default, the learner of the paper's hyperparameter search (Table I,
     # Fig. 4-5); a teaching run defaults to replay-continuous, its best learner of a whole curriculum.
     strategy: str = checked("class-specific", choice(*STRATEGIES))
-    # The curriculum (the data's own order by default: `DEFAULT_CLASSES`).
-    classes: tuple[str, ...] = checked(DEFAULT_CLASSES, labels_rule())
+    # The curriculum (the data's own order by default: `DATA_ORDER`).
+    classes: tuple[str, ...] = checked(DATA_ORDER, labels_rule())
     # Training demonstrations per class (None: all of the data's).
     demos: int | None = checked(None, optional(integer(1)))
 
@@ -118,7 +118,7 @@ class GridSpec(Validated):
     # Dataset every trial trains and evaluates on (ICDL folder or motion file with a split).
     data: Path = checked(None, Rule(lambda v: isinstance(v, Path), "must be a path"))
     # Robustness level ("difficult", "medium", "easy") that ranks configs for the best-per-strategy table.
-    level: str = checked("medium", choice(*LEVELS))
+    level: str = checked(DEFAULT_LEVEL, choice(*LEVELS))
     # Seeds; every config runs once per seed.
     seeds: tuple[int, ...] = checked((0,), Rule(_seeds, "must be distinct non-negative integers", tuple))
     # Settings shared by all trials: strategy, classes, demos and the config sections.

@@ -29,7 +29,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     import torch
 
     from experiments.config_io import SECTIONS
-    from experiments.run.config import RunConfig
+    from experiments.run.config import TRAIN_DEFAULTS, RunConfig
     from experiments.run.session import resume_run, start_run
     from experiments.run.state import CONFIG_FILE
 
@@ -40,10 +40,9 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     if (run_dir / CONFIG_FILE).is_file():  # what a killed earlier attempt of this trial left
         report = resume_run(run_dir, progress=False)
     else:
-        cfg = RunConfig(protocol="train", data=str(payload["data"]), demos=params["demos"],
+        cfg = RunConfig(**TRAIN_DEFAULTS, data=str(payload["data"]), demos=params["demos"],
                         classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
-                        learner={s: params[s] for s in SECTIONS if params[s]},
-                        n_executed=0, videos=False, plots=False, checkpoints="class")
+                        learner={s: params[s] for s in SECTIONS if params[s]}, plots=False)
         report = start_run(cfg, run_dir, progress=False)
     curve = report["curve"]
     return {

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from evaluation.intervals import LEVELS
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS
 from experiments.errors import ExperimentError
 from experiments.grid.run import run_trials
 from experiments.grid.spec import SECTIONS, GridSpec, Trial, read_yaml_mapping
@@ -66,7 +66,7 @@ class ReproduceConfig(Validated):
     experiments: tuple[Experiment, ...] = checked(REQUIRED, Rule(_values, "must name one or more experiments",
                                                                  tuple))
     # Robustness level of the tables (the figures show all three where the paper does).
-    level: str = checked("medium", choice(*LEVELS))
+    level: str = checked(DEFAULT_LEVEL, choice(*LEVELS))
     # Training demonstrations per class (None: all of the dataset's, 20 in ICDL 2022).
     demos: int | None = checked(None, optional(integer(1)))
     # Where the config came from (for error messages).
@@ -104,7 +104,7 @@ def load_reproduce_config(path: str | os.PathLike[str] | None = None, demos: int
         (axis, values), = grid.items()
         experiments.append(Experiment.from_dict({"name": name, "base": dict(body.get("base") or {}), "axis": axis,
                                                  "values": values}, where))
-    return ReproduceConfig.from_dict({"experiments": experiments, "level": raw.get("level", "medium"),
+    return ReproduceConfig.from_dict({"experiments": experiments, "level": raw.get("level", DEFAULT_LEVEL),
                                       "demos": demos if demos is not None else raw.get("demos"), "source": src}, src)
 
 

@@ -9,16 +9,18 @@ from typing import Any, ClassVar
 from experiments.config_io import learner_configs
 from experiments.errors import ExperimentError
 from pepper_sim.files.labels import LABEL_RULE, is_label
+from pepper_sim.retarget.methods import DEFAULT_METHOD
 from pepper_sim.retarget.methods import METHODS as RETARGET_METHODS
-from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, ConfigError
+from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, TEMPERATURE, ConfigError
 from validation import Rule, Validated, boolean, checked, choice, integer, number, optional
 
 PROTOCOLS = ("teach", "train")
 # Tags that keep the seeds of the different random streams of a run apart.
 STREAM_TAG, JUDGE_TAG, VIDEO_TAG, EVAL_TAG = 1, 2, 3, 4
-# The order the paper names the classes in (section V). A train run without `classes` takes its data's own order
-# instead (the ICDL folder's: dance, fly, wave), the order of the paper's learning-curve figures.
+# The classes in the order the paper names them in (section V). A train run without `classes` takes its data's own
+# order instead (the ICDL folder's: dance, fly, wave), the order of the paper's learning-curve figures.
 DEFAULT_CLASSES = ("wave", "dance", "fly")
+N_SAMPLES = 100  # class-conditioned samples judged per class (the paper's N)
 
 
 def _valid_learner(value: Any) -> bool:
@@ -69,9 +71,9 @@ class RunConfig(Validated):
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))
     # Class-conditioned samples scored as commands after every demonstration (paper: N = 100).
-    n_samples: int = checked(100, integer(2))
+    n_samples: int = checked(N_SAMPLES, integer(2))
     # Latent and phase spread of those samples (`vae.strategies.Strategy.sample`): 0 = the class template.
-    temperature: float = checked(DEFAULT_TEMPERATURE, number(0.0, 10.0))
+    temperature: float = checked(DEFAULT_TEMPERATURE, TEMPERATURE)
     # Of those, how many are replayed in MuJoCo through the safety layer and scored as executed.
     n_executed: int = checked(10, integer(0))
     # Seed of the whole run: demonstrations, learner, sampling (same seed => same report on CPU).
@@ -101,7 +103,7 @@ class RunConfig(Validated):
     # Torch intra-op threads (1 keeps runs bit-for-bit reproducible and leaves cores to the simulator).
     threads: int = checked(1, integer(1, 1024))
     # Retargeting of the performed samples: "3d" (the picture in 3D) or "planar" (arms in the frontal plane).
-    retarget: str = checked("3d", choice(*RETARGET_METHODS))
+    retarget: str = checked(DEFAULT_METHOD, choice(*RETARGET_METHODS))
 
     def check(self) -> None:
         """Rules across fields."""
@@ -123,3 +125,8 @@ class RunConfig(Validated):
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (tuples as lists)."""
         return {**super().to_dict(), "classes": list(self.classes)}
+
+
+# A training run's settings where they differ from RunConfig's (a teaching run's): the paper's protocol scores the
+# samples as commands only, writes no videos and checkpoints when a class ends (`train`, grid trials).
+TRAIN_DEFAULTS: dict[str, Any] = {"protocol": "train", "n_executed": 0, "videos": False, "checkpoints": "class"}

@@ -25,22 +25,25 @@ import numpy as np
 from evaluation.coverage import spread
 from evaluation.diversity import diversity
 from evaluation.failures import describe_failures, failure_breakdown
-from evaluation.intervals import LEVELS, Intervals
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS, Intervals
+from experiments.run.config import N_SAMPLES
 from experiments.run.state import MotorRange
 from pepper_sim.files.motion_file import Motions
 from pepper_sim.retarget.frontal import arm_up_from_majority, picture_deg
+from pepper_sim.retarget.methods import DEFAULT_METHOD
 from pepper_sim.robot.joints import limit_arrays
 from pepper_sim.sim.safety import summarize_reports
 from pepper_sim.sim.simulator import PepperSimulator
 from vae.config import DEFAULT_TEMPERATURE
 from vae.data import denormalize, normalize
 
-HINT_LEVEL = "medium"  # failures are explained at the level of the stop rule
+HINT_LEVEL = DEFAULT_LEVEL  # failures are explained at the level of the stop rule
 # Class success (reconstructions of the test demos) is judged at this level; the paper does not say which.
-CLASS_SUCCESS_LEVEL = "medium"
+CLASS_SUCCESS_LEVEL = DEFAULT_LEVEL
 
 
-def make_accept(intervals: Intervals, level: str = "medium") -> Callable[[str, np.ndarray, np.ndarray], np.ndarray]:
+def make_accept(intervals: Intervals,
+                level: str = DEFAULT_LEVEL) -> Callable[[str, np.ndarray, np.ndarray], np.ndarray]:
     """``accept(label, x_norm (N, T, 4), lengths) -> bool (N,)``: samples inside the class's intervals at level."""
     def accept(label: str, x_norm: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         return intervals.accepts(label, denormalize(x_norm), np.asarray(lengths), level)
@@ -61,7 +64,7 @@ class LearnerEvaluator:
     with the same seed every time, so successive rows differ only by what the model learned.
     """
 
-    def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = 100,
+    def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = N_SAMPLES,
                  seed: int = 0, temperature: float = DEFAULT_TEMPERATURE) -> None:
         self.intervals = intervals
         self.n_samples = int(n_samples)
@@ -127,7 +130,7 @@ class Judge:
     reachable: Intervals  # the same demonstrations as the robot's retargeting can show them
 
     @classmethod
-    def from_motions(cls, motions: Motions, source: str, method: str = "3d") -> Judge:
+    def from_motions(cls, motions: Motions, source: str, method: str = DEFAULT_METHOD) -> Judge:
         """Fit the intervals on the ``train`` split; hold out the ``test`` split; ``method``: the retargeting
         whose reach the ``reachable`` intervals describe."""
         from pepper_sim.sim.execute import retarget_motions
@@ -165,12 +168,12 @@ def execute(judge: Judge, samples: dict[str, tuple[np.ndarray, np.ndarray]], k: 
             sim: PepperSimulator, motors: MotorRange) -> dict[str, dict[str, Any]]:
     """Replay the first ``k`` samples (degrees) of every class through the safety layer in one rollout; per class:
     robustness of the measured motion, the same against the reachable intervals, and the safety summary."""
-    from pepper_sim.retarget.frontal import planar_to_joints
+    from pepper_sim.sim.execute import execute_all
 
     jobs = [(label, deg[i, :n]) for label, (deg, lengths) in samples.items()
             for i, n in enumerate(lengths[:k].tolist())]
-    targets = [planar_to_joints(planar, judge.arm_up[label], method=method, fps=judge.fps) for label, planar in jobs]
-    results = sim.replay_many(targets, fps=judge.fps)
+    results = execute_all([planar for _, planar in jobs], [judge.arm_up[label] for label, _ in jobs], judge.fps, sim,
+                          method)
     out: dict[str, dict[str, Any]] = {}
     for label, (deg, lengths) in samples.items():
         mine = [r for (lab, _), r in zip(jobs, results, strict=True) if lab == label]

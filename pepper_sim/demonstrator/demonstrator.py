@@ -19,10 +19,8 @@ from pepper_sim.demonstrator.markers import detect
 from pepper_sim.demonstrator.skeleton import pose_to_qpos
 from pepper_sim.demonstrator.spec import ClassSpec, SpecError, load_specs
 from pepper_sim.demonstrator.stage import CAMERA, HEIGHT, WIDTH, Stage
-from pepper_sim.files.motion_file import Motions
+from pepper_sim.files.motion_file import FPS, Motions
 from pepper_sim.files.pose_angles import keypoints_to_columns
-
-FPS = 10.0  # the paper's camera rate
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import numpy as np
 
 from pepper_sim.envs.imitation import make_environment
 from pepper_sim.errors import PepperSimError
+from pepper_sim.files.motion_file import FPS
 from pepper_sim.sim.render import CAMERAS
 from pepper_sim.sim.simulator import PepperSimulator
 
@@ -25,7 +26,7 @@ class PepperImitationEnv(gym.Env):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, reference_rad: np.ndarray, fps: float = 10.0, camera: tuple[int, int] | None = None,
+    def __init__(self, reference_rad: np.ndarray, fps: float = FPS, camera: tuple[int, int] | None = None,
                  render_mode: str | None = None, render_size: tuple[int, int] = (240, 320),
                  sim: PepperSimulator | None = None) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):

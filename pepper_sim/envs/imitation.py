@@ -25,7 +25,9 @@ from dm_control.suite import base
 from dm_env import specs
 
 from pepper_sim.errors import PepperSimError
+from pepper_sim.files.motion_file import FPS
 from pepper_sim.retarget.frontal import planar_to_joints
+from pepper_sim.retarget.methods import DEFAULT_METHOD
 from pepper_sim.sim.simulator import PepperSimulator
 
 INIT_NOISE = 0.02  # rad, half-width of the uniform start-pose perturbation
@@ -35,7 +37,7 @@ HEAD_CAMERA = "CameraTop"
 class ImitationTask(base.Task):
     """Track ``reference_rad`` (T, 10) frame by frame at ``fps``."""
 
-    def __init__(self, reference_rad: np.ndarray, sim: PepperSimulator, fps: float = 10.0,
+    def __init__(self, reference_rad: np.ndarray, sim: PepperSimulator, fps: float = FPS,
                  camera: tuple[int, int] | None = None, random: int | np.random.RandomState | None = None) -> None:
         super().__init__(random=random)
         self.sim = sim
@@ -116,8 +118,8 @@ class ImitationTask(base.Task):
         return -float(np.sqrt(np.mean(error**2)))
 
 
-def planar_reference(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0,
-                     method: str = "3d") -> np.ndarray:
+def planar_reference(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = FPS,
+                     method: str = DEFAULT_METHOD) -> np.ndarray:
     """(T, 4) planar degrees (flags (T, 2) or (2,) bool, None: free) -> (T, 10) reference joints by ``method``."""
     return planar_to_joints(planar_deg, arm_up, method=method, fps=fps)
 
@@ -129,7 +131,7 @@ def model_bytes(model: mujoco.MjModel) -> bytes:
     return buffer.tobytes()
 
 
-def make_environment(reference_rad: np.ndarray, fps: float = 10.0, camera: tuple[int, int] | None = None,
+def make_environment(reference_rad: np.ndarray, fps: float = FPS, camera: tuple[int, int] | None = None,
                      seed: int | None = 0, sim: PepperSimulator | None = None) -> control.Environment:
     """The dm_env environment for one reference trajectory (episode = T frames at ``fps``)."""
     sim = PepperSimulator() if sim is None else sim

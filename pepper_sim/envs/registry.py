@@ -17,12 +17,11 @@ import numpy as np
 from dm_control.rl import control
 
 from pepper_sim.demonstrator import load_specs
-from pepper_sim.demonstrator.demonstrator import FPS
 from pepper_sim.demonstrator.generator import generate
 from pepper_sim.envs.gym_adapter import PepperImitationEnv
 from pepper_sim.envs.imitation import make_environment, planar_reference
 from pepper_sim.errors import PepperSimError
-from pepper_sim.files.motion_file import read_motions
+from pepper_sim.files.motion_file import FPS, read_motions
 from pepper_sim.sim.execute import motion_flags
 
 DOMAIN = "pepper"

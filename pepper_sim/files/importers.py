@@ -16,7 +16,7 @@ import numpy as np
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.bounded_read import read_bounded_text
 from pepper_sim.files.labels import LABEL_RULE, check_label
-from pepper_sim.files.motion_file import MAX_FRAMES, SPLITS, Motions, read_motions
+from pepper_sim.files.motion_file import FPS, MAX_FRAMES, SPLITS, Motions, read_motions
 from pepper_sim.files.pose_angles import COLUMNS, LAYOUTS, KeypointError, keypoints_to_columns
 from pepper_sim.files.safe_pickle import load_array_pickle
 
@@ -64,7 +64,7 @@ def validate_columns(array: np.ndarray, source: str) -> np.ndarray:
     return a
 
 
-def motions_from_columns(columns: list[np.ndarray], labels: list[str], *, fps: float = 10.0,
+def motions_from_columns(columns: list[np.ndarray], labels: list[str], *, fps: float = FPS,
                          split: list[str] | None = None, source: str = "<memory>",
                          with_hands: bool = True) -> Motions:
     """Turn validated (T_i, 8) arrays into Motions (angles, arm_up, hand_open)."""
@@ -100,7 +100,7 @@ def load_icdl2022(root: str | os.PathLike[str]) -> Motions:
     entries.sort(key=lambda e: e[:3])
     columns = [validate_columns(load_array_pickle(demo / POSES_FILE), str(demo / POSES_FILE))
                for _, _, _, demo in entries]
-    return motions_from_columns(columns, [e[1] for e in entries], fps=10.0,
+    return motions_from_columns(columns, [e[1] for e in entries], fps=FPS,
                                 split=[SPLITS[e[0]] for e in entries], source=str(root))
 
 
@@ -173,7 +173,7 @@ def _openpose_sequence(folder: Path) -> tuple[np.ndarray, bool]:
     return validate_columns(columns, str(folder)), hands is not None
 
 
-def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, fps: float = 10.0) -> Motions:
+def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, fps: float = FPS) -> Motions:
     """Read an OpenPose ``--write_json`` folder (one JSON per frame) as one sequence, or a folder of such folders.
 
     Without ``label`` each sequence folder's name must be ``<label>_<index>``. Missing keypoints

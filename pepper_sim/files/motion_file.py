@@ -35,6 +35,7 @@ SPLITS = ("train", "test")
 MAX_FRAMES = 1000
 MAX_SEQUENCES = 100_000
 FPS_RANGE = (1.0, 100.0)  # frames per second: at most one frame per 10 ms physics step
+FPS = 10.0  # frames per second of a motion unless it says otherwise (the ICDL 2022 data's, the paper's)
 _REQUIRED = ("angles_deg", "lengths", "labels", "fps")
 _OPTIONAL = ("arm_up", "hand_open", "split")
 
@@ -51,7 +52,7 @@ class Motions:
     angles_deg: np.ndarray
     lengths: np.ndarray
     labels: np.ndarray
-    fps: float = 10.0
+    fps: float = FPS
     arm_up: np.ndarray | None = None
     hand_open: np.ndarray | None = None
     split: np.ndarray | None = None
@@ -111,7 +112,7 @@ class Motions:
         sequences: list[np.ndarray],
         labels: list[str],
         *,
-        fps: float = 10.0,
+        fps: float = FPS,
         arm_up: list[np.ndarray] | None = None,
         hand_open: list[np.ndarray] | None = None,
         split: list[str] | None = None,

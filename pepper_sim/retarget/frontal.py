@@ -61,9 +61,9 @@ import mujoco
 import numpy as np
 
 from pepper_sim.errors import PepperSimError
-from pepper_sim.files.motion_file import MotionFileError, Motions
+from pepper_sim.files.motion_file import FPS, MotionFileError, Motions
 from pepper_sim.files.pose_angles import arm_columns
-from pepper_sim.retarget.methods import METHODS
+from pepper_sim.retarget.methods import DEFAULT_METHOD, METHODS
 from pepper_sim.retarget.solve3d import Solution, arm_geometry, arm_picture, left_frame, retarget_3d
 from pepper_sim.robot.joints import ARM_JOINTS, SITES, robot_path
 
@@ -109,7 +109,7 @@ def check_method(method: str) -> str:
     return method
 
 
-def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0) -> Solution:
+def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = FPS) -> Solution:
     """The 3D method with its diagnostics: (T, 4) planar degrees, flags (T, 2) or (2,) bool (None: free) ->
     ``Solution`` (joints, picture error, frames out of reach or shortened to the velocity limits)."""
     planar = _check_planar(planar_deg)
@@ -119,8 +119,8 @@ def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: floa
     return retarget_3d(planar, flags, float(fps))
 
 
-def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, method: str = "3d",
-                     fps: float = 10.0) -> np.ndarray:
+def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, method: str = DEFAULT_METHOD,
+                     fps: float = FPS) -> np.ndarray:
     """(T, 4) planar degrees and (T, 2) or (2,) bool arm-up flags -> (T, 10) rad, by ``method``.
 
     ``"3d"``: inside the joint ranges less the safety margin, steps within the velocity limits at

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
-from pepper_sim.files.motion_file import Motions
+from pepper_sim.files.motion_file import FPS, Motions
 from pepper_sim.retarget.frontal import planar_to_joints
+from pepper_sim.retarget.methods import DEFAULT_METHOD
 from pepper_sim.sim.simulator import PepperSimulator, ReplayResult
 
 
-def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0,
-                   sim: PepperSimulator | None = None, method: str = "3d") -> ReplayResult:
+def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = FPS,
+                   sim: PepperSimulator | None = None, method: str = DEFAULT_METHOD) -> ReplayResult:
     """Retarget (T, 4) planar degrees (arm-up flags (T, 2) or (2,)) by ``method`` and replay them.
 
     Flags None: the 3D method leaves each arm free, the planar one puts both down. A new simulator is
@@ -21,6 +24,22 @@ def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps
     return sim.replay(joints, fps=fps)
 
 
+def retarget_all(planar_deg: Sequence[np.ndarray], arm_up: Sequence[np.ndarray | None], fps: float = FPS,
+                 method: str = DEFAULT_METHOD) -> list[np.ndarray]:
+    """(T_i, 10) joint targets of every (T_i, 4) planar sequence with its arm-up flags (or None)."""
+    return [planar_to_joints(planar, flags, method=method, fps=fps)
+            for planar, flags in zip(planar_deg, arm_up, strict=True)]
+
+
+def execute_all(planar_deg: Sequence[np.ndarray], arm_up: Sequence[np.ndarray | None], fps: float = FPS,
+                sim: PepperSimulator | None = None, method: str = DEFAULT_METHOD) -> list[ReplayResult]:
+    """Retarget every sequence first (a bad one raises before any is sent), then replay them all in one
+    multi-threaded rollout (``PepperSimulator.replay_many``; a new simulator when ``sim`` is None)."""
+    trajectories = retarget_all(planar_deg, arm_up, fps, method)
+    sim = PepperSimulator() if sim is None else sim
+    return sim.replay_many(trajectories, fps=fps)
+
+
 def motion_flags(motions: Motions, i: int, arm_up: dict[str, np.ndarray] | None = None) -> np.ndarray | None:
     """Sequence ``i``'s arm-up flags: from the file, else ``arm_up[label]``, else None."""
     if motions.arm_up is not None:
@@ -28,23 +47,21 @@ def motion_flags(motions: Motions, i: int, arm_up: dict[str, np.ndarray] | None 
     return None if arm_up is None else arm_up.get(str(motions.labels[i]))
 
 
+def _sequences_and_flags(motions: Motions, arm_up: dict[str, np.ndarray] | None) -> tuple[list, list]:
+    n = len(motions)
+    return [motions.sequence(i) for i in range(n)], [motion_flags(motions, i, arm_up) for i in range(n)]
+
+
 def retarget_motions(motions: Motions, arm_up: dict[str, np.ndarray] | None = None,
-                     method: str = "3d") -> list[np.ndarray]:
+                     method: str = DEFAULT_METHOD) -> list[np.ndarray]:
     """(T_i, 10) joint targets of every sequence of ``motions`` (flags as in ``motion_flags``)."""
-    return [planar_to_joints(motions.sequence(i), motion_flags(motions, i, arm_up), method=method, fps=motions.fps)
-            for i in range(len(motions))]
+    return retarget_all(*_sequences_and_flags(motions, arm_up), motions.fps, method)
 
 
 def execute_motions(motions: Motions, sim: PepperSimulator | None = None,
-                    arm_up: dict[str, np.ndarray] | None = None, method: str = "3d") -> list[ReplayResult]:
-    """Execute every sequence of ``motions`` at its fps; flags from the file, else ``arm_up[label]``, else None.
-
-    All sequences are retargeted first (a bad one raises before any is sent), then run in one
-    multi-threaded rollout (``PepperSimulator.replay_many``).
-    """
-    trajectories = retarget_motions(motions, arm_up, method)
-    sim = PepperSimulator() if sim is None else sim
-    return sim.replay_many(trajectories, fps=motions.fps)
+                    arm_up: dict[str, np.ndarray] | None = None, method: str = DEFAULT_METHOD) -> list[ReplayResult]:
+    """Execute every sequence of ``motions`` at its fps (flags as in ``motion_flags``) by `execute_all`."""
+    return execute_all(*_sequences_and_flags(motions, arm_up), motions.fps, sim, method)
 
 
 def measured_motions(motions: Motions, results: list[ReplayResult], source: str) -> Motions:

@@ -24,6 +24,7 @@ import numpy as np
 from mujoco import rollout
 
 from pepper_sim.errors import PepperSimError, SimulationError
+from pepper_sim.files.motion_file import FPS
 from pepper_sim.retarget.frontal import joint_qpos_addresses, sites_to_planar
 from pepper_sim.robot.joints import ARM_JOINTS, SITES, scene_path
 from pepper_sim.sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
@@ -250,7 +251,7 @@ class PepperSimulator:
         ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
         return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
 
-    def replay(self, targets_rad: np.ndarray, fps: float = 10.0, lead_in: bool = True) -> ReplayResult:
+    def replay(self, targets_rad: np.ndarray, fps: float = FPS, lead_in: bool = True) -> ReplayResult:
         """Reset to ``home``, ease to frame 0 (``lead_in``), then execute the (T, 10) frame targets at ``fps``.
 
         Tracking errors and the frame arrays cover the T frames; forces and contacts of the lead-in
@@ -258,7 +259,7 @@ class PepperSimulator:
         """
         return self._execute(self._plan_replay(targets_rad, fps, lead_in), self._home[0])
 
-    def replay_many(self, trajectories: list[np.ndarray], fps: float = 10.0, lead_in: bool = True,
+    def replay_many(self, trajectories: list[np.ndarray], fps: float = FPS, lead_in: bool = True,
                     threads: int | None = None) -> list[ReplayResult]:
         """``replay`` each (T_i, 10) trajectory, all in one multi-threaded ``mujoco.rollout`` call.
 
@@ -278,7 +279,7 @@ class PepperSimulator:
         self.reset()
         return results
 
-    def run(self, targets_rad: np.ndarray, fps: float = 10.0) -> ReplayResult:
+    def run(self, targets_rad: np.ndarray, fps: float = FPS) -> ReplayResult:
         """Execute (T, 10) frame targets at ``fps`` from the current state; ``self.data`` ends at the last step."""
         _check_fps(fps)
         targets = self.filter.check_finite(targets_rad)
