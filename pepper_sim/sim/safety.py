@@ -71,10 +71,9 @@ class SafetyLimits(Validated):
         for name in ("lower", "upper", "velocity", "effort"):
             self.require(getattr(self, name).shape == (n,), name, f"must hold {n} values, one per joint")
         narrow = self.upper - self.lower <= 2 * self.margin
-        if narrow.any():
-            j = int(np.argmax(narrow))
-            self.require(False, "upper", f"the range of {self.joints[j]}, [{self.lower[j]}, {self.upper[j]}], is "
-                                         f"narrower than 2 * margin")
+        j = int(np.argmax(narrow))
+        self.require(not narrow.any(), "upper", f"the range of {self.joints[j]}, [{self.lower[j]}, {self.upper[j]}], "
+                                                f"must be wider than 2 * margin")
 
     @cached_property
     def low(self) -> np.ndarray:

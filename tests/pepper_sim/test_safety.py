@@ -81,9 +81,9 @@ def test_margin_keeps_commands_off_the_limits() -> None:
 
 
 def test_limits_validate_their_fields() -> None:
-    with pytest.raises(PepperSimError, match="velocity"):
+    with pytest.raises(PepperSimError, match=r"SafetyLimits\.velocity: \[0\.0\] is invalid \(must be .* > 0\)"):
         SafetyLimits(("a",), [0.0], [1.0], [0.0], [1.0])
-    with pytest.raises(PepperSimError, match="narrower"):
+    with pytest.raises(PepperSimError, match=r"SafetyLimits\.upper: .* \(the range of a, \[0\.0, 0\.001\], must be"):
         SafetyLimits(("a",), [0.0], [0.001], [1.0], [1.0])
     with pytest.raises(PepperSimError, match=r"^SafetyLimits\.lower: .* is invalid \(must hold 2 values"):
         SafetyLimits(("a", "b"), [0.0], [1.0], [1.0], [1.0])
