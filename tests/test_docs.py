@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-FOLDERS = ("models", "pepper_sim", "vae", "evaluation", "experiments")
+FOLDERS = ("models", "validation", "pepper_sim", "vae", "evaluation", "experiments")
 SETUP = [
     "```bash",
     "pip install -e . && pepper-imitate teach",
