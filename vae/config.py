@@ -1,4 +1,4 @@
-"""Configuration dataclasses of the learner, validated on construction (`vae.validation`), and `resolve`.
+"""Configuration dataclasses of the learner, validated on construction (`validation`), and `resolve`.
 
 Defaults are the paper's final choice (1 layer, 4 heads, Adam, batch size 1, latent 12 class-specific /
 16 multi-class, 10 repetitions multi-class) except where a note says "Deviation". The values the paper does
@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 from typing import Any, ClassVar
 
 from vae.errors import ConfigError
-from vae.validation import Validated, boolean, checked, choice, integer, number, numbers, optional
+from validation import Validated, boolean, checked, choice, integer, number, numbers, optional
 
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
@@ -21,6 +21,7 @@ STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
 # Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.15 or 1.25:
 # with them the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
+TEMPERATURE = number(0.0, 10.0)  # the range of a sampling temperature (0: the class template)
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,7 @@ class ModelConfig(Validated):
     The sizes' upper bounds are far above any useful setting, low enough that a typo cannot exhaust memory.
     """
 
+    error = ConfigError
     retired: ClassVar[dict[str, Any]] = {"memory_tokens": 1, "pooling": "tokens", "encoder_conditioned": False}
     introduced: ClassVar[dict[str, Any]] = {"phase_spread": 1.0}
 
@@ -90,6 +92,7 @@ class ModelConfig(Validated):
 class TrainConfig(Validated):
     """The online optimisation: what one presented batch of demonstrations does to the weights."""
 
+    error = ConfigError
     retired: ClassVar[dict[str, Any]] = {"free_bits": 0.0}
 
     # Optimiser: adam (paper), sgd or adabelief (pytorch_optimizer.AdaBelief).
@@ -138,6 +141,7 @@ class TrainConfig(Validated):
 class StrategyConfig(Validated):
     """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
 
+    error = ConfigError
     introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0}
 
     # Replayed samples per old class for each new demonstration in an update's batch.
@@ -187,3 +191,10 @@ def resolve(strategy: str, model: ModelConfig | None = None, train: TrainConfig 
 def _unset(cfg: ModelConfig | TrainConfig, section: str, kind: int) -> dict[str, Any]:
     """The per-strategy values (`PER_STRATEGY`) of the fields ``cfg`` leaves None."""
     return {name: values[kind] for name, values in PER_STRATEGY[section].items() if getattr(cfg, name) is None}
+
+
+def check_temperature(value: float, name: str = "temperature") -> float:
+    """``value`` if it is a sampling temperature (`TEMPERATURE`), else a ConfigError naming ``name`` and the value."""
+    if not TEMPERATURE.test(value):
+        raise ConfigError(f"{name}: {value!r} is invalid ({TEMPERATURE.text})")
+    return value

@@ -18,6 +18,7 @@ from typing import Any
 
 from evaluation.forgetting import forgetting
 from evaluation.intervals import LEVELS
+from experiments.errors import ExperimentError
 from experiments.run.outputs import MILESTONES, row_at
 
 SAMPLE_FIGURES = ("diversity", "coverage", "top_share", "novelty")  # how the samples spread (evaluation.coverage)
@@ -28,7 +29,7 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     import torch
 
     from experiments.config_io import SECTIONS
-    from experiments.run.config import RunConfig
+    from experiments.run.config import TRAIN_DEFAULTS, RunConfig
     from experiments.run.session import resume_run, start_run
     from experiments.run.state import CONFIG_FILE
 
@@ -39,10 +40,9 @@ def run_trial(payload: dict[str, Any]) -> dict[str, Any]:
     if (run_dir / CONFIG_FILE).is_file():  # what a killed earlier attempt of this trial left
         report = resume_run(run_dir, progress=False)
     else:
-        cfg = RunConfig(protocol="train", data=str(payload["data"]), demos=params["demos"],
+        cfg = RunConfig(**TRAIN_DEFAULTS, data=str(payload["data"]), demos=params["demos"],
                         classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
-                        learner={s: params[s] for s in SECTIONS if params[s]},
-                        n_executed=0, videos=False, plots=False, checkpoints="class")
+                        learner={s: params[s] for s in SECTIONS if params[s]}, plots=False)
         report = start_run(cfg, run_dir, progress=False)
     curve = report["curve"]
     return {
@@ -70,9 +70,9 @@ def class_figures(curve: list[dict[str, Any]], label: str) -> dict[str, Any]:
 def summarize_curve(curve: list[dict[str, Any]], classes: list[str], level: str) -> dict[str, Any]:
     """A trial's summary: per-class figures, and the class means the results table shows (`level` robustness)."""
     if not curve:
-        raise ValueError("learning curve is empty: the run presented no demonstration")
+        raise ExperimentError("learning curve is empty: the run presented no demonstration")
     if level not in LEVELS:
-        raise ValueError(f"level {level!r} is not one of {sorted(LEVELS)}")
+        raise ExperimentError(f"level {level!r} is not one of {sorted(LEVELS)}")
     per_class = {c: class_figures(curve, c) for c in classes}
     table: dict[str, float | None] = {}
     for name, lv in (("robustness", level), ("class_success", None), ("diversity", None)):

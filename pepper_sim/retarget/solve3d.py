@@ -54,12 +54,13 @@ from functools import cached_property, lru_cache
 import mujoco
 import numpy as np
 
-from pepper_sim.robot.joints import ARM_JOINTS, home_vector, limit_arrays, robot_path
+from pepper_sim.errors import PepperSimError
+from pepper_sim.robot.joints import ARM_JOINTS, SAFETY_MARGIN_RAD, home_vector, limit_arrays, robot_path
 
 PHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0)  # upper-arm leans towards the viewer
 CHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0)  # forearm leans
 KEEP = 6  # candidates per 2D arm and frame that enter the Viterbi pass
-MARGIN_RAD = 0.004  # kept clear of every joint limit (twice the safety layer's margin)
+MARGIN_RAD = 2 * SAFETY_MARGIN_RAD  # kept clear of every joint limit, so the safety layer clamps nothing
 CLEARANCE_M = 0.01  # distance kept between the arm's collision geoms and the body's
 VELOCITY_FRACTION = 0.6  # planned steps stay below this share of each velocity limit: the servos lag
 # near full speed (the passive damping eats the effort), so faster plans are not tracked within 3 deg
@@ -149,7 +150,7 @@ def _geom_segment(model: mujoco.MjModel, g: int, frame_pos: np.ndarray,
         k = int(np.argmax(size))
         axis = rot[:, k] * size[k]
         return centre - axis, centre + axis, float(np.linalg.norm(np.delete(size, k)))
-    raise ValueError(f"model: geom {g} has a type the collision check does not cover ({kind})")
+    raise PepperSimError(f"model: geom {g} has a type the collision check does not cover ({kind})")
 
 
 def _spheres(a: np.ndarray, b: np.ndarray, r: float) -> np.ndarray:
@@ -166,7 +167,7 @@ def _spheres(a: np.ndarray, b: np.ndarray, r: float) -> np.ndarray:
 def _body_id(model: mujoco.MjModel, name: str) -> int:
     i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if i < 0:
-        raise ValueError(f"model: body {name!r} not found")
+        raise PepperSimError(f"model: body {name!r} not found")
     return i
 
 

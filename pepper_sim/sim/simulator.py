@@ -23,10 +23,12 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pepper_sim.errors import SimulationError
+from pepper_sim.errors import PepperSimError, SimulationError
+from pepper_sim.files.motion_file import FPS
 from pepper_sim.retarget.frontal import joint_qpos_addresses, sites_to_planar
 from pepper_sim.robot.joints import ARM_JOINTS, SITES, scene_path
 from pepper_sim.sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
+from validation import NON_NEGATIVE, POSITIVE, Validated, checked, number
 
 HOME_KEY = "home"
 SITE_ORDER = (*SITES["L"], *SITES["R"])  # the order of `pepper_sim.retarget.frontal.sites_to_planar`
@@ -34,21 +36,17 @@ _FORCE_PREFIX, _CONTACT_PREFIX, _SITE_PREFIX = "safety/force/", "safety/contact/
 
 
 @dataclass(frozen=True)
-class LeadIn:
+class LeadIn(Validated):
     """How ``replay`` moves from the current pose to a trajectory's first frame."""
 
-    speed: float = 0.25  # fraction of each velocity limit moved at on average (the passive damping eats the
-    # effort near full speed)
-    min_s: float = 0.3  # s, shortest move (small moves too must start gently)
-    hold_s: float = 0.3  # s holding the first pose before frame 0, for the servos to settle
-    rate: float = 100.0  # frames per second of the lead-in (fine, so the ease stays smooth at the servos)
+    error = PepperSimError
 
-    def __post_init__(self) -> None:
-        checks = {"speed": 0 < self.speed <= 1, "min_s": self.min_s > 0, "hold_s": self.hold_s >= 0,
-                  "rate": self.rate > 0}
-        for name, ok in checks.items():
-            if not (ok and np.isfinite(getattr(self, name))):
-                raise ValueError(f"LeadIn: field '{name}' is out of range: {getattr(self, name)!r}")
+    # Fraction of each velocity limit moved at on average (the passive damping eats the effort near full speed).
+    speed: float = checked(0.25, number(0.0, 1.0, low_open=True))
+    min_s: float = checked(0.3, POSITIVE)  # s, shortest move (small moves too must start gently)
+    hold_s: float = checked(0.3, NON_NEGATIVE)  # s holding the first pose before frame 0, for the servos to settle
+    # Frames per second of the lead-in (fine, so the ease stays smooth at the servos).
+    rate: float = checked(100.0, POSITIVE)
 
 
 @dataclass(frozen=True)
@@ -143,7 +141,7 @@ def _columns(addresses: np.ndarray) -> slice | np.ndarray:
 
 def _check_fps(fps: float) -> None:
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
-        raise ValueError(f"field 'fps': must be a positive number, got {fps!r}")
+        raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
 
 
 class PepperSimulator:
@@ -161,15 +159,15 @@ class PepperSimulator:
         self.arm_dofs = m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ARM_JOINTS]]
         self.arm_actuators = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in ARM_JOINTS])
         if np.any(self.arm_actuators < 0):
-            raise ValueError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
+            raise PepperSimError(f"model: actuator {ARM_JOINTS[int(np.argmin(self.arm_actuators))]!r} not found")
         ctrl = m.actuator_ctrlrange[self.arm_actuators]
         self._ctrl_low, self._ctrl_high = ctrl.T.copy()[:, :, None]  # (10, 1): joints along the first axis
         lim = self.filter.limits
         if np.any(ctrl[:, 0] > lim.low + 1e-9) or np.any(ctrl[:, 1] < lim.high - 1e-9):
-            raise ValueError("model: an arm actuator's ctrlrange is narrower than the safety limits")
+            raise PepperSimError("model: an arm actuator's ctrlrange is narrower than the safety limits")
         self.home_key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, HOME_KEY)
         if self.home_key < 0:
-            raise ValueError(f"model: keyframe {HOME_KEY!r} not found")
+            raise PepperSimError(f"model: keyframe {HOME_KEY!r} not found")
         def adr(name: str) -> int:
             return int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)])
 
@@ -225,7 +223,7 @@ class PepperSimulator:
         """Set the arm targets of the named joints (rad); others keep theirs. ``step`` moves towards them."""
         unknown = sorted(set(targets) - set(ARM_JOINTS))
         if unknown:
-            raise ValueError(f"field 'targets': unknown arm joint {unknown[0]!r}")
+            raise PepperSimError(f"field 'targets': unknown arm joint {unknown[0]!r}")
         target = self._target.copy()
         for name, value in targets.items():
             target[ARM_JOINTS.index(name)] = value
@@ -235,7 +233,7 @@ class PepperSimulator:
     def step(self, n: int = 1) -> ReplayResult:
         """Advance ``n`` physics steps towards the targets (through the safety layer)."""
         if not (isinstance(n, int) and n >= 1):
-            raise ValueError(f"field 'n': must be a positive integer of steps, got {n!r}")
+            raise PepperSimError(f"field 'n': must be a positive integer of steps, got {n!r}")
         return self.run(self._target[None], fps=1.0 / (n * self.timestep))
 
     def lead_in(self, first_rad: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
@@ -253,7 +251,7 @@ class PepperSimulator:
         ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
         return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
 
-    def replay(self, targets_rad: np.ndarray, fps: float = 10.0, lead_in: bool = True) -> ReplayResult:
+    def replay(self, targets_rad: np.ndarray, fps: float = FPS, lead_in: bool = True) -> ReplayResult:
         """Reset to ``home``, ease to frame 0 (``lead_in``), then execute the (T, 10) frame targets at ``fps``.
 
         Tracking errors and the frame arrays cover the T frames; forces and contacts of the lead-in
@@ -261,14 +259,14 @@ class PepperSimulator:
         """
         return self._execute(self._plan_replay(targets_rad, fps, lead_in), self._home[0])
 
-    def replay_many(self, trajectories: list[np.ndarray], fps: float = 10.0, lead_in: bool = True,
+    def replay_many(self, trajectories: list[np.ndarray], fps: float = FPS, lead_in: bool = True,
                     threads: int | None = None) -> list[ReplayResult]:
         """``replay`` each (T_i, 10) trajectory, all in one multi-threaded ``mujoco.rollout`` call.
 
         Same numbers as one ``replay`` after another; the simulator is left reset at ``home``.
         """
         if not trajectories:
-            raise ValueError("field 'trajectories': empty list")
+            raise PepperSimError("field 'trajectories': empty list")
         plans = [self._plan_replay(t, fps, lead_in) for t in trajectories]
         longest = max(len(p.ctrl) for p in plans)
         ctrl = np.stack([np.vstack([p.ctrl, np.repeat(p.ctrl[-1:], longest - len(p.ctrl), axis=0)]) for p in plans])
@@ -281,7 +279,7 @@ class PepperSimulator:
         self.reset()
         return results
 
-    def run(self, targets_rad: np.ndarray, fps: float = 10.0) -> ReplayResult:
+    def run(self, targets_rad: np.ndarray, fps: float = FPS) -> ReplayResult:
         """Execute (T, 10) frame targets at ``fps`` from the current state; ``self.data`` ends at the last step."""
         _check_fps(fps)
         targets = self.filter.check_finite(targets_rad)
