@@ -10,27 +10,12 @@ A learner config file has up to three mappings, each optional (grid specs use th
 from __future__ import annotations
 
 import os
-import re
-from pathlib import Path
 from typing import Any
 
-import yaml
-
-from pepper_sim.files.bounded_read import read_bounded_text
+from pepper_sim.files.yaml_reader import read_yaml
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 
 SECTIONS = {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}
-
-
-class YamlLoader(yaml.SafeLoader):
-    """SafeLoader that also reads ``1e-3`` (no dot, which YAML 1.1 treats as a string) as a float."""
-
-
-YamlLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
 
 
 def learner_configs(doc: Any, source: str = "<dict>") -> dict[str, Any]:
@@ -50,24 +35,13 @@ def learner_configs(doc: Any, source: str = "<dict>") -> dict[str, Any]:
     return out
 
 
-def read_yaml(path: str | os.PathLike[str], what: str = "config file") -> Any:
-    """A YAML file parsed with `YamlLoader` (bounded read; one error naming the file)."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: {what} not found")
-    try:
-        return yaml.load(read_bounded_text(path, what=what), Loader=YamlLoader)
-    except (yaml.YAMLError, RecursionError) as exc:
-        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-
-
 def read_learner_document(path: str | os.PathLike[str]) -> dict[str, Any]:
     """A learner YAML file as its validated plain sections {"model": {...}, "train": {...}, "replay": {...}}."""
-    doc = read_yaml(path) or {}
+    doc = read_yaml(path, "learner config") or {}
     learner_configs(doc, str(path))
     return {name: dict(doc.get(name) or {}) for name in SECTIONS if doc.get(name)}
 
 
 def load_learner_config(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Read a learner YAML file into {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}."""
-    return learner_configs(read_yaml(path), str(path))
+    return learner_configs(read_yaml(path, "learner config"), str(path))

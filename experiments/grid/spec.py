@@ -31,10 +31,11 @@ from pathlib import Path
 from typing import Any
 
 from evaluation.intervals import LEVELS
-from experiments.config_io import SECTIONS, read_yaml
+from experiments.config_io import SECTIONS
 from experiments.errors import ExperimentError
 from experiments.run.config import labels_rule
 from pepper_sim.files.shared_data import icdl2022_dir
+from pepper_sim.files.yaml_reader import read_yaml
 from vae.config import STRATEGIES, resolve
 from vae.validation import Rule, Validated, checked, choice, integer, optional
 
@@ -64,8 +65,9 @@ class Trial:
 
 
 def _seeds(value: Any) -> bool:
-    return (isinstance(value, tuple | list) and len(value) > 0 and len(set(value)) == len(value)
-            and all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value))
+    return (isinstance(value, tuple | list) and len(value) > 0
+            and all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value)
+            and len(set(value)) == len(value))
 
 
 def _settings(value: Any) -> bool:

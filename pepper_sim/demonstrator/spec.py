@@ -20,12 +20,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from pepper_sim.errors import PepperSimError
-from pepper_sim.files.bounded_read import read_bounded_text
 from pepper_sim.files.labels import LABEL_RULE, is_label
 from pepper_sim.files.motion_file import PLANAR_COLUMNS
+from pepper_sim.files.yaml_reader import read_yaml
 
 SPECS_DIR = Path(__file__).resolve().parents[1] / "specs"
 FOREARM_MODES = ("raised", "lowered")
@@ -215,11 +213,7 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
 def load_spec(path: str | os.PathLike[str]) -> ClassSpec:
     """Read and validate one spec file."""
     path = Path(path)
-    try:
-        doc = yaml.safe_load(read_bounded_text(path, what="spec file"))
-    except (yaml.YAMLError, RecursionError) as exc:
-        raise SpecError(f"{path}: not valid YAML ({exc})") from None
-    return parse_spec(doc, str(path))
+    return parse_spec(read_yaml(path, "spec file"), str(path))
 
 
 def load_specs(folder: str | os.PathLike[str] | None = None) -> dict[str, ClassSpec]:
