@@ -19,6 +19,7 @@ member's ``.npy`` header is checked against the schema and the size caps before 
 from __future__ import annotations
 
 import os
+import tokenize
 import zipfile
 import zlib
 from dataclasses import dataclass, field, replace
@@ -229,6 +230,7 @@ def validate(m: Motions) -> None:
 _SCHEMA = {"angles_deg": ("f", 3), "lengths": ("iu", 1), "labels": ("U", 1), "fps": ("fiu", 0),
            "arm_up": ("b", 3), "hand_open": ("b", 3), "split": ("U", 1)}
 MAX_ARRAY_BYTES = 256 * 1024 * 1024  # all members together, uncompressed
+_HEADER_BYTES = 64 * 1024  # a member's .npy header (numpy reads at most 10000 bytes of it)
 _MAX_STR_CHARS = 64  # labels and splits are short names
 
 
@@ -246,8 +248,10 @@ def _check_header(src: str, name: str, dtype: np.dtype, shape: tuple[int, ...]) 
     return int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
 
 
-def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, src: str, name: str) -> tuple[np.ndarray, int]:
-    """Read one ``.npy`` member whose header has been checked and whose stored size matches it."""
+def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, src: str, name: str, budget: int,
+                 ) -> tuple[np.ndarray, int]:
+    """Read one ``.npy`` member whose header has been checked, whose stored size matches it and whose data fits
+    in the ``budget`` bytes left; nothing is decompressed beyond the header before these checks."""
     with zf.open(info) as f:
         version = np.lib.format.read_magic(f)
         if version not in ((1, 0), (2, 0)):
@@ -257,6 +261,8 @@ def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, src: str, name: str
         nbytes = _check_header(src, name, dtype, shape)
         if info.file_size != f.tell() + nbytes:
             raise _fail(src, name, f"stored size {info.file_size} disagrees with its header {shape} {dtype}")
+        if budget < nbytes:
+            raise _fail(src, name, f"arrays exceed {MAX_ARRAY_BYTES} bytes in all")
         data = f.read(nbytes)
     array = np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
     return array.copy(), nbytes
@@ -279,17 +285,23 @@ def read_motions(path: str | os.PathLike[str]) -> Motions:
                     raise MotionFileError(f"{src}: member {member!a}: unknown or repeated field")
                 if info.flag_bits & 0x1:  # zipfile would ask for a password (a RuntimeError)
                     raise MotionFileError(f"{src}: member {member!a}: encrypted")
-            total = 0
+            declared = sum(info.file_size for info in members)  # from the zip directory, before any data
+            if declared > MAX_ARRAY_BYTES + _HEADER_BYTES * len(members):
+                raise MotionFileError(f"{src}: members declare {declared} bytes, more than the {MAX_ARRAY_BYTES} "
+                                      "allowed")
+            budget = MAX_ARRAY_BYTES
             for info in members:
                 name = info.filename.removesuffix(".npy")
-                data[name], nbytes = _read_member(zf, info, src, name)
-                total += nbytes
-                if total > MAX_ARRAY_BYTES:
-                    raise _fail(src, name, f"arrays exceed {MAX_ARRAY_BYTES} bytes in all")
+                data[name], nbytes = _read_member(zf, info, src, name, budget)
+                budget -= nbytes
     except MotionFileError:
         raise
-    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, ValueError, OSError) as exc:
-        raise MotionFileError(f"{src}: not a valid motion file ({type(exc).__name__}: {exc})") from None
+    except MemoryError:
+        raise MemoryError(f"{src}: out of memory reading the motion file") from None
+    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, ValueError, OSError, SyntaxError,
+            tokenize.TokenError) as exc:  # the last two: numpy's parser of a damaged .npy header
+        detail = " ".join(str(exc).split())[:120]
+        raise MotionFileError(f"{src}: not a valid motion file ({type(exc).__name__}: {detail})") from None
     missing = [k for k in _REQUIRED if k not in data]
     if missing:
         raise _fail(src, missing[0], "missing")
@@ -309,7 +321,7 @@ def write_motions(path: str | os.PathLike[str], motions: Motions) -> Path:
     """Validate and write a motion file atomically; returns the path written."""
     path = Path(path)
     validate(motions)
-    arrays = {
+    arrays: dict[str, np.ndarray] = {
         "angles_deg": motions.angles_deg,
         "lengths": motions.lengths.astype(np.int64),
         "labels": motions.labels,
@@ -319,5 +331,8 @@ def write_motions(path: str | os.PathLike[str], motions: Motions) -> Path:
         value = getattr(motions, name)
         if value is not None:
             arrays[name] = value
+    total = sum(_check_header(str(path), name, np.asarray(a).dtype, np.shape(a)) for name, a in arrays.items())
+    if total > MAX_ARRAY_BYTES:  # what read_motions would refuse
+        raise MotionFileError(f"{path}: arrays of {total} bytes exceed the {MAX_ARRAY_BYTES} a motion file may hold")
     atomic_write(path, lambda f: np.savez_compressed(f, **arrays))
     return path
