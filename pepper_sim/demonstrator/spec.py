@@ -23,7 +23,7 @@ from typing import Any
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.labels import LABEL_RULE, is_label
 from pepper_sim.files.motion_file import PLANAR_COLUMNS
-from pepper_sim.files.yaml_reader import read_yaml
+from pepper_sim.files.yaml_reader import YamlFileError, read_yaml
 
 SPECS_DIR = Path(__file__).resolve().parents[1] / "specs"
 FOREARM_MODES = ("raised", "lowered")
@@ -213,7 +213,11 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
 def load_spec(path: str | os.PathLike[str]) -> ClassSpec:
     """Read and validate one spec file."""
     path = Path(path)
-    return parse_spec(read_yaml(path, "spec file"), str(path))
+    try:
+        doc = read_yaml(path, "spec file")
+    except YamlFileError as exc:
+        raise SpecError(str(exc)) from None
+    return parse_spec(doc, str(path))
 
 
 def load_specs(folder: str | os.PathLike[str] | None = None) -> dict[str, ClassSpec]:
