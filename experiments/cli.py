@@ -34,9 +34,20 @@ def build_parser() -> argparse.ArgumentParser:
 EXPECTED_ERRORS = (ValueError, OSError, MemoryError)
 
 
+def out_of_memory(exc: BaseException) -> bool:
+    """Whether ``exc`` is torch's report of an allocation that failed (a RuntimeError, CPU or GPU)."""
+    torch = sys.modules.get("torch")  # only a run that imported torch can have hit its allocator
+    if torch is not None and isinstance(exc, torch.OutOfMemoryError):
+        return True
+    return isinstance(exc, RuntimeError) and any(text in str(exc) for text in ("can't allocate memory",
+                                                                                "out of memory"))
+
+
 def error_line(exc: BaseException) -> str:
     """One line for an expected failure: the message (which names file, field and value) without line breaks."""
     text = " ".join(str(exc).split()) or type(exc).__name__
+    if out_of_memory(exc):
+        return f"out of memory in torch ({text[:160]}): the configured sizes or sample counts are too large"
     if isinstance(exc, MemoryError):
         return f"out of memory ({text}): the input or the configured sizes are too large"
     if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in text:
@@ -74,7 +85,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"pepper-imitate {args.command}: interrupted", file=sys.stderr)
         return 130
-    except Exception:
+    except Exception as exc:
+        if out_of_memory(exc):  # torch's allocator failed: too large a configuration, not a bug
+            print(f"pepper-imitate {args.command}: error: {error_line(exc)}", file=sys.stderr)
+            return 2
         traceback.print_exc()
         print(f"pepper-imitate {args.command}: internal error (a bug, not bad input): please report it with the "
               "command line and the traceback above", file=sys.stderr)

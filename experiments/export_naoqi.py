@@ -20,7 +20,9 @@ from experiments.errors import ExperimentError
 
 log = logging.getLogger(__name__)
 LEAD_IN_PEAK = np.pi / 2  # peak / average speed of a cosine ease
-
+MAX_LEAD_IN_S = 60.0  # the longest lead-in a file may ask for (key-frame times stay exact to the microsecond)
+MAX_ACTIONS = 100  # actions of one file (each at most 1000 frames)
+VELOCITY_TOLERANCE = 1e-3  # key-frame times are rounded to microseconds; the safety layer's steps are exact
 
 
 def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...], fps: float,
@@ -31,8 +33,8 @@ def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...],
         raise ExperimentError(f"field 'commanded_rad': need finite (T, {len(joints)}), got {q.shape}")
     if not (np.isfinite(fps) and fps > 0):
         raise ExperimentError(f"field 'fps': {fps!r} must be positive")
-    if not (np.isfinite(lead_in_s) and lead_in_s > 0):
-        raise ExperimentError(f"field 'lead_in_s': {lead_in_s!r} must be positive")
+    if not (np.isfinite(lead_in_s) and 0 < lead_in_s <= MAX_LEAD_IN_S):
+        raise ExperimentError(f"field 'lead_in_s': {lead_in_s!r} must be in (0, {MAX_LEAD_IN_S:g}] seconds")
     times = [round(lead_in_s + i / fps, 6) for i in range(q.shape[0])]
     return {
         "names": list(joints),
@@ -55,8 +57,9 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
     # seconds at which the ease would peak exactly at the velocity limit of its busiest joint
     need = float(np.max(LEAD_IN_PEAK * np.abs(np.asarray(first_rad) - home_vector()) / limit_arrays()["velocity"]))
     shortest = float(np.ceil(need * 100.0) / 100.0)  # whole hundredths, rounded up
-    if requested_s is not None and not (np.isfinite(requested_s) and requested_s > 0):
-        raise ExperimentError(f"field 'lead_in_s': {requested_s!r} must be a positive number of seconds")
+    if requested_s is not None and not (np.isfinite(requested_s) and 0 < requested_s <= MAX_LEAD_IN_S):
+        raise ExperimentError(f"field 'lead_in_s': {requested_s!r} must be a number of seconds in (0, "
+                              f"{MAX_LEAD_IN_S:g}]")
     seconds = max(default_s, shortest) if requested_s is None else float(requested_s)
     stretched = seconds < shortest
     if stretched:
@@ -65,6 +68,28 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
         seconds = shortest
     return seconds, {"from": "home", "s": seconds, "requested_s": requested_s, "stretched": stretched,
                      "shortest_s": shortest, "peak_velocity_ratio": round(need / seconds, 4)}
+
+
+def check_key_frames(doc: dict[str, Any]) -> dict[str, Any]:
+    """Check the file as written: every time list strictly increasing from above 0 s, every step between key
+    frames (and the cosine ease from ``home`` to the first) within the URDF velocity limits. Refused with an
+    ExperimentError naming the field otherwise; returns the file's ``safety.key_frames`` entry."""
+    from pepper_sim.robot.joints import home_vector, limit_arrays
+
+    times = np.asarray(doc["timeLists"], dtype=np.float64)
+    q = np.asarray(doc["angleLists"], dtype=np.float64)
+    steps = np.diff(times, axis=1)
+    if not (np.isfinite(times).all() and (times[:, 0] > 0).all() and (steps > 0).all()):
+        raise ExperimentError("field 'timeLists': the key-frame times must increase strictly from above 0 s")
+    velocity = limit_arrays(tuple(doc["names"]))["velocity"]
+    ratio = np.abs(np.diff(q, axis=1)) / steps / velocity[:, None]
+    lead = LEAD_IN_PEAK * np.abs(q[:, 0] - home_vector(tuple(doc["names"]))) / times[:, 0] / velocity
+    peak = float(max(ratio.max(initial=0.0), lead.max()))
+    if peak > 1.0 + VELOCITY_TOLERANCE:
+        joint = doc["names"][int(np.argmax(np.maximum(ratio.max(axis=1, initial=0.0), lead)))]
+        raise ExperimentError(f"field 'angleLists': {joint} would move at {peak:.4g} times its velocity limit; "
+                              "the file is refused")
+    return {"strictly_increasing": True, "peak_velocity_ratio": round(peak, 6)}
 
 
 def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.ndarray], float, str]:
@@ -91,16 +116,18 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
     from pepper_sim.retarget.frontal import check_method
     from pepper_sim.robot.joints import ARM_JOINTS
     from pepper_sim.sim.execute import execute_planar
+    from vae.config import check_budget
     from vae.data import denormalize
     from vae.strategies import Strategy
 
     run_dir = Path(run_dir)
     if method is not None:
         check_method(method)
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ExperimentError(f"field 'n': {n!r} must be an integer >= 1")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_ACTIONS:
+        raise ExperimentError(f"field 'n': {n!r} must be an integer in 1..{MAX_ACTIONS}")
     checkpoint, arm_up, fps, method = run_context(run_dir, method)
     learner = Strategy.load(checkpoint)
+    check_budget(learner.model_cfg, n, "field 'n'")
     if label not in learner.classes:
         raise ExperimentError(f"{checkpoint}: field 'label': {label!r} has not been taught (classes {learner.classes})")
     x, lengths = learner.sample(label, n, seed)
@@ -110,5 +137,6 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
     lead_in_s, lead_in = plan_lead_in(result.commanded_rad[0], lead_in_s, result.lead_in_s)
     doc = angle_interpolation_args(result.commanded_rad, tuple(ARM_JOINTS), fps, lead_in_s)
     doc.update(label=label, samples=n, seed=seed, fps=fps, lead_in_s=lead_in_s, retarget=method, run=str(run_dir),
-               checkpoint=str(checkpoint.relative_to(run_dir)), safety={**result.safety.to_dict(), "lead_in": lead_in})
+               checkpoint=str(checkpoint.relative_to(run_dir)),
+               safety={**result.safety.to_dict(), "lead_in": lead_in, "key_frames": check_key_frames(doc)})
     return doc

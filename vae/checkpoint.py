@@ -24,10 +24,19 @@ from safetensors.torch import load_file, save_file
 
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 from vae.errors import VaeError
+from vae.validation import conforms, integer, parse_json
 
 FORMAT = "pepper-imitation-vae/2"  # 2: config.json in the manifest, phase moments stored
 MAX_JSON_BYTES = 64 * 1024 * 1024  # state.json holds the class tables and the stored demonstrations' lengths
 HASHED = ("config.json", "state.json", "model.safetensors", "optimizer.safetensors")
+SEED_RULE = integer(0, 2**53)  # trainer seeds are derived as seed * 1000 + k
+# The structure of each JSON file (`vae.validation.conforms`), checked before any of it is used.
+CONFIG_SHAPE = {"format": str, "strategy": str, "seed": int, "model": {str: Any}, "train": {str: Any},
+                "strategy_config": {str: Any}}
+MANIFEST_SHAPE = {name: str for name in HASHED}
+_OPTIMIZER_SHAPE = {"state": {str: {str: {str: Any}}}, "param_groups": [{str: Any}]}
+STATE_SHAPE = {"classes": [str], "extra": {str: Any}, "learners": [
+    {"labels": [str], "lengths": [[int]], "moments": [[float]], "optimizer": _OPTIMIZER_SHAPE}]}
 
 
 def _sha256(path: Path) -> str:
@@ -123,15 +132,20 @@ def write_checkpoint(directory: Path, strategy: Any) -> Path:
     return directory
 
 
-def _read_json(path: Path) -> Any:
+def _read_json(path: Path, shape: Any, what: str) -> Any:
+    """A JSON file of the checkpoint, bounded, its nesting capped, of the structure ``shape``."""
     if not path.is_file():  # also refuses a FIFO or a device behind the name
         raise VaeError(f"{path}: missing (not a complete checkpoint folder)")
     if path.stat().st_size > MAX_JSON_BYTES:
         raise VaeError(f"{path}: {path.stat().st_size} bytes, more than the {MAX_JSON_BYTES} allowed")
     try:
-        return json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise VaeError(f"{path}: not valid JSON ({exc})") from None
+        text = path.read_text()
+    except UnicodeDecodeError as exc:
+        raise VaeError(f"{path}: not valid JSON (not UTF-8 at byte {exc.start})") from None
+    doc = parse_json(text, str(path), VaeError)
+    if not conforms(doc, shape):
+        raise VaeError(f"{path}: not {what}")
+    return doc
 
 
 def _load_tensors(path: Path) -> dict[str, torch.Tensor]:
@@ -139,12 +153,6 @@ def _load_tensors(path: Path) -> dict[str, torch.Tensor]:
         return load_file(str(path))
     except (SafetensorError, OSError) as exc:
         raise VaeError(f"{path}: unreadable safetensors file ({exc})") from None
-
-
-def _field(obj: dict, key: str, path: Path) -> Any:
-    if not isinstance(obj, dict) or key not in obj:
-        raise VaeError(f"{path}: field {key!r} missing")
-    return obj[key]
 
 
 def _with_prefix(weights: dict[str, torch.Tensor], prefix: str) -> dict[str, torch.Tensor]:
@@ -156,33 +164,33 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
     if not directory.is_dir():
         raise VaeError(f"{directory}: checkpoint folder not found")
     cfg_path = directory / "config.json"
-    cfg = _read_json(cfg_path)  # the format first: an older checkpoint is named as such, not as corrupted
-    if _field(cfg, "format", cfg_path) != FORMAT:
-        raise VaeError(f"{cfg_path}: field 'format' is {cfg['format']!r}, expected {FORMAT!r} (a checkpoint "
-                       "of another version of the learner)")
-    manifest = _read_json(directory / "manifest.json")
-    if not isinstance(manifest, dict):
-        raise VaeError(f"{directory / 'manifest.json'}: must be a JSON object of file -> SHA-256")
+    cfg = _read_json(cfg_path, {str: Any}, "a JSON object")
+    if cfg.get("format") != FORMAT:  # the format first: an older checkpoint is named as such, not as corrupted
+        raise VaeError(f"{cfg_path}: field 'format' is {str(cfg.get('format'))[:40]!r}, expected {FORMAT!r} (a "
+                       "checkpoint of another version of the learner)")
+    if not conforms(cfg, CONFIG_SHAPE) or not SEED_RULE.test(cfg["seed"]):
+        raise VaeError(f"{cfg_path}: not a learner config (fields {sorted(CONFIG_SHAPE)}, seed "
+                       f"{SEED_RULE.text.removeprefix('must be ')})")
+    manifest = _read_json(directory / "manifest.json", MANIFEST_SHAPE, f"a manifest of {list(HASHED)} -> SHA-256")
     for name in HASHED:
         path = directory / name
         if not path.is_file():
             raise VaeError(f"{path}: missing (not a complete checkpoint folder)")
         if _sha256(path) != manifest.get(name):
             raise VaeError(f"{path}: checksum mismatch with manifest.json (corrupted or truncated)")
-    model_cfg = ModelConfig.from_stored(_field(cfg, "model", cfg_path), f"{cfg_path}: model")
-    train_cfg = TrainConfig.from_stored(_field(cfg, "train", cfg_path), f"{cfg_path}: train")
-    strategy_cfg = StrategyConfig.from_stored(_field(cfg, "strategy_config", cfg_path), f"{cfg_path}: strategy_config")
+    model_cfg = ModelConfig.from_stored(cfg["model"], f"{cfg_path}: model")
+    train_cfg = TrainConfig.from_stored(cfg["train"], f"{cfg_path}: train")
+    strategy_cfg = StrategyConfig.from_stored(cfg["strategy_config"], f"{cfg_path}: strategy_config")
     try:
-        strategy = factory(_field(cfg, "strategy", cfg_path), model_cfg, train_cfg, strategy_cfg,
-                           accept=accept, seed=int(_field(cfg, "seed", cfg_path)))
+        strategy = factory(cfg["strategy"], model_cfg, train_cfg, strategy_cfg, accept=accept, seed=cfg["seed"])
     except ConfigError as exc:
         raise ConfigError(f"{cfg_path}: {exc}") from None
     state_path = directory / "state.json"
-    state = _read_json(state_path)
+    state = _read_json(state_path, STATE_SHAPE, "a learner state (classes, learners, extra)")
     weights = _load_tensors(directory / "model.safetensors")
     optim = _load_tensors(directory / "optimizer.safetensors")
     try:
-        for i, saved in enumerate(_field(state, "learners", state_path)):
+        for i, saved in enumerate(state["learners"]):
             learner = strategy.new_learner()
             for label in saved["labels"]:
                 learner.add(label)
@@ -195,7 +203,7 @@ def read_checkpoint(directory: Path, factory: Callable[..., Any], accept: Any = 
             learner.trainer.load_optimizer(_join_optimizer(saved["optimizer"], optim))
             learner.trainer.rng.state = optim[f"rng.learner{i}"]
         strategy.init_rng.state = optim["rng.init"]
-        strategy.load_extra_state(_field(state, "extra", state_path), weights)
+        strategy.load_extra_state(state["extra"], weights)
     except (RuntimeError, KeyError, ValueError, TypeError) as exc:
         detail = " ".join(str(exc).split("\n")[:2]).replace("\t", "")
         raise VaeError(f"{directory}: does not match config.json ({type(exc).__name__}: {detail})") from None

@@ -18,6 +18,11 @@ TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
 STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+# The memory budget of one learner: parameters per VAE (80 MB of float32; a run holds about five copies: weights,
+# two optimiser moments, the moving average, the replay snapshot), and the floats of one forward pass of
+# ``rows`` sequences, counted at ``max_len`` frames and the wider of d_model and ff_size per layer (4 GiB).
+MAX_PARAMETERS = 20_000_000
+MAX_FORWARD_FLOATS = 2**30
 # Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.15 or 1.25:
 # with them the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
@@ -84,6 +89,27 @@ class ModelConfig(Validated):
     def check(self) -> None:
         self.require(self.d_model % self.heads == 0, "heads", f"must divide d_model={self.d_model}")
         self.require(self.class_statistics or not self.centered_output, "centered_output", "needs class_statistics")
+        self.require(self.parameters() <= MAX_PARAMETERS, "d_model", f"with ff_size={self.ff_size} and "
+                     f"layers={self.layers} gives about {self.parameters():,} parameters, more than the "
+                     f"{MAX_PARAMETERS:,} of the memory budget")
+
+    def parameters(self) -> int:
+        """About how many parameters one VAE of this config has (attention and feed-forward of the encoder's
+        and the decoder's layers; the rest is small)."""
+        return 2 * self.layers * (4 * self.d_model**2 + 2 * self.d_model * self.ff_size)
+
+    def forward_floats(self, rows: int) -> int:
+        """The floats one forward pass of ``rows`` sequences holds at most (`MAX_FORWARD_FLOATS`)."""
+        return 2 * rows * self.layers * self.max_len * max(self.d_model, self.ff_size)
+
+
+def check_budget(model: ModelConfig, rows: int, what: str) -> None:
+    """ConfigError when ``rows`` sequences at once (``what``: the setting that asks for them) exceed the memory
+    budget of ``model`` (`MAX_FORWARD_FLOATS`)."""
+    if model.forward_floats(rows) > MAX_FORWARD_FLOATS:
+        raise ConfigError(f"{what}: {rows:,} sequences at once with d_model={model.d_model}, ff_size="
+                          f"{model.ff_size}, layers={model.layers}, max_len={model.max_len} exceed the memory budget "
+                          f"({MAX_FORWARD_FLOATS:,} floats in one forward pass)")
 
 
 @dataclass(frozen=True)
@@ -181,6 +207,7 @@ def resolve(strategy: str, model: ModelConfig | None = None, train: TrainConfig 
         train = replace(train, betas=BETAS[train.optimizer])
     if replay.retrain_repetitions is None:
         replay = replace(replay, retrain_repetitions=train.repetitions)
+    check_budget(model, train.batch_size * train.k_samples, "TrainConfig.batch_size * k_samples")
     return model, train, replay
 
 

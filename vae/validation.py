@@ -22,6 +22,11 @@ anything else (``text`` says what ``test`` requires, "must be ..."; ``convert`` 
 ``tuple``). A required field is ``checked(REQUIRED, rule)``; ``factory=`` gives a default factory instead. Fields
 with mutable annotations (``list``) trip ruff's RUF009: annotate them ``tuple`` and convert with ``tuple``.
 
+`shaped(template)` checks the structure of plain JSON data: a type or tuple of types (``float`` accepts finite ints
+and floats, never bools), ``{"key": template, ...}`` (exactly these keys), ``{str: template}`` (any string keys),
+``[template]`` (a list of), ``Any`` (anything). `parse_json` reads untrusted JSON text with a nesting bound and
+finite numbers only; `excerpt` cuts a value for an error line.
+
 `Validated` (a mixin for dataclasses, frozen or not) provides:
 
 - construction errors ``Class.field: VALUE is invalid (RULE)`` of the class attribute ``error`` (default
@@ -39,6 +44,7 @@ with mutable annotations (``list``) trip ruff's RUF009: annotate them ``tuple`` 
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import MISSING, asdict, dataclass, field, fields
@@ -48,6 +54,83 @@ from vae.errors import ConfigError
 
 REQUIRED = MISSING  # ``checked(REQUIRED, rule)``: the field has no default
 _RULE = "rule"  # the metadata key of a field's rule
+MAX_JSON_DEPTH = 64  # the project's own files nest at most 8 levels
+EXCERPT_CHARS = 60  # of a value in an error line
+
+
+def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
+    """``repr(value)`` cut to ``limit`` characters (an error line never prints a whole document)."""
+    if isinstance(value, str | bytes) and len(value) > 4 * limit:
+        value = value[: 4 * limit]  # repr of a huge string is never built
+    elif isinstance(value, list | tuple | dict) and len(value) > limit:
+        return f"<{type(value).__name__} of {len(value)} items>"
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _depth_ok(doc: Any, max_depth: int) -> bool:
+    """Whether ``doc`` (parsed JSON) nests at most ``max_depth`` lists and objects (iterative: no recursion)."""
+    stack = [(doc, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, dict | list):
+            if depth > max_depth:
+                return False
+            stack.extend((v, depth + 1) for v in (value.values() if isinstance(value, dict) else value))
+    return True
+
+
+def parse_json(text: str, source: str, error: type[Exception] = ConfigError, max_depth: int = MAX_JSON_DEPTH) -> Any:
+    """Parse untrusted JSON text: NaN, Infinity, numbers beyond float range, integers of more than 4300 digits and
+    nesting deeper than ``max_depth`` are one ``error`` naming ``source``."""
+    def finite(text: str) -> float:
+        number = float(text)
+        if not math.isfinite(number):
+            raise error(f"{source}: not valid JSON (number {text[:20]} beyond the float range)")
+        return number
+
+    def constant(name: str) -> None:
+        raise error(f"{source}: not valid JSON ({name} is not a number)")
+
+    too_deep = error(f"{source}: not valid JSON (nested more than {max_depth} levels deep)")
+    try:
+        doc = json.loads(text, parse_float=finite, parse_constant=constant)
+    except error:
+        raise
+    except RecursionError:  # deeper than the interpreter's stack
+        raise too_deep from None
+    except json.JSONDecodeError as exc:
+        raise error(f"{source}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise error(f"{source}: not valid JSON ({str(exc)[:80]})") from None
+    if not _depth_ok(doc, max_depth):
+        raise too_deep
+    return doc
+
+
+def conforms(value: Any, template: Any) -> bool:
+    """Whether plain JSON data ``value`` has the structure ``template`` (see the module's docstring)."""
+    if template is Any:
+        return True
+    if template is float:
+        return _real(value)
+    if isinstance(template, type | tuple):
+        return isinstance(value, template) and not (isinstance(value, bool) and bool not in (
+            template if isinstance(template, tuple) else (template,)))
+    if isinstance(template, list):
+        return isinstance(value, list) and all(conforms(v, template[0]) for v in value)
+    if isinstance(template, dict):
+        if not isinstance(value, dict):
+            return False
+        if set(template) == {str}:
+            return all(isinstance(k, str) and conforms(v, template[str]) for k, v in value.items())
+        return set(value) == set(template) and all(conforms(value[k], t) for k, t in template.items())
+    raise TypeError(f"not a structure template: {template!r}")
+
+
+def shaped(template: Any, text: str) -> Rule:
+    """A value of the structure ``template`` (`conforms`); ``text`` says it ("must be ...")."""
+    return Rule(lambda v: conforms(v, template), text)
 
 
 def _same(value: Any) -> Any:
@@ -139,7 +222,7 @@ class Validated:
     def require(self, ok: bool, name: str, rule: str) -> None:
         """Raise ``error`` "Class.name: VALUE is invalid (rule)" unless ``ok``."""
         if not ok:
-            raise self.error(f"{type(self).__name__}.{name}: {getattr(self, name)!r} is invalid ({rule})")
+            raise self.error(f"{type(self).__name__}.{name}: {excerpt(getattr(self, name))} is invalid ({rule})")
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as a JSON-ready dict."""
@@ -156,12 +239,12 @@ class Validated:
             if key in data:
                 value = data.pop(key)
                 if not (value == former and isinstance(value, bool) == isinstance(former, bool)):
-                    raise cls.error(f"{source}: {name}.{key}: {value!r} is invalid (the setting was removed; only "
-                                    f"its former default {former!r} is accepted)")
+                    raise cls.error(f"{source}: {name}.{key}: {excerpt(value)} is invalid (the setting was removed; "
+                                    f"only its former default {former!r} is accepted)")
         known = [f.name for f in fields(cls)]  # type: ignore[arg-type]
-        unknown = sorted(set(data) - set(known))
+        unknown = sorted(map(str, set(data) - set(known)))
         if unknown:
-            raise cls.error(f"{source}: unknown field {name}.{unknown[0]} (known: {sorted(known)})")
+            raise cls.error(f"{source}: unknown field {name}.{unknown[0][:EXCERPT_CHARS]} (known: {sorted(known)})")
         missing = [f.name for f in fields(cls)  # type: ignore[arg-type]
                    if f.name not in data and f.default is MISSING and f.default_factory is MISSING]
         if missing:

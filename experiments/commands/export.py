@@ -19,12 +19,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("run", metavar="RUN", help="run folder: of teach or train (--out RUN), or a grid's trials/<id>/run")
     p.add_argument("--label", required=True, help="class to perform, e.g. wave")
-    p.add_argument("-n", type=int, default=1, help="actions played back to back (default 1)")
+    p.add_argument("-n", type=int, default=1, help="actions played back to back (1..100, default 1)")
     p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
     p.add_argument("--lead-in", type=float, default=None, metavar="S",
-                   help="seconds to reach the first key frame from home (default: the simulator's lead-in, a cosine "
-                   "ease at a quarter of the velocity limits, at least 0.3 s, plus 0.3 s of holding; a shorter value "
-                   "than the velocity limits allow is stretched, with a warning)")
+                   help="seconds (at most 60) to reach the first key frame from home (default: the simulator's "
+                   "lead-in, a cosine ease at a quarter of the velocity limits, at least 0.3 s, plus 0.3 s of holding; "
+                   "a shorter value than the velocity limits allow is stretched, with a warning)")
     p.add_argument("--retarget", default=None, choices=METHODS,
                    help="retargeting: 3d (ElbowYaw and the shoulders lean the arm so the picture shows the planar "
                    "angles) or planar (arms in the frontal plane) (default: the run's own, 3d)")

@@ -28,6 +28,7 @@ def run(args: argparse.Namespace) -> int:
 
     from experiments.run.state import learner_dir
     from pepper_sim.files.motion_file import Motions, write_motions
+    from vae.config import check_budget
     from vae.data import denormalize
     from vae.strategies import Strategy
 
@@ -36,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
     if not 0.0 <= args.temperature <= 10.0:
         raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
     learner = Strategy.load(learner_dir(args.run))
+    check_budget(learner.model_cfg, args.n, "-n")
     x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
     motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),
                       source=args.out)

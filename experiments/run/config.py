@@ -10,7 +10,7 @@ from experiments.config_io import learner_configs
 from experiments.errors import ExperimentError
 from pepper_sim.files.labels import LABEL_RULE, is_label
 from pepper_sim.retarget.methods import METHODS as RETARGET_METHODS
-from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, ConfigError
+from vae.config import DEFAULT_TEMPERATURE, STRATEGIES, ConfigError, check_budget, resolve
 from vae.validation import Rule, Validated, boolean, checked, choice, integer, number, optional
 
 PROTOCOLS = ("teach", "train")
@@ -69,7 +69,7 @@ class RunConfig(Validated):
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))
     # Class-conditioned samples scored as commands after every demonstration (paper: N = 100).
-    n_samples: int = checked(100, integer(2))
+    n_samples: int = checked(100, integer(2, 10_000))
     # Latent and phase spread of those samples (`vae.strategies.Strategy.sample`): 0 = the class template.
     temperature: float = checked(DEFAULT_TEMPERATURE, number(0.0, 10.0))
     # Of those, how many are replayed in MuJoCo through the safety layer and scored as executed.
@@ -109,6 +109,11 @@ class RunConfig(Validated):
         self.require(self.consecutive <= self.max_demos, "consecutive", f"exceeds max_demos={self.max_demos}")
         self.require(self.data is not None or (self.protocol == "teach" and self.demos is None), "data",
                      f"a {self.protocol} run with demos={self.demos!r} needs recorded demonstrations")
+        try:  # the learner's memory budget, for its updates and for the samples judged after every step
+            model = resolve(self.strategy, *self.learner_configs().values())[0]
+            check_budget(model, self.n_samples, "RunConfig.n_samples")
+        except ConfigError as exc:
+            raise ExperimentError(f"RunConfig.learner: {exc}") from None
 
     @property
     def eval_seed(self) -> int:

@@ -38,6 +38,19 @@ from vae.data import denormalize, normalize
 HINT_LEVEL = "medium"  # failures are explained at the level of the stop rule
 # Class success (reconstructions of the test demos) is judged at this level; the paper does not say which.
 CLASS_SUCCESS_LEVEL = "medium"
+# What costs more than linear time in the demonstrations of a class uses at most this many of them, evenly spread
+# over the class's rows: the reachable intervals (retargeting one takes about 15 ms) and the yardsticks of diversity
+# and coverage (pairwise distances). The intervals use every demonstration. The real data has 20 per class.
+YARDSTICK_DEMOS = 100
+
+
+def spread_rows(motions: Motions, limit: int = YARDSTICK_DEMOS) -> Motions:
+    """At most ``limit`` sequences per label, evenly spread over that label's rows (all when fewer)."""
+    keep = []
+    for label in motions.classes:
+        rows = np.flatnonzero(motions.labels == label)
+        keep.append(rows if len(rows) <= limit else rows[np.linspace(0, len(rows) - 1, limit).round().astype(int)])
+    return motions.select(np.sort(np.concatenate(keep)))
 
 
 def make_accept(intervals: Intervals, level: str = "medium") -> Callable[[str, np.ndarray, np.ndarray], np.ndarray]:
@@ -67,14 +80,14 @@ class LearnerEvaluator:
         self.n_samples = int(n_samples)
         self.seed = int(seed)
         self.temperature = float(temperature)
-        self.reference = {c: reference.where(label=c) for c in reference.classes}
+        self.reference = {c: spread_rows(reference.where(label=c)) for c in reference.classes}
         self.test = {} if test is None else {c: test.where(label=c) for c in test.classes}
         self.test_seqs = {c: sequences_of(m) for c, m in self.test.items()}
         self.real = {c: self.real_figures(c) for c in self.test if c in self.reference and len(self.test[c]) > 1}
 
     def real_figures(self, label: str) -> dict[str, float]:
         """What the held-out real demonstrations of ``label`` score: the yardstick beside the samples' figures."""
-        ref, test = self.reference[label], self.test[label]
+        ref, test = self.reference[label], spread_rows(self.test[label])
         figures = spread(test.angles_deg, test.lengths, ref.angles_deg, ref.lengths)
         return {"diversity": diversity(test.angles_deg, test.lengths, ref.angles_deg, ref.lengths),
                 "coverage": figures["coverage"], "top_share": figures["top_share"], "novelty": figures["novelty"],
@@ -135,9 +148,10 @@ class Judge:
         train = motions.where(split="train")
         majority = arm_up_from_majority(train)
         limits = limit_arrays()
+        fitted = spread_rows(train)
         shown = [picture_deg(np.clip(q, limits["lower"], limits["upper"]))[0]
-                 for q in retarget_motions(train, majority, method)]
-        reachable = Motions.from_sequences(shown, train.labels.tolist(), fps=train.fps)
+                 for q in retarget_motions(fitted, majority, method)]
+        reachable = Motions.from_sequences(shown, fitted.labels.tolist(), fps=train.fps)
         return cls(Intervals.fit(train.angles_deg, train.lengths, train.labels), train,
                    motions.where(split="test"), majority, source,
                    Intervals.fit(reachable.angles_deg, reachable.lengths, reachable.labels))

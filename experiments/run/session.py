@@ -33,21 +33,23 @@ from experiments.run.config import RunConfig
 from experiments.run.judge import Judge, judge_step, make_accept, progress_line
 from experiments.run.outputs import build_report, write_outputs, write_plots
 from experiments.run.progress import ProgressLog
-from experiments.run.sources import DemoSource, make_source
+from experiments.run.sources import JUDGE_FILE, DemoSource, make_source
 from experiments.run.state import (
     CHECKPOINT_DIR,
     CONFIG_FILE,
     LEARNER_DIR,
     RunState,
-    has_checkpoint,
-    latest_step_dir,
     load_state,
     read_run_config,
+    refuse_links,
+    repair_pointer,
+    resume_point,
     run_lock,
     save_checkpoint,
     sweep_run_folder,
 )
 from pepper_sim.files.atomic_io import write_json
+from vae.config import resolve
 from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
@@ -93,6 +95,8 @@ class Session:
             self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget)
         self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
         self.learner = build_learner(cfg) if learner is None else Strategy.load(learner)
+        if learner is not None:
+            check_agreement(cfg, state, self.learner, run_dir / CONFIG_FILE, learner)
         # the replay filter: the judge's intervals at the learner's own accept level
         self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)
         self.sim = PepperSimulator()
@@ -253,30 +257,55 @@ class Session:
         return report
 
 
+def check_agreement(cfg: RunConfig, state: RunState, learner: Strategy, config_path: Path, learner_path: Path) -> None:
+    """run_config.json is the source of truth: a checkpoint whose learner or state disagrees with it is refused."""
+    expected = (cfg.strategy, cfg.seed, *resolve(cfg.strategy, *cfg.learner_configs().values()))
+    stored = (learner.name, learner.seed, learner.model_cfg, learner.train_cfg, learner.strategy_cfg)
+    names = ("strategy", "seed", "model", "train", "replay")
+    for name, want, got in zip(names, expected, stored, strict=True):
+        if want != got:
+            raise ExperimentError(f"{config_path}: field '{name}' disagrees with the checkpoint {learner_path} "
+                                  "(edited, or a learner of another run); restore it or start a new run")
+    finished = [f["class"] for f in state.finished]
+    if finished != list(cfg.classes[:len(finished)]) or not set(learner.classes) <= set(cfg.classes):
+        raise ExperimentError(f"{config_path}: field 'classes' {list(cfg.classes)} disagrees with the checkpoint "
+                              f"(finished {finished}, learned {list(learner.classes)})")
+
+
 def start_run(cfg: RunConfig, run_dir: str | Path, progress: bool = True,
               source: DemoSource | None = None) -> dict[str, Any]:
     """Start a new run in ``run_dir`` (must not hold one already) and run the whole curriculum.
 
-    Everything is validated before the folder is claimed, so bad settings leave nothing behind.
+    The settings and the data are validated before the folder is claimed, so bad ones leave nothing behind. The
+    folder is claimed atomically: the lock is taken first, then the folder is checked and written; its
+    run_config.json is written once the judge is built, so a start that fails leaves nothing that blocks a restart.
     """
     run_dir = Path(run_dir)
-    if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
-        raise ExperimentError(f"{run_dir}: already holds a run; continue it with --resume {run_dir} "
-                              "or choose another --out")
     source = source or make_source(cfg, run_dir)
     with run_lock(run_dir):
+        if (run_dir / CONFIG_FILE).exists() or (run_dir / CHECKPOINT_DIR).exists():
+            raise ExperimentError(f"{run_dir}: already holds a run; continue it with --resume {run_dir} "
+                                  "or choose another --out")
+        refuse_links(run_dir)
+        (run_dir / JUDGE_FILE).unlink(missing_ok=True)  # left by a start that failed: no run_config.json names it
+        session = Session(cfg, run_dir, RunState(), None, source)
         write_json(run_dir / CONFIG_FILE, cfg.to_dict())
-        return Session(cfg, run_dir, RunState(), None, source).run(progress)
+        return session.run(progress)
 
 
 def resume_run(run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
-    """Continue an interrupted run from its latest checkpoint with the settings it was started with."""
+    """Continue an interrupted run from its latest complete checkpoint with the settings it was started with.
+
+    The config, the pointer and the state are validated before anything is swept; only temporaries and steps
+    older than the one resumed from are removed (`experiments.run.state.sweep_run_folder`)."""
     run_dir = Path(run_dir)
     cfg = read_run_config(run_dir)
     with run_lock(run_dir):
-        sweep_run_folder(run_dir)
-        if not has_checkpoint(run_dir):  # killed before its first complete checkpoint: start over
+        refuse_links(run_dir)
+        step_dir = resume_point(run_dir)
+        state = None if step_dir is None else load_state(step_dir)
+        sweep_run_folder(run_dir, step_dir)
+        if step_dir is None:  # killed before its first complete checkpoint: start over
             return Session(cfg, run_dir, RunState(), None).run(progress)
-        step_dir = latest_step_dir(run_dir)
-        return Session(cfg, run_dir, load_state(step_dir), step_dir / LEARNER_DIR).run(progress)
-
+        repair_pointer(run_dir, step_dir)  # the same pointer again, or the step resume_point fell back to
+        return Session(cfg, run_dir, state, step_dir / LEARNER_DIR).run(progress)

@@ -28,7 +28,8 @@ from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
 from pepper_sim.files.atomic_io import sweep_temporaries, write_json
 from pepper_sim.files.bounded_read import read_bounded_text
-from vae.validation import Rule, Validated, checked, integer
+from pepper_sim.files.labels import is_label
+from vae.validation import REQUIRED, Rule, Validated, checked, integer, parse_json, shaped
 
 log = logging.getLogger(__name__)
 CONFIG_FILE = "run_config.json"
@@ -40,6 +41,26 @@ STEP_NAME = re.compile(r"step_[0-9]{4,}", re.ASCII)
 LOCK_FILE = ".lock"
 OWNER_FILE = ".lock.owner"
 
+
+def step_name(step: int) -> str:
+    """The folder of the checkpoint after ``step`` demonstrations."""
+    return f"step_{step:04d}"
+
+
+@dataclass(frozen=True)
+class Pointer(Validated):
+    """``checkpoint/latest.json``: the newest complete step."""
+
+    error = ExperimentError
+
+    # Demonstrations presented when the step was written.
+    step: int = checked(REQUIRED, integer(0, 10**9))
+    # Its folder under checkpoint/ (`step_name` of the step).
+    dir: str = checked(REQUIRED, Rule(lambda v: isinstance(v, str) and STEP_NAME.fullmatch(v) is not None,
+                                      "must be a step folder name step_NNNN"))
+
+    def check(self) -> None:
+        self.require(self.dir == step_name(self.step), "dir", f"must be {step_name(self.step)!r} for step {self.step}")
 
 
 def _numbers(value: Any) -> bool:
@@ -72,8 +93,19 @@ def _motors(value: Any) -> MotorRange:
     return value if isinstance(value, MotorRange) else MotorRange.from_dict(value, "RunState.motors")
 
 
-def _rows(value: Any) -> bool:
-    return isinstance(value, list) and all(isinstance(row, dict) for row in value)
+_LEVELS = {"difficult": float, "medium": float, "easy": float}
+_PER_CLASS_NUMBER = {str: float}
+# One learning-curve row as `experiments.run.session` writes it: what the loop and the report read is typed.
+CURVE_ROW = {
+    "step": int, "class": str, "demos_seen": int, "presented": int, "robustness": {str: _LEVELS},
+    "diversity": _PER_CLASS_NUMBER, "coverage": _PER_CLASS_NUMBER, "top_share": _PER_CLASS_NUMBER,
+    "novelty": _PER_CLASS_NUMBER, "class_success": _PER_CLASS_NUMBER, "test_loss": _PER_CLASS_NUMBER,
+    "failures": {str: Any}, "hint": {str: str}, "executed_robustness": {str: _LEVELS},
+    "executed_reachable": {str: _LEVELS}, "safety_rate": _PER_CLASS_NUMBER, "safety": {str: Any},
+    "train_rc": float, "train_kl": float, "train_total": float,
+    "rehearsed": {str: {"updates": int, "medium_before": float}}, "class_done": bool, "retrained": Any,
+}
+FINISHED_ROW = {"class": str, "demos": int, "reached_target": (bool, type(None))}
 
 
 @dataclass
@@ -91,18 +123,31 @@ class RunState(Validated):
     # Consecutive demonstrations of that class whose medium robustness reached the target.
     streak: int = checked(0, integer(0, 10**9))
     # One learning-curve row per step (evaluation.forgetting's format plus extras).
-    curve: list[dict[str, Any]] = checked(None, Rule(_rows, "must be a list of objects"), factory=list)
+    curve: list[dict[str, Any]] = checked(None, shaped([CURVE_ROW], "must be a list of curve rows"), factory=list)
     # Per finished class: {"class", "demos", "reached_target"}.
-    finished: list[dict[str, Any]] = checked(None, Rule(_rows, "must be a list of objects"), factory=list)
+    finished: list[dict[str, Any]] = checked(None, shaped([FINISHED_ROW], "must be a list of {class, demos, "
+                                                          "reached_target}"), factory=list)
     # Extremes of every command that reached the simulated motors.
     motors: MotorRange = checked(None, Rule(lambda v: isinstance(v, MotorRange | dict), "must be a motor range",
                                             _motors), factory=MotorRange)
+
+    def check(self) -> None:
+        """Rules across fields: every row judged its own class, every finished class is in the last row."""
+        for row in self.curve:
+            self.require(is_label(row["class"]) and row["class"] in row["robustness"], "curve",
+                         "each row must judge its own class")
+        last = self.curve[-1] if self.curve else None
+        for done in self.finished:
+            self.require(is_label(done["class"]) and last is not None and all(
+                done["class"] in last[key] for key in ("robustness", "diversity", "coverage", "top_share",
+                                                       "novelty")), "finished", "each class must be in the last row")
+        self.require(self.class_index == len(self.finished), "class_index", "must count the finished classes")
 
 
 def save_checkpoint(run_dir: Path, learner: Any, state: RunState) -> Path:
     """Write learner + state for `state.step`, point latest.json at it, drop older steps; returns the step dir."""
     root = run_dir / CHECKPOINT_DIR
-    step_dir = root / f"step_{state.step:04d}"
+    step_dir = root / step_name(state.step)
     if step_dir.exists():
         shutil.rmtree(step_dir)
     learner.save(step_dir / LEARNER_DIR)
@@ -115,32 +160,91 @@ def save_checkpoint(run_dir: Path, learner: Any, state: RunState) -> Path:
     return step_dir
 
 
-def _read_json_file(path: Path, what: str) -> Any:
-    try:
-        return json.loads(read_bounded_text(path, what=what))
-    except json.JSONDecodeError as exc:
-        raise ExperimentError(f"{path}: not valid JSON ({exc})") from None
+def read_json_file(path: Path, what: str) -> Any:
+    """A JSON file of the run folder, bounded, its nesting capped, finite numbers only."""
+    return parse_json(read_bounded_text(path, what=what), str(path), ExperimentError)
+
+
+def read_pointer(run_dir: Path) -> Pointer:
+    """The run's validated ``checkpoint/latest.json``."""
+    path = run_dir / CHECKPOINT_DIR / POINTER
+    if not path.is_file():
+        raise ExperimentError(f"{path}: no checkpoint in this run folder (was it started with `teach` or `train`?)")
+    return Pointer.from_dict(read_json_file(path, "checkpoint pointer"), str(path))
+
+
+def check_step(step_dir: Path, step: int | None = None) -> RunState:
+    """The state of a complete step folder (its run state valid, for ``step`` if given, and its learner's manifest
+    present); ExperimentError naming what is missing or damaged."""
+    if step_dir.is_symlink() or not step_dir.is_dir():
+        raise ExperimentError(f"{step_dir}: not a step folder of this run")
+    if not (step_dir / STATE_FILE).is_file():
+        raise ExperimentError(f"{step_dir}: incomplete step (no {STATE_FILE})")
+    state = load_state(step_dir)
+    expected = int(step_dir.name.removeprefix("step_")) if step is None else step
+    if state.step != expected or step_dir.name != step_name(state.step):
+        raise ExperimentError(f"{step_dir / STATE_FILE}: field 'step': {state.step} does not match the folder")
+    if not (step_dir / LEARNER_DIR / "manifest.json").is_file():
+        raise ExperimentError(f"{step_dir / LEARNER_DIR}: incomplete learner checkpoint (no manifest.json)")
+    return state
+
+
+def step_folders(run_dir: Path) -> list[Path]:
+    """The step folders under checkpoint/, oldest first."""
+    root = run_dir / CHECKPOINT_DIR
+    found = [p for p in root.glob("step_*") if STEP_NAME.fullmatch(p.name)] if root.is_dir() else []
+    return sorted(found, key=lambda p: int(p.name.removeprefix("step_")))
+
+
+def complete_steps(run_dir: Path) -> list[Path]:
+    """The step folders that `check_step` accepts, oldest first."""
+    complete = []
+    for path in step_folders(run_dir):
+        try:
+            check_step(path)
+        except (ValueError, OSError):  # the project's errors (all ValueErrors) and unreadable files
+            continue
+        complete.append(path)
+    return complete
 
 
 def latest_step_dir(run_dir: Path) -> Path:
-    """The newest complete checkpoint folder of a run; ExperimentError when there is none."""
-    pointer = run_dir / CHECKPOINT_DIR / POINTER
-    if not pointer.is_file():
-        raise ExperimentError(f"{pointer}: no checkpoint in this run folder (was it started with `teach` or `train`?)")
-    data = _read_json_file(pointer, "checkpoint pointer")
-    name = data.get("dir") if isinstance(data, dict) else None
-    if not isinstance(name, str) or not STEP_NAME.fullmatch(name):
-        raise ExperimentError(f"{pointer}: field 'dir': unreadable checkpoint pointer ({name!r})")
-    step_dir = pointer.parent / name
-    if not (step_dir / STATE_FILE).is_file():
-        raise ExperimentError(f"{pointer}: field 'dir': {step_dir.name!r} has no {STATE_FILE}")
+    """The complete step ``latest.json`` names; ExperimentError naming the damage."""
+    pointer = read_pointer(run_dir)
+    step_dir = run_dir / CHECKPOINT_DIR / pointer.dir
+    check_step(step_dir, pointer.step)
     return step_dir
+
+
+def resume_point(run_dir: Path) -> Path | None:
+    """The step a resumed run continues from: the one ``latest.json`` names when it is complete; else (a missing
+    or damaged pointer) the newest complete step, with a warning; None when no step was ever complete (no
+    pointer, no complete step: the run starts over). A damaged pointer without a complete step to fall back to
+    is an ExperimentError that names the step folders present; nothing is deleted."""
+    path = run_dir / CHECKPOINT_DIR / POINTER
+    damage = None
+    if path.exists() or path.is_symlink():
+        try:
+            return latest_step_dir(run_dir)
+        except (ValueError, OSError) as exc:
+            damage = " ".join(str(exc).split())
+    complete = complete_steps(run_dir)
+    if complete:
+        if damage is not None:
+            log.warning("%s; resuming from the newest complete step, %s", damage, complete[-1].name)
+        return complete[-1]
+    if damage is None:
+        return None
+    present = [p.name for p in step_folders(run_dir)]
+    raise ExperimentError(f"{damage}; no complete step to resume from (step folders: {present or 'none'}); nothing "
+                          f"was deleted: make {path.name} name a complete step ({{\"step\": N, \"dir\": "
+                          "\"step_NNNN\"}) or start a new run")
 
 
 def load_state(step_dir: Path) -> RunState:
     """Read the run state of one checkpoint folder."""
     path = step_dir / STATE_FILE
-    data = _read_json_file(path, "run state")
+    data = read_json_file(path, "run state")
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: the run state must be a JSON object")
     missing = sorted(set(RunState.__dataclass_fields__) - set(data))
@@ -154,7 +258,7 @@ def read_run_config(run_dir: Path) -> RunConfig:
     path = run_dir / CONFIG_FILE
     if not path.is_file():
         raise ExperimentError(f"{path}: not found; {run_dir} is not a run folder of `teach` or `train`")
-    data = _read_json_file(path, "run config")
+    data = read_json_file(path, "run config")
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: the run config must be a JSON object")
     return RunConfig.from_stored(data, str(path))
@@ -191,22 +295,36 @@ def run_lock(run_dir: Path) -> Iterator[None]:
         lock.release()
 
 
-def sweep_run_folder(run_dir: Path) -> list[Path]:
-    """Delete what killed writers left: temporaries, and step folders that latest.json does not name.
+def refuse_links(run_dir: Path) -> None:
+    """ExperimentError when anything inside the run folder is a symbolic link (a run writes only its own files)."""
+    for folder, dirs, files in os.walk(run_dir):
+        for name in (*dirs, *files):
+            path = Path(folder) / name
+            if path.is_symlink():
+                raise ExperimentError(f"{path}: is a symbolic link; a run folder holds its own files only (replace "
+                                      "it by the folder or file itself)")
 
-    Call only while holding `run_lock`. Returns what was removed.
+
+def sweep_run_folder(run_dir: Path, keep: Path | None) -> list[Path]:
+    """Delete what killed writers provably left: temporaries, and the step folders older than ``keep`` (the
+    validated step the run resumes from: they were superseded), or every step folder when ``keep`` is None (no
+    step was ever complete). Newer steps stay: the resumed run replaces them as it writes its own.
+
+    Call only while holding `run_lock`, after `resume_point`. Returns what was removed.
     """
     removed = sweep_temporaries(run_dir)
-    root = run_dir / CHECKPOINT_DIR
-    pointer = root / POINTER
-    try:
-        keep = json.loads(pointer.read_text()).get("dir") if pointer.is_file() else None
-    except (json.JSONDecodeError, AttributeError, OSError):
-        keep = None
-    stale = [p for p in root.glob("step_*") if p.name != keep]
+    newest = None if keep is None else int(keep.name.removeprefix("step_"))
+    stale = [p for p in step_folders(run_dir)
+             if not p.is_symlink() and (newest is None or int(p.name.removeprefix("step_")) < newest)]
     for path in stale:
-        shutil.rmtree(path, ignore_errors=True)
+        shutil.rmtree(path)
     return removed + stale
+
+
+def repair_pointer(run_dir: Path, step_dir: Path) -> None:
+    """Point ``latest.json`` at ``step_dir`` (where `resume_point` fell back to it)."""
+    pointer = Pointer(step=int(step_dir.name.removeprefix("step_")), dir=step_dir.name)
+    write_json(run_dir / CHECKPOINT_DIR / POINTER, pointer.to_dict())
 
 
 def has_checkpoint(run_dir: Path) -> bool:

@@ -10,9 +10,10 @@ import pytest
 from experiments.cli import main
 from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig, derive_seed
-from experiments.run.state import MotorRange, RunState, latest_step_dir, load_state
+from experiments.run.state import MotorRange, latest_step_dir, load_state
 from experiments.run.video import side_by_side, stick_figure_clip
 from pepper_sim.files.motion_file import Motions, write_motions
+from tests.helpers.run_state import run_state
 
 
 @pytest.mark.parametrize(("field", "value", "needle"), [
@@ -95,15 +96,19 @@ def test_state_checkpoint_pointer_errors(tmp_path) -> None:
     with pytest.raises(ExperimentError, match="not valid JSON"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "../../elsewhere"}')
-    with pytest.raises(ExperimentError, match="field 'dir'"):
+    with pytest.raises(ExperimentError, match=r"Pointer\.dir: '\.\./\.\./elsewhere' is invalid"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "step_0001"}')
     with pytest.raises(ExperimentError, match="step_0001"):
         latest_step_dir(tmp_path)
     step = tmp_path / "checkpoint" / "step_0001"
     step.mkdir()
-    state = RunState(step=1, demos_seen=1, curve=[{"step": 1}])
+    state = run_state(1)
     (step / "run_state.json").write_text(json.dumps(state.to_dict()))
+    with pytest.raises(ExperimentError, match="incomplete learner checkpoint"):
+        latest_step_dir(tmp_path)
+    (step / "learner").mkdir()
+    (step / "learner" / "manifest.json").write_text("{}")
     assert load_state(latest_step_dir(tmp_path)) == state
     (step / "run_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
     with pytest.raises(ExperimentError, match=r"RunState\.extra"):
