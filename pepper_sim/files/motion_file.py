@@ -18,6 +18,7 @@ member's ``.npy`` header is checked against the schema and the size caps before 
 
 from __future__ import annotations
 
+import math
 import os
 import tokenize
 import zipfile
@@ -237,15 +238,16 @@ _MAX_STR_CHARS = 64  # labels and splits are short names
 def _check_header(src: str, name: str, dtype: np.dtype, shape: tuple[int, ...]) -> int:
     """Check one member's declared dtype and shape against the schema; returns its byte size."""
     kinds, ndim = _SCHEMA[name]
-    if dtype.hasobject or dtype.kind not in kinds or len(shape) != ndim:
-        raise _fail(src, name, f"dtype {dtype} with shape {shape} does not fit the schema")
+    if (dtype.hasobject or dtype.kind not in kinds or len(shape) != ndim
+            or not all(isinstance(d, int) and d >= 0 for d in shape)):
+        raise _fail(src, name, f"dtype {dtype} with shape {str(shape)[:60]} does not fit the schema")
     if ndim and shape[0] > MAX_SEQUENCES:
         raise _fail(src, name, f"N={shape[0]} exceeds the maximum of {MAX_SEQUENCES} sequences")
     if ndim == 3 and shape[1] > MAX_FRAMES:
         raise _fail(src, name, f"T={shape[1]} exceeds the maximum of {MAX_FRAMES} frames")
     if dtype.kind == "U" and dtype.itemsize > 4 * _MAX_STR_CHARS:
         raise _fail(src, name, f"strings of {dtype.itemsize // 4} characters exceed {_MAX_STR_CHARS}")
-    return int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+    return math.prod(shape) * dtype.itemsize  # exact: a Python int does not wrap around
 
 
 def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, src: str, name: str, budget: int,
@@ -298,8 +300,8 @@ def read_motions(path: str | os.PathLike[str]) -> Motions:
         raise
     except MemoryError:
         raise MemoryError(f"{src}: out of memory reading the motion file") from None
-    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, ValueError, OSError, SyntaxError,
-            tokenize.TokenError) as exc:  # the last two: numpy's parser of a damaged .npy header
+    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, ValueError, OSError, OverflowError,
+            SyntaxError, tokenize.TokenError) as exc:  # the last three: numpy's parser of a damaged .npy header
         detail = " ".join(str(exc).split())[:120]
         raise MotionFileError(f"{src}: not a valid motion file ({type(exc).__name__}: {detail})") from None
     missing = [k for k in _REQUIRED if k not in data]

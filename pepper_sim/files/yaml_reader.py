@@ -78,12 +78,44 @@ _PlainLoader.add_implicit_resolver(
 )
 
 
+def _flow_depth(text: str) -> tuple[int, int]:
+    """The deepest nesting of ``[`` and ``{`` outside quotes and comments, and the line where it is reached.
+
+    Checked before parsing: PyYAML's scanner takes time quadratic in this depth."""
+    depth = deepest = line = where = 0
+    quote = None
+    comment = False
+    for char in text:
+        if char == "\n":
+            line += 1
+            comment = False
+        elif comment:
+            continue
+        elif quote is not None:
+            quote = None if char == quote else quote
+        elif char in "'\"":
+            quote = char
+        elif char == "#":
+            comment = True
+        elif char in "[{":
+            depth += 1
+            if depth > deepest:
+                deepest, where = depth, line
+        elif char in "]}":
+            depth -= 1
+    return deepest, where
+
+
 def read_yaml(path: str | os.PathLike[str], what: str = "YAML file", max_bytes: int = MAX_YAML_BYTES) -> Any:
     """The plain data of the YAML file ``path`` (None for an empty file); `YamlFileError` naming file and line."""
     path = Path(path)
     text = read_bounded_text(path, max_bytes, what)
-    loader = _PlainLoader(text)
+    depth, line = _flow_depth(text)
+    if depth > MAX_DEPTH:
+        raise YamlFileError(f"{path}: line {line + 1}: nested more than {MAX_DEPTH} levels deep")
+    loader = None
     try:
+        loader = _PlainLoader(text)  # its reader refuses control characters here
         return loader.get_single_data()
     except _Refused as exc:
         raise YamlFileError(f"{path}: {exc}") from None
@@ -92,6 +124,8 @@ def read_yaml(path: str | os.PathLike[str], what: str = "YAML file", max_bytes: 
         where = f"line {mark.line + 1}: " if mark is not None else ""
         raise YamlFileError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
     except (yaml.YAMLError, ValueError, RecursionError) as exc:  # e.g. an integer of more than 4300 digits
-        raise YamlFileError(f"{path}: not valid YAML ({type(exc).__name__}: {str(exc)[:80]})") from None
+        detail = " ".join(str(exc).split())[:100]
+        raise YamlFileError(f"{path}: not valid YAML ({type(exc).__name__}: {detail})") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()

@@ -21,10 +21,11 @@ from hypothesis import strategies as st
 from experiments.cli import EXPECTED_ERRORS, error_line
 from experiments.config_io import load_learner_config
 from experiments.grid.spec import load_grid_spec
-from experiments.run.state import RunState, latest_step_dir, load_state
+from experiments.run.state import latest_step_dir, load_state
 from pepper_sim.files.importers import load_openpose
 from pepper_sim.files.safe_pickle import load_array_pickle
 from tests.helpers.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
+from tests.helpers.run_state import run_state
 from vae.checkpoint import read_checkpoint, write_checkpoint
 from vae.config import StrategyConfig
 from vae.strategies import make_strategy
@@ -164,7 +165,7 @@ def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: by
 def test_teach_state_and_pointer(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
     step = tmp_path / "checkpoint" / "step_0001"
     step.mkdir(parents=True, exist_ok=True)
-    good_state = json.dumps(RunState(step=1, demos_seen=1, curve=[{"step": 1}]).to_dict()).encode()
+    good_state = json.dumps(run_state(1).to_dict()).encode()
     good_pointer = b'{"step": 1, "dir": "step_0001"}'
     for data in [*_mutations(good_state, noise, cut), _frame(doc), _frame({**json.loads(good_state), "motors": doc}),
                  _frame({**json.loads(good_state), "step": doc})]:
