@@ -49,7 +49,7 @@ class _PlainLoader(yaml.SafeLoader):
         if isinstance(event, NodeEvent) and event.anchor is not None:
             raise _Refused(event.start_mark, f"anchor &{event.anchor} refused (anchors are not accepted)")
         if isinstance(event, ScalarEvent | CollectionStartEvent) and event.tag is not None:
-            raise _Refused(event.start_mark, f"tag {event.tag[:40]!r} refused (tags are not accepted)")
+            raise _Refused(event.start_mark, f"tag {event.tag[:60]!r} refused (tags are not accepted)")
         if isinstance(event, CollectionStartEvent):
             self._depth += 1
             if self._depth > MAX_DEPTH:

@@ -285,3 +285,33 @@ def test_a_too_short_export_lead_in_is_stretched_and_the_file_replays_within_the
     assert main(["export", str(runs["full"]), "--label", "wave", "--out", str(default)]) == 0
     gentle = json.loads(default.read_text())
     assert not gentle["safety"]["lead_in"]["stretched"] and gentle["safety"]["lead_in"]["peak_velocity_ratio"] < 0.5
+
+
+@pytest.mark.parametrize("args", [["--lead-in", "1e15"], ["--lead-in", "1e308"], ["--lead-in", "nan"],
+                                  ["--lead-in", "60.5"], ["-n", "100000"], ["-n", "0"]])
+def test_export_refuses_what_would_not_be_safe_by_construction(runs, tmp_path, capsys, args) -> None:
+    out = tmp_path / "x.json"
+    assert main(["export", str(runs["full"]), "--label", "wave", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ("field 'lead_in_s'" in err[0] or "field 'n'" in err[0]), err
+    assert not out.exists()
+
+
+def test_the_written_key_frames_are_checked_and_a_file_beyond_the_limits_refused(runs, tmp_path) -> None:
+    from experiments.errors import ExperimentError
+    from experiments.export_naoqi import check_key_frames
+
+    out = tmp_path / "wave.json"
+    assert main(["export", str(runs["full"]), "--label", "wave", "-n", "3", "--lead-in", "59.9", "--out",
+                 str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["safety"]["key_frames"]["strictly_increasing"]
+    assert 0 < doc["safety"]["key_frames"]["peak_velocity_ratio"] <= 1.001
+    assert check_key_frames(doc) == doc["safety"]["key_frames"]
+    same_time = {**doc, "timeLists": [[t[0]] * len(t) for t in doc["timeLists"]]}
+    with pytest.raises(ExperimentError, match="field 'timeLists'"):
+        check_key_frames(same_time)
+    jump = np.asarray(doc["angleLists"])
+    jump[:, 1::2] += 0.5  # 0.5 rad within 0.1 s: beyond every arm joint's velocity limit
+    with pytest.raises(ExperimentError, match=r"field 'angleLists': .* times its velocity limit"):
+        check_key_frames({**doc, "angleLists": jump.tolist()})

@@ -142,3 +142,47 @@ def test_a_traversing_label_is_refused_before_anything_is_written(tmp_path: Path
     assert main(["teach", "--classes", "../../PWNV", "--out", str(run), "--quiet"]) == 2
     assert "RunConfig.classes" in capsys.readouterr().err
     assert not (tmp_path / "a").exists() and not list(tmp_path.rglob("PWNV*"))
+
+
+def _zeros_file(path, n: int, t: int) -> None:
+    """A valid motion file of ``n`` one-frame sequences padded to ``t`` frames of zeros (deflate: about 1000:1)."""
+    angles = np.zeros((n, t, 4), np.float32)
+    np.savez_compressed(path, angles_deg=angles, lengths=np.ones(n, np.int64), labels=np.full(n, "wave"),
+                        fps=np.float64(10.0))
+
+
+def test_a_header_bomb_is_refused_from_the_zip_directory_before_decompressing(tmp_path, monkeypatch) -> None:
+    import pepper_sim.files.motion_file as motion_file
+
+    path = tmp_path / "bomb.npz"
+    _zeros_file(path, 2000, 100)  # 3.2 MB of arrays in a file of a few kB
+    assert path.stat().st_size < 100_000
+    monkeypatch.setattr(motion_file, "MAX_ARRAY_BYTES", 1024 * 1024)
+    with pytest.raises(MotionFileError, match=r"bomb\.npz: members declare \d+ bytes, more than the 1048576"):
+        read_motions(path)
+
+
+def test_write_motions_refuses_what_read_motions_refuses(tmp_path, monkeypatch) -> None:
+    import pepper_sim.files.motion_file as motion_file
+
+    path = tmp_path / "big.npz"
+    _zeros_file(path, 2000, 100)
+    motions = read_motions(path)
+    monkeypatch.setattr(motion_file, "MAX_ARRAY_BYTES", 1024 * 1024)
+    with pytest.raises(MotionFileError, match=r"out\.npz: arrays of \d+ bytes exceed the 1048576"):
+        write_motions(tmp_path / "out.npz", motions)
+    assert not (tmp_path / "out.npz").exists()
+    with pytest.raises(MotionFileError, match="more than the 1048576"):
+        read_motions(path)
+
+
+@pytest.mark.parametrize("header", ["{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3, 4)",
+                                    "{'descr': '<f4', 'fortran_order': False, 'shape': (2**70, 1, 4)}",
+                                    "{'descr': '<f4', 'fortran_order': False, 'shape': (-2, 3, 4)}"])
+def test_damaged_npy_headers_are_one_error_naming_the_file(tmp_path, header) -> None:
+    text = header.encode() + b" " * (-(len(header) + 11) % 64) + b"\n"
+    path = tmp_path / "damaged.npz"
+    with zipfile.ZipFile(path, "w") as zf:
+        zf.writestr("angles_deg.npy", b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text)
+    with pytest.raises(MotionFileError, match=r"damaged\.npz: "):
+        read_motions(path)
