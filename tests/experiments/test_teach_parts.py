@@ -141,3 +141,43 @@ def test_stick_figure_follows_the_angles() -> None:
     red = np.all(frames[1] == (200, 60, 40), axis=2)
     ys, _ = np.nonzero(red[:, 160:])
     assert ys.min() < 70  # the right-hand arm, flagged up, reaches above the shoulders
+
+
+def test_sample_counts_and_model_sizes_beyond_the_budget_are_refused_before_the_folder_is_claimed(tmp_path,
+                                                                                                   capsys) -> None:
+    with pytest.raises(ExperimentError, match=r"RunConfig\.n_samples: 1000000 is invalid"):
+        RunConfig(n_samples=1_000_000)
+    with pytest.raises(ExperimentError, match=r"RunConfig\.learner: .*RunConfig\.n_samples: 10,000 sequences"):
+        RunConfig(n_samples=10_000, n_executed=0)
+    config = tmp_path / "huge.yaml"
+    config.write_text("model: {d_model: 2048, layers: 32, ff_size: 8192}\n")
+    run = tmp_path / "run"
+    assert main(["teach", "--config", str(config), "--out", str(run), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "huge.yaml: section 'model'" in err[0] and "memory budget" in err[0], err
+    assert not run.exists()
+
+
+def test_torch_running_out_of_memory_is_one_line() -> None:
+    import torch
+
+    from experiments.cli import error_line, out_of_memory
+
+    with pytest.raises(RuntimeError) as info:
+        torch.empty(2**50)  # 4 PiB: the allocator refuses at once
+    assert out_of_memory(info.value)
+    line = error_line(info.value)
+    assert line.startswith("out of memory in torch (") and "\n" not in line
+    assert not out_of_memory(RuntimeError("shape mismatch"))
+
+
+def test_the_judge_yardsticks_take_at_most_a_bounded_spread_of_each_class() -> None:
+    from experiments.run.judge import spread_rows
+
+    labels = ["wave"] * 250 + ["fly"] * 5
+    motions = Motions.from_sequences([np.full((3, 4), i, np.float32) for i in range(255)], labels)
+    kept = spread_rows(motions, 100)
+    assert kept.labels.tolist().count("wave") == 100 and kept.labels.tolist().count("fly") == 5
+    first = kept.angles_deg[:, 0, 0].tolist()
+    assert first[0] == 0 and 249 in first and first == sorted(first)  # evenly spread, ends included, file order
+    assert np.array_equal(spread_rows(motions, 1000).angles_deg, motions.angles_deg)

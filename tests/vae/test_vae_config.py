@@ -8,9 +8,22 @@ from dataclasses import dataclass
 
 import pytest
 
-from vae.config import STRATEGIES, ModelConfig, StrategyConfig, TrainConfig, resolve
+from vae.config import MAX_PARAMETERS, STRATEGIES, ModelConfig, StrategyConfig, TrainConfig, check_budget, resolve
 from vae.errors import ConfigError, VaeError
-from vae.validation import REQUIRED, Rule, Validated, checked, choice, integer, number, numbers, optional
+from vae.validation import (
+    REQUIRED,
+    Rule,
+    Validated,
+    checked,
+    choice,
+    conforms,
+    excerpt,
+    integer,
+    number,
+    numbers,
+    optional,
+    parse_json,
+)
 
 SECTIONS = (ModelConfig, TrainConfig, StrategyConfig)
 
@@ -120,3 +133,37 @@ def test_rules_accept_good_values_normalise_tuples_and_require_required_fields()
     assert Spec.from_dict(json.loads(json.dumps(spec.to_dict()))) == spec
     with pytest.raises(SpecError, match=r"^<dict>: missing field Spec\.seeds$"):
         Spec.from_dict({})
+
+
+def test_sizes_beyond_the_memory_budget_are_refused_before_anything_is_built() -> None:
+    with pytest.raises(ConfigError, match=r"ModelConfig\.d_model: 2048 is invalid \(with ff_size=8192 and layers=32"):
+        ModelConfig(d_model=2048, ff_size=8192, layers=32, heads=4)
+    assert ModelConfig(d_model=512, ff_size=2048, layers=2).parameters() <= MAX_PARAMETERS  # large, but within
+    with pytest.raises(ConfigError, match=r"TrainConfig\.batch_size \* k_samples: 409,600,000 sequences at once"):
+        resolve("naive", ModelConfig(), TrainConfig(batch_size=4096, k_samples=100_000))
+    check_budget(ModelConfig(), 100, "n")
+    with pytest.raises(ConfigError, match=r"-n: 10,000,000 sequences at once .* exceed the memory budget"):
+        check_budget(ModelConfig(), 10_000_000, "-n")
+
+
+def test_json_is_parsed_with_a_depth_cap_and_finite_numbers_only() -> None:
+    assert parse_json('{"a": [1, 2.5, "x"]}', "f.json") == {"a": [1, 2.5, "x"]}
+    for text, says in [("[" * 100_000, "nested more than 64"), ("[" * 65 + "]" * 65, "nested more than 64"),
+                       ("1e400", "beyond the float range"), ("[NaN]", "NaN is not a number"),
+                       ("1" * 5000, "Exceeds the limit"), ("{", "line 1: Expecting")]:
+        with pytest.raises(VaeError, match=says) as info:
+            parse_json(text, "f.json", VaeError)
+        assert str(info.value).startswith("f.json: not valid JSON (")
+
+
+def test_structure_templates_and_excerpts() -> None:
+    row = {"n": 1, "x": [0.5, 2], "by": {"a": "s"}}
+    template = {"n": int, "x": [float], "by": {str: str}}
+    assert conforms(row, template)
+    for bad in ({**row, "n": True}, {**row, "x": [True]}, {**row, "by": {"a": 1}}, {"n": 1, "x": []}, [row]):
+        assert not conforms(bad, template), bad
+    assert excerpt("x" * 10_000) == repr("x" * 56)[:57] + "..."
+    assert excerpt(list(range(1000))) == "<list of 1000 items>"
+    with pytest.raises(ConfigError) as info:
+        ModelConfig(activation="y" * 1_000_000)
+    assert len(str(info.value)) < 200
