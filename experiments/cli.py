@@ -67,6 +67,7 @@ def configure_logging(verbose: bool = False, quiet: bool = False) -> None:
     # basicConfig adds a handler only where none is installed (a host program's or pytest's stay in place)
     logging.basicConfig(format="%(asctime)s %(levelname)s %(name)s: %(message)s", datefmt="%H:%M:%S")
     logging.getLogger().setLevel(logging.DEBUG if verbose else logging.WARNING if quiet else logging.INFO)
+    logging.getLogger("OpenGL").setLevel(logging.WARNING)  # PyOpenGL's import notice is not a line of ours
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -33,8 +33,7 @@ def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...],
         raise ExperimentError(f"field 'commanded_rad': need finite (T, {len(joints)}), got {q.shape}")
     if not (np.isfinite(fps) and fps > 0):
         raise ExperimentError(f"field 'fps': {fps!r} must be positive")
-    if not (np.isfinite(lead_in_s) and 0 < lead_in_s <= MAX_LEAD_IN_S):
-        raise ExperimentError(f"field 'lead_in_s': {lead_in_s!r} must be in (0, {MAX_LEAD_IN_S:g}] seconds")
+    check_lead_in(float(lead_in_s))
     times = [round(lead_in_s + i / fps, 6) for i in range(q.shape[0])]
     return {
         "names": list(joints),
@@ -42,6 +41,12 @@ def angle_interpolation_args(commanded_rad: np.ndarray, joints: tuple[str, ...],
         "timeLists": [list(times) for _ in joints],
         "isAbsolute": True,
     }
+
+
+def check_lead_in(seconds: float | None) -> None:
+    """ExperimentError unless ``seconds`` is None (the default lead-in) or a number in (0, `MAX_LEAD_IN_S`]."""
+    if seconds is not None and not (np.isfinite(seconds) and 0 < seconds <= MAX_LEAD_IN_S):
+        raise ExperimentError(f"field 'lead_in_s': {seconds!r} must be a number of seconds in (0, {MAX_LEAD_IN_S:g}]")
 
 
 def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: float) -> tuple[float, dict[str, Any]]:
@@ -57,9 +62,7 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
     # seconds at which the ease would peak exactly at the velocity limit of its busiest joint
     need = float(np.max(LEAD_IN_PEAK * np.abs(np.asarray(first_rad) - home_vector()) / limit_arrays()["velocity"]))
     shortest = float(np.ceil(need * 100.0) / 100.0)  # whole hundredths, rounded up
-    if requested_s is not None and not (np.isfinite(requested_s) and 0 < requested_s <= MAX_LEAD_IN_S):
-        raise ExperimentError(f"field 'lead_in_s': {requested_s!r} must be a number of seconds in (0, "
-                              f"{MAX_LEAD_IN_S:g}]")
+    check_lead_in(requested_s)
     seconds = max(default_s, shortest) if requested_s is None else float(requested_s)
     stretched = seconds < shortest
     if stretched:
@@ -113,6 +116,9 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
 
     ``lead_in_s`` None: the simulator's gentle lead-in from the home posture (see `plan_lead_in`).
     """
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_ACTIONS:  # before anything is loaded
+        raise ExperimentError(f"field 'n': {n!r} must be an integer in 1..{MAX_ACTIONS}")
+    check_lead_in(lead_in_s)
     from pepper_sim.retarget.frontal import check_method
     from pepper_sim.robot.joints import ARM_JOINTS
     from pepper_sim.sim.execute import execute_planar
@@ -123,8 +129,6 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
     run_dir = Path(run_dir)
     if method is not None:
         check_method(method)
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_ACTIONS:
-        raise ExperimentError(f"field 'n': {n!r} must be an integer in 1..{MAX_ACTIONS}")
     checkpoint, arm_up, fps, method = run_context(run_dir, method)
     learner = Strategy.load(checkpoint)
     check_budget(learner.model_cfg, n, "field 'n'")

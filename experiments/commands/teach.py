@@ -86,8 +86,6 @@ def _pair(kind: type, sep: str):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from experiments.run.session import default_run_dir, resume_run, start_run
-
     given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
     if args.data is not None:
         given["data"] = str(Path(args.data).resolve())  # a resumed run finds it from any folder
@@ -99,6 +97,8 @@ def _run(args: argparse.Namespace) -> int:
         given["reference_demos"], given["heldout_demos"] = args.judge_demos
     if args.video_size is not None:
         given["video_width"], given["video_height"] = args.video_size
+    from experiments.run.session import default_run_dir, resume_run, start_run  # after the inputs: a bad one is quick
+
     if args.resume:
         extra = sorted(given) + [opt for opt in ("out", "no_video") if getattr(args, opt)]
         if extra:
