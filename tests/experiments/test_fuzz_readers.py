@@ -6,7 +6,6 @@ exception must be one of those, and its line must name the file.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import pickle
 from collections.abc import Callable
@@ -24,10 +23,9 @@ from experiments.grid.spec import load_grid_spec
 from experiments.run.state import latest_step_dir, load_state
 from pepper_sim.files.importers import load_openpose
 from pepper_sim.files.safe_pickle import load_array_pickle
-from tests.helpers.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
+from tests.helpers.checkpoints import rehash, small_checkpoint
 from tests.helpers.run_state import run_state
-from vae.checkpoint import read_checkpoint, write_checkpoint
-from vae.config import StrategyConfig
+from vae.checkpoint import read_checkpoint
 from vae.strategies import make_strategy
 
 FUZZ = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -124,26 +122,15 @@ def test_grid_spec(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
 
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    strategy = make_strategy("replay-continuous", SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), seed=7)
-    strategy.observe(demos(0, 1), "wave")
-    return write_checkpoint(tmp_path_factory.mktemp("ckpt") / "step", strategy)
-
-
-def _rehash(folder: Path) -> None:
-    """Recompute manifest.json so that a mutated file reaches its parser instead of the checksum check."""
-    manifest_path = folder / "manifest.json"
-    manifest = json.loads(manifest_path.read_text())
-    for name in manifest:
-        manifest[name] = hashlib.sha256((folder / name).read_bytes()).hexdigest()
-    manifest_path.write_text(json.dumps(manifest))
+    return small_checkpoint(tmp_path_factory.mktemp("ckpt") / "step")
 
 
 @FUZZ
 @given(name=st.sampled_from(["config.json", "state.json", "manifest.json", "model.safetensors",
                              "optimizer.safetensors"]),
-       noise=st.binary(max_size=200), cut=st.integers(0, 2000), doc=JSON_VALUES, rehash=st.booleans())
+       noise=st.binary(max_size=200), cut=st.integers(0, 2000), doc=JSON_VALUES, resign=st.booleans())
 def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: bytes, cut: int, doc: object,
-                          rehash: bool) -> None:
+                          resign: bool) -> None:
     folder = tmp_path / "step"
     good = (checkpoint / name).read_bytes()
     for data in [*_mutations(good, noise, cut), _frame(doc)]:
@@ -155,8 +142,8 @@ def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: by
         for f in checkpoint.iterdir():
             (folder / f.name).write_bytes(f.read_bytes())
         (folder / name).write_bytes(data)
-        if rehash and name != "manifest.json":
-            _rehash(folder)
+        if resign and name != "manifest.json":
+            rehash(folder)
         _outcome(lambda p: read_checkpoint(p.parent, make_strategy), folder / name)
 
 

@@ -11,7 +11,6 @@ deletes the complete step of the run.
 from __future__ import annotations
 
 import copy
-import hashlib
 import io
 import json
 import tracemalloc
@@ -33,10 +32,9 @@ from experiments.run.config import RunConfig
 from experiments.run.state import load_state, read_run_config, resume_point, sweep_run_folder
 from pepper_sim.demonstrator.spec import SPECS_DIR, load_spec
 from pepper_sim.files.motion_file import read_motions
-from tests.helpers.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
+from tests.helpers.checkpoints import rehash, small_checkpoint
 from tests.helpers.run_state import run_state
-from vae.checkpoint import read_checkpoint, write_checkpoint
-from vae.config import StrategyConfig
+from vae.checkpoint import read_checkpoint
 from vae.strategies import make_strategy
 
 FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -224,15 +222,7 @@ def test_a_damaged_pointer_never_deletes_the_complete_step(tmp_path: Path, data:
 
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    strategy = make_strategy("replay-continuous", SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), seed=7)
-    strategy.observe(demos(0, 1), "wave")
-    return write_checkpoint(tmp_path_factory.mktemp("ckpt") / "step", strategy)
-
-
-def _rehash(folder: Path) -> None:
-    manifest = {name: hashlib.sha256((folder / name).read_bytes()).hexdigest()
-                for name in ("config.json", "state.json", "model.safetensors", "optimizer.safetensors")}
-    (folder / "manifest.json").write_text(json.dumps(manifest))
+    return small_checkpoint(tmp_path_factory.mktemp("ckpt") / "step")
 
 
 @pytest.mark.parametrize("name", ["config.json", "state.json", "manifest.json"])
@@ -247,7 +237,7 @@ def test_learner_checkpoint_json(tmp_path: Path, checkpoint: Path, data: st.Data
             (folder / f.name).write_bytes(f.read_bytes())
         (folder / name).write_bytes(text)
         if name != "manifest.json":
-            _rehash(folder)  # so that the mutated file reaches its parser, not only the checksum check
+            rehash(folder)  # so that the mutated file reaches its parser, not only the checksum check
         _outcome(lambda p: read_checkpoint(p.parent, make_strategy), folder / name)
 
 
