@@ -43,9 +43,14 @@ def out_of_memory(exc: BaseException) -> bool:
                                                                                 "out of memory"))
 
 
+MAX_LINE = 500  # characters of an error message: a value it quotes is cut, the file and field before it stay
+
+
 def error_line(exc: BaseException) -> str:
     """One line for an expected failure: the message (which names file, field and value) without line breaks."""
     text = " ".join(str(exc).split()) or type(exc).__name__
+    if len(text) > MAX_LINE:
+        text = f"{text[:MAX_LINE]}... ({len(text)} characters)"
     if out_of_memory(exc):
         return f"out of memory in torch ({text[:160]}): the configured sizes or sample counts are too large"
     if isinstance(exc, MemoryError):

@@ -37,7 +37,7 @@ from experiments.run.config import labels_rule
 from pepper_sim.files.shared_data import icdl2022_dir
 from pepper_sim.files.yaml_reader import read_yaml
 from vae.config import STRATEGIES, resolve
-from vae.validation import Rule, Validated, checked, choice, integer, optional
+from vae.validation import Rule, Validated, checked, choice, excerpt, integer, optional
 
 # Spec sections are the learner YAML's (`experiments.config_io.SECTIONS`); `strategy` names the strategy itself.
 TOP_KEYS = ("strategy", "classes", "demos")
@@ -76,7 +76,7 @@ def _settings(value: Any) -> bool:
         return False
     for key, item in value.items():
         if key not in (*TOP_KEYS, *SECTIONS) or (key in SECTIONS and not isinstance(item, dict)):
-            raise ExperimentError(f"GridSpec.base: {key}: {item!r} is invalid (keys: {[*TOP_KEYS, *SECTIONS]}, "
+            raise ExperimentError(f"GridSpec.base: {key}: {excerpt(item)} is invalid (keys: {[*TOP_KEYS, *SECTIONS]}, "
                                   "sections mappings of fields)")
     return True
 
@@ -88,10 +88,11 @@ def _axes(value: Any) -> bool:
     for i, axes in enumerate(value):
         where = f"GridSpec.grid[{i}]"
         if not isinstance(axes, dict):
-            raise ExperimentError(f"{where}: {axes!r} is invalid (must be a mapping of key -> list of values)")
+            raise ExperimentError(f"{where}: {excerpt(axes)} is invalid (must be a mapping of key -> list of values)")
         for key, values in axes.items():
             if not isinstance(values, list) or not values:
-                raise ExperimentError(f"{where}.{key}: {values!r} is invalid (must be a non-empty list of values)")
+                raise ExperimentError(f"{where}.{key}: {excerpt(values)} is invalid (must be a non-empty list of "
+                                      "values)")
             _split_key(key, where)
     return True
 
@@ -144,7 +145,7 @@ class GridSpec(Validated):
             keys = list(axes)
             for combo in itertools.product(*(axes[k] for k in keys)):
                 settings = _apply(self.base, dict(zip(keys, combo, strict=True)))
-                where = f"{self.source}: grid[{i}] {dict(zip(keys, combo, strict=True))}"
+                where = f"{self.source}: grid[{i}] {excerpt(dict(zip(keys, combo, strict=True)), 120)}"
                 for seed in self.seeds:
                     params = resolve_params(settings, seed, where)
                     trial = Trial(trial_id=_digest(params), params=params)
@@ -171,7 +172,7 @@ def read_yaml_mapping(path: Path, what: str, known: tuple[str, ...]) -> dict[str
         raise ExperimentError(f"{path}: top level must be a mapping, got {type(raw).__name__}")
     unknown = sorted(set(raw) - set(known))
     if unknown:
-        raise ExperimentError(f"{path}: unknown field {unknown[0]!r} (known: {', '.join(known)})")
+        raise ExperimentError(f"{path}: unknown field {excerpt(unknown[0])} (known: {', '.join(known)})")
     return raw
 
 
@@ -184,7 +185,7 @@ def resolve_data(value: Any, relative_to: Path, source: str) -> Path:
                                     "(set PEPPER_IMITATION_SHARED or give --data)")
         return found
     if not isinstance(value, str | os.PathLike):
-        raise ExperimentError(f"{source}: field 'data': {value!r} must be a path")
+        raise ExperimentError(f"{source}: field 'data': {excerpt(value)} must be a path")
     path = (relative_to / Path(value)).resolve()
     if not path.exists():
         raise FileNotFoundError(f"{source}: field 'data': {str(path)!r} does not exist")
@@ -211,13 +212,13 @@ def resolve_params(settings: dict[str, Any], seed: int, where: str) -> dict[str,
 def _split_key(key: Any, where: str) -> tuple[str | None, str]:
     """`"model.latent_dim"` -> ("model", "latent_dim"); `"strategy"` -> (None, "strategy")."""
     if not isinstance(key, str):
-        raise ExperimentError(f"{where}: axis key {key!r} must be a string")
+        raise ExperimentError(f"{where}: axis key {excerpt(key)} must be a string")
     if key in TOP_KEYS:
         return None, key
     section, _, name = key.partition(".")
     if section not in SECTIONS or not name:
-        raise ExperimentError(f"{where}: axis key {key!r} must be one of {TOP_KEYS} or SECTION.FIELD with SECTION "
-                              f"in {list(SECTIONS)}")
+        raise ExperimentError(f"{where}: axis key {excerpt(key)} must be one of {TOP_KEYS} or SECTION.FIELD with "
+                              f"SECTION in {list(SECTIONS)}")
     return section, name
 
 

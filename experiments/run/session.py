@@ -24,6 +24,7 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -258,9 +259,17 @@ class Session:
 
 
 def check_agreement(cfg: RunConfig, state: RunState, learner: Strategy, config_path: Path, learner_path: Path) -> None:
-    """run_config.json is the source of truth: a checkpoint whose learner or state disagrees with it is refused."""
-    expected = (cfg.strategy, cfg.seed, *resolve(cfg.strategy, *cfg.learner_configs().values()))
-    stored = (learner.name, learner.seed, learner.model_cfg, learner.train_cfg, learner.strategy_cfg)
+    """run_config.json is the source of truth: a checkpoint whose learner or state disagrees with it is refused.
+
+    A learner field added after the run was started (its class's ``introduced``) keeps the checkpoint's value
+    unless run_config.json sets it."""
+    configs = cfg.learner_configs()
+    saved = {"model": learner.model_cfg, "train": learner.train_cfg, "replay": learner.strategy_cfg}
+    for name, config in configs.items():
+        given = cfg.learner.get(name) or {}
+        configs[name] = replace(config, **{f: getattr(saved[name], f) for f in config.introduced if f not in given})
+    expected = (cfg.strategy, cfg.seed, *resolve(cfg.strategy, *configs.values()))
+    stored = (learner.name, learner.seed, *saved.values())
     names = ("strategy", "seed", "model", "train", "replay")
     for name, want, got in zip(names, expected, stored, strict=True):
         if want != got:

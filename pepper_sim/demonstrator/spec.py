@@ -188,6 +188,9 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
         raise SpecError(f"{source}: field 'hand_open': must be a mapping {{fraction, mean_run}}")
     _unknown(hand, {"fraction", "mean_run"}, f"{source}: field hand_open")
     styles, shares = _styles(doc.get("styles"), f"{source}: field styles")
+    forearm = doc.get("forearm", {"L": "raised", "R": "raised"})
+    if not isinstance(forearm, dict):
+        raise SpecError(f"{source}: field 'forearm': must be a mapping {{L, R}} of {FOREARM_MODES}")
     try:
         return ClassSpec(
             label=label,
@@ -199,7 +202,7 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
             noise_deg=_number(doc.get("noise_deg", 1.0), f"{source}: field 'noise_deg'", 0, 30),
             hand_open_fraction=_number(hand.get("fraction", 0.5), f"{source}: field 'hand_open.fraction'", 0, 1),
             hand_open_run=_number(hand.get("mean_run", 4.0), f"{source}: field 'hand_open.mean_run'", 1, 1000),
-            forearm=dict(doc.get("forearm", {"L": "raised", "R": "raised"})),
+            forearm=dict(forearm),
             styles=styles,
             style_share=shares,
             source=source,

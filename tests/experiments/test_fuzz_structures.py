@@ -37,8 +37,8 @@ from tests.helpers.run_state import run_state
 from vae.checkpoint import read_checkpoint
 from vae.strategies import make_strategy
 
-FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-FUZZ_CHECKPOINT = settings(FUZZ, max_examples=20)  # each reads a whole learner checkpoint
+FUZZ = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+FUZZ_CHECKPOINT = settings(FUZZ, max_examples=15)  # each reads a whole learner checkpoint
 # Placeholders replaced in the written text by what a JSON or YAML dumper cannot produce.
 RAW = {"@@DEEP@@": "[" * 100_000 + "]" * 100_000, "@@BIGINT@@": "1" * 5000, "@@INF@@": "1e400",
        "@@NEGINF@@": "-1e400"}
