@@ -29,6 +29,7 @@ from experiments.run.config import RunConfig
 from pepper_sim.files.atomic_io import sweep_temporaries, write_json
 from pepper_sim.files.bounded_read import read_bounded_text
 from pepper_sim.files.labels import is_label
+from pepper_sim.robot.joints import ARM_JOINTS
 from vae.validation import REQUIRED, Rule, Validated, checked, integer, parse_json, shaped
 
 log = logging.getLogger(__name__)
@@ -79,6 +80,11 @@ class MotorRange(Validated):
     high: list[float] = checked(None, Rule(_numbers, "must be a list of numbers"), factory=list)
     # Command frames seen.
     frames: int = checked(0, integer(0, 10**12))
+
+    def check(self) -> None:
+        """Both lists empty (nothing replayed yet) or one number per arm joint."""
+        self.require(len(self.low) == len(self.high) and len(self.low) in (0, len(ARM_JOINTS)), "low",
+                     f"must be empty or {len(ARM_JOINTS)} numbers, as high")
 
     def add(self, commanded_rad: np.ndarray) -> None:
         """Fold in the (T, 10) commands of one replay."""
