@@ -184,7 +184,15 @@ class SyntheticDemos:
             key = {"seed": self._judge_seed, "classes": list(self._classes), "reference": self._reference,
                    "heldout": self._heldout}
             write_motions(self._judge_path, cached_motions("judge", key, self._judge_batch))
-        return check_judge_motions(read_motions(self._judge_path), self._classes)
+        motions = check_judge_motions(read_motions(self._judge_path), self._classes)
+        for label in self._classes:  # a file of another run's settings is refused
+            counts = [int(np.sum((motions.labels == label) & (motions.split == s))) for s in ("train", "test")]
+            if counts != [self._reference, self._heldout] or set(motions.classes) != set(self._classes):
+                raise ExperimentError(f"{self._judge_path}: field 'labels': {motions.classes} with {counts} train "
+                                      f"and test demonstrations of {label!r} do not match the run's classes "
+                                      f"{list(self._classes)} and reference_demos={self._reference}, "
+                                      f"heldout_demos={self._heldout}")
+        return motions
 
     def describe(self) -> str:
         """The seeded judge batch."""

@@ -181,3 +181,15 @@ def test_the_judge_yardsticks_take_at_most_a_bounded_spread_of_each_class() -> N
     first = kept.angles_deg[:, 0, 0].tolist()
     assert first[0] == 0 and 249 in first and first == sorted(first)  # evenly spread, ends included, file order
     assert np.array_equal(spread_rows(motions, 1000).angles_deg, motions.angles_deg)
+
+
+def test_a_judge_file_of_other_settings_is_refused(tmp_path) -> None:
+    from experiments.run.sources import JUDGE_FILE, SyntheticDemos
+
+    rng = np.random.default_rng(0)
+    other = Motions.from_sequences([rng.normal(size=(30, 4)).astype(np.float32) for _ in range(3)], ["wave"] * 3,
+                                   split=["train", "train", "test"])
+    write_motions(tmp_path / JUDGE_FILE, other)
+    source = SyntheticDemos(0, ("wave",), reference_demos=20, heldout_demos=10, run_dir=tmp_path)
+    with pytest.raises(ExperimentError, match=r"judge_demos\.npz: field 'labels': \['wave'\] with \[2, 1\] train"):
+        source.judge_motions()
