@@ -3,7 +3,9 @@
 A run folder holds ``run_config.json`` (its settings, written before the first step) and, under
 ``RUN/checkpoint/``, ``step_NNNN/learner/`` (the learner's own checkpoint), ``step_NNNN/run_state.json``
 (this state) and ``latest.json`` naming the newest complete step. The pointer is written last,
-atomically, so a kill at any moment leaves the previous step usable.
+atomically, so a kill at any moment leaves the previous step usable. On resume, `resume_point` validates the pointer
+and the state (falling back to the newest complete step when the pointer is damaged) before `sweep_run_folder`
+removes anything, and that removes only temporaries and superseded steps.
 """
 
 from __future__ import annotations
@@ -46,6 +48,11 @@ OWNER_FILE = ".lock.owner"
 def step_name(step: int) -> str:
     """The folder of the checkpoint after ``step`` demonstrations."""
     return f"step_{step:04d}"
+
+
+def step_number(step_dir: Path) -> int:
+    """The step a folder named by `step_name` stands for."""
+    return int(step_dir.name.removeprefix("step_"))
 
 
 @dataclass(frozen=True)
@@ -187,7 +194,7 @@ def check_step(step_dir: Path, step: int | None = None) -> RunState:
     if not (step_dir / STATE_FILE).is_file():
         raise ExperimentError(f"{step_dir}: incomplete step (no {STATE_FILE})")
     state = load_state(step_dir)
-    expected = int(step_dir.name.removeprefix("step_")) if step is None else step
+    expected = step_number(step_dir) if step is None else step
     if state.step != expected or step_dir.name != step_name(state.step):
         raise ExperimentError(f"{step_dir / STATE_FILE}: field 'step': {state.step} does not match the folder")
     if not (step_dir / LEARNER_DIR / "manifest.json").is_file():
@@ -199,7 +206,7 @@ def step_folders(run_dir: Path) -> list[Path]:
     """The step folders under checkpoint/, oldest first."""
     root = run_dir / CHECKPOINT_DIR
     found = [p for p in root.glob("step_*") if STEP_NAME.fullmatch(p.name)] if root.is_dir() else []
-    return sorted(found, key=lambda p: int(p.name.removeprefix("step_")))
+    return sorted(found, key=step_number)
 
 
 def complete_steps(run_dir: Path) -> list[Path]:
@@ -319,9 +326,9 @@ def sweep_run_folder(run_dir: Path, keep: Path | None) -> list[Path]:
     Call only while holding `run_lock`, after `resume_point`. Returns what was removed.
     """
     removed = sweep_temporaries(run_dir)
-    newest = None if keep is None else int(keep.name.removeprefix("step_"))
+    newest = None if keep is None else step_number(keep)
     stale = [p for p in step_folders(run_dir)
-             if not p.is_symlink() and (newest is None or int(p.name.removeprefix("step_")) < newest)]
+             if not p.is_symlink() and (newest is None or step_number(p) < newest)]
     for path in stale:
         shutil.rmtree(path)
     return removed + stale
@@ -329,10 +336,5 @@ def sweep_run_folder(run_dir: Path, keep: Path | None) -> list[Path]:
 
 def repair_pointer(run_dir: Path, step_dir: Path) -> None:
     """Point ``latest.json`` at ``step_dir`` (where `resume_point` fell back to it)."""
-    pointer = Pointer(step=int(step_dir.name.removeprefix("step_")), dir=step_dir.name)
+    pointer = Pointer(step=step_number(step_dir), dir=step_dir.name)
     write_json(run_dir / CHECKPOINT_DIR / POINTER, pointer.to_dict())
-
-
-def has_checkpoint(run_dir: Path) -> bool:
-    """Whether the run has a complete checkpoint (its pointer exists)."""
-    return (run_dir / CHECKPOINT_DIR / POINTER).is_file()
