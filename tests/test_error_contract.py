@@ -26,6 +26,10 @@ PACKAGE_ERRORS = {"pepper_sim": PepperSimError, "vae": VaeError, "evaluation": E
 NOT_INPUT = {
     # a class definition without its package error: a programming fault found at import, before any input
     ("validation/__init__.py", "__init_subclass__", "TypeError"),
+    # a structure template the code itself wrote wrongly: a programming fault, whatever the document holds
+    ("validation/__init__.py", "conforms", "TypeError"),
+    # out of memory stays a MemoryError (the CLI's one line for it), re-raised with the file's name added
+    ("pepper_sim/files/motion_file.py", "read_motions", "MemoryError"),
 }
 BUILTIN_EXCEPTIONS = {name for name, value in vars(builtins).items()
                       if isinstance(value, type) and issubclass(value, BaseException)}

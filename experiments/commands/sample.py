@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
 
     from experiments.run.state import learner_dir
     from pepper_sim.files.motion_file import Motions, write_motions
+    from vae.config import check_budget
     from vae.data import denormalize
     from vae.strategies import Strategy
 
@@ -37,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
         raise ExperimentError(f"-n: must be >= 1, got {args.n}")
     check_temperature(args.temperature, "--temperature")
     learner = Strategy.load(learner_dir(args.run))
+    check_budget(learner.model_cfg, args.n, "-n")
     x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
     motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),
                       source=args.out)

@@ -20,12 +20,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from pepper_sim.errors import PepperSimError
-from pepper_sim.files.bounded_read import read_bounded_text
 from pepper_sim.files.labels import LABEL_RULE, is_label
 from pepper_sim.files.motion_file import PLANAR_COLUMNS
+from pepper_sim.files.yaml_reader import YamlFileError, read_yaml
 
 SPECS_DIR = Path(__file__).resolve().parents[1] / "specs"
 FOREARM_MODES = ("raised", "lowered")
@@ -190,6 +188,9 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
         raise SpecError(f"{source}: field 'hand_open': must be a mapping {{fraction, mean_run}}")
     _unknown(hand, {"fraction", "mean_run"}, f"{source}: field hand_open")
     styles, shares = _styles(doc.get("styles"), f"{source}: field styles")
+    forearm = doc.get("forearm", {"L": "raised", "R": "raised"})
+    if not isinstance(forearm, dict):
+        raise SpecError(f"{source}: field 'forearm': must be a mapping {{L, R}} of {FOREARM_MODES}")
     try:
         return ClassSpec(
             label=label,
@@ -201,7 +202,7 @@ def parse_spec(doc: Any, source: str = "<memory>") -> ClassSpec:
             noise_deg=_number(doc.get("noise_deg", 1.0), f"{source}: field 'noise_deg'", 0, 30),
             hand_open_fraction=_number(hand.get("fraction", 0.5), f"{source}: field 'hand_open.fraction'", 0, 1),
             hand_open_run=_number(hand.get("mean_run", 4.0), f"{source}: field 'hand_open.mean_run'", 1, 1000),
-            forearm=dict(doc.get("forearm", {"L": "raised", "R": "raised"})),
+            forearm=dict(forearm),
             styles=styles,
             style_share=shares,
             source=source,
@@ -216,9 +217,9 @@ def load_spec(path: str | os.PathLike[str]) -> ClassSpec:
     """Read and validate one spec file."""
     path = Path(path)
     try:
-        doc = yaml.safe_load(read_bounded_text(path, what="spec file"))
-    except (yaml.YAMLError, RecursionError) as exc:
-        raise SpecError(f"{path}: not valid YAML ({exc})") from None
+        doc = read_yaml(path, "spec file")
+    except YamlFileError as exc:
+        raise SpecError(str(exc)) from None
     return parse_spec(doc, str(path))
 
 

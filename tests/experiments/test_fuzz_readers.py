@@ -6,7 +6,6 @@ exception must be one of those, and its line must name the file.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import pickle
 from collections.abc import Callable
@@ -21,12 +20,12 @@ from hypothesis import strategies as st
 from experiments.cli import EXPECTED_ERRORS, error_line
 from experiments.config_io import load_learner_config
 from experiments.grid.spec import load_grid_spec
-from experiments.run.state import RunState, latest_step_dir, load_state
+from experiments.run.state import latest_step_dir, load_state
 from pepper_sim.files.importers import load_openpose
 from pepper_sim.files.safe_pickle import load_array_pickle
-from tests.helpers.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
-from vae.checkpoint import read_checkpoint, write_checkpoint
-from vae.config import StrategyConfig
+from tests.helpers.checkpoints import rehash, small_checkpoint
+from tests.helpers.run_state import run_state
+from vae.checkpoint import read_checkpoint
 from vae.strategies import make_strategy
 
 FUZZ = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -123,26 +122,15 @@ def test_grid_spec(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
 
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    strategy = make_strategy("replay-continuous", SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), seed=7)
-    strategy.observe(demos(0, 1), "wave")
-    return write_checkpoint(tmp_path_factory.mktemp("ckpt") / "step", strategy)
-
-
-def _rehash(folder: Path) -> None:
-    """Recompute manifest.json so that a mutated file reaches its parser instead of the checksum check."""
-    manifest_path = folder / "manifest.json"
-    manifest = json.loads(manifest_path.read_text())
-    for name in manifest:
-        manifest[name] = hashlib.sha256((folder / name).read_bytes()).hexdigest()
-    manifest_path.write_text(json.dumps(manifest))
+    return small_checkpoint(tmp_path_factory.mktemp("ckpt") / "step")
 
 
 @FUZZ
 @given(name=st.sampled_from(["config.json", "state.json", "manifest.json", "model.safetensors",
                              "optimizer.safetensors"]),
-       noise=st.binary(max_size=200), cut=st.integers(0, 2000), doc=JSON_VALUES, rehash=st.booleans())
+       noise=st.binary(max_size=200), cut=st.integers(0, 2000), doc=JSON_VALUES, resign=st.booleans())
 def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: bytes, cut: int, doc: object,
-                          rehash: bool) -> None:
+                          resign: bool) -> None:
     folder = tmp_path / "step"
     good = (checkpoint / name).read_bytes()
     for data in [*_mutations(good, noise, cut), _frame(doc)]:
@@ -154,8 +142,8 @@ def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: by
         for f in checkpoint.iterdir():
             (folder / f.name).write_bytes(f.read_bytes())
         (folder / name).write_bytes(data)
-        if rehash and name != "manifest.json":
-            _rehash(folder)
+        if resign and name != "manifest.json":
+            rehash(folder)
         _outcome(lambda p: read_checkpoint(p.parent, make_strategy), folder / name)
 
 
@@ -164,7 +152,7 @@ def test_checkpoint_files(tmp_path: Path, checkpoint: Path, name: str, noise: by
 def test_teach_state_and_pointer(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
     step = tmp_path / "checkpoint" / "step_0001"
     step.mkdir(parents=True, exist_ok=True)
-    good_state = json.dumps(RunState(step=1, demos_seen=1, curve=[{"step": 1}]).to_dict()).encode()
+    good_state = json.dumps(run_state(1).to_dict()).encode()
     good_pointer = b'{"step": 1, "dir": "step_0001"}'
     for data in [*_mutations(good_state, noise, cut), _frame(doc), _frame({**json.loads(good_state), "motors": doc}),
                  _frame({**json.loads(good_state), "step": doc})]:

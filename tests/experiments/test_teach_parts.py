@@ -10,9 +10,10 @@ import pytest
 from experiments.cli import main
 from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig, derive_seed
-from experiments.run.state import MotorRange, RunState, latest_step_dir, load_state
+from experiments.run.state import MotorRange, latest_step_dir, load_state
 from experiments.run.video import side_by_side, stick_figure_clip
 from pepper_sim.files.motion_file import Motions, write_motions
+from tests.helpers.run_state import run_state
 
 
 @pytest.mark.parametrize(("field", "value", "needle"), [
@@ -95,15 +96,19 @@ def test_state_checkpoint_pointer_errors(tmp_path) -> None:
     with pytest.raises(ExperimentError, match="not valid JSON"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "../../elsewhere"}')
-    with pytest.raises(ExperimentError, match="field 'dir'"):
+    with pytest.raises(ExperimentError, match=r"Pointer\.dir: '\.\./\.\./elsewhere' is invalid"):
         latest_step_dir(tmp_path)
     (tmp_path / "checkpoint" / "latest.json").write_text('{"step": 1, "dir": "step_0001"}')
     with pytest.raises(ExperimentError, match="step_0001"):
         latest_step_dir(tmp_path)
     step = tmp_path / "checkpoint" / "step_0001"
     step.mkdir()
-    state = RunState(step=1, demos_seen=1, curve=[{"step": 1}])
+    state = run_state(1)
     (step / "run_state.json").write_text(json.dumps(state.to_dict()))
+    with pytest.raises(ExperimentError, match="incomplete learner checkpoint"):
+        latest_step_dir(tmp_path)
+    (step / "learner").mkdir()
+    (step / "learner" / "manifest.json").write_text("{}")
     assert load_state(latest_step_dir(tmp_path)) == state
     (step / "run_state.json").write_text(json.dumps({**state.to_dict(), "extra": 1}))
     with pytest.raises(ExperimentError, match=r"RunState\.extra"):
@@ -136,3 +141,55 @@ def test_stick_figure_follows_the_angles() -> None:
     red = np.all(frames[1] == (200, 60, 40), axis=2)
     ys, _ = np.nonzero(red[:, 160:])
     assert ys.min() < 70  # the right-hand arm, flagged up, reaches above the shoulders
+
+
+def test_sample_counts_and_model_sizes_beyond_the_budget_are_refused_before_the_folder_is_claimed(tmp_path,
+                                                                                                   capsys) -> None:
+    with pytest.raises(ExperimentError, match=r"RunConfig\.n_samples: 1000000 is invalid"):
+        RunConfig(n_samples=1_000_000)
+    with pytest.raises(ExperimentError, match=r"RunConfig\.learner: .*RunConfig\.n_samples: 10,000 sequences"):
+        RunConfig(n_samples=10_000, n_executed=0)
+    config = tmp_path / "huge.yaml"
+    config.write_text("model: {d_model: 2048, layers: 32, ff_size: 8192}\n")
+    run = tmp_path / "run"
+    assert main(["teach", "--config", str(config), "--out", str(run), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "huge.yaml: section 'model'" in err[0] and "memory budget" in err[0], err
+    assert not run.exists()
+
+
+def test_torch_running_out_of_memory_is_one_line() -> None:
+    import torch
+
+    from experiments.cli import error_line, out_of_memory
+
+    with pytest.raises(RuntimeError) as info:
+        torch.empty(2**50)  # 4 PiB: the allocator refuses at once
+    assert out_of_memory(info.value)
+    line = error_line(info.value)
+    assert line.startswith("out of memory in torch (") and "\n" not in line
+    assert not out_of_memory(RuntimeError("shape mismatch"))
+
+
+def test_the_judge_yardsticks_take_at_most_a_bounded_spread_of_each_class() -> None:
+    from experiments.run.judge import spread_rows
+
+    labels = ["wave"] * 250 + ["fly"] * 5
+    motions = Motions.from_sequences([np.full((3, 4), i, np.float32) for i in range(255)], labels)
+    kept = spread_rows(motions, 100)
+    assert kept.labels.tolist().count("wave") == 100 and kept.labels.tolist().count("fly") == 5
+    first = kept.angles_deg[:, 0, 0].tolist()
+    assert first[0] == 0 and 249 in first and first == sorted(first)  # evenly spread, ends included, file order
+    assert np.array_equal(spread_rows(motions, 1000).angles_deg, motions.angles_deg)
+
+
+def test_a_judge_file_of_other_settings_is_refused(tmp_path) -> None:
+    from experiments.run.sources import JUDGE_FILE, SyntheticDemos
+
+    rng = np.random.default_rng(0)
+    other = Motions.from_sequences([rng.normal(size=(30, 4)).astype(np.float32) for _ in range(3)], ["wave"] * 3,
+                                   split=["train", "train", "test"])
+    write_motions(tmp_path / JUDGE_FILE, other)
+    source = SyntheticDemos(0, ("wave",), reference_demos=20, heldout_demos=10, run_dir=tmp_path)
+    with pytest.raises(ExperimentError, match=r"judge_demos\.npz: field 'labels': \['wave'\] with \[2, 1\] train"):
+        source.judge_motions()

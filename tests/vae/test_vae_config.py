@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from vae.config import STRATEGIES, ModelConfig, StrategyConfig, TrainConfig, resolve
+from vae.config import MAX_PARAMETERS, STRATEGIES, ModelConfig, StrategyConfig, TrainConfig, check_budget, resolve
 from vae.errors import ConfigError, VaeError
 
 SECTIONS = (ModelConfig, TrainConfig, StrategyConfig)
@@ -72,3 +72,15 @@ def test_a_stored_file_without_a_later_field_keeps_its_former_behaviour() -> Non
     assert StrategyConfig.from_stored({}) == StrategyConfig(replay_weight=1.0)
     assert ModelConfig.from_stored({"phase_spread": 2.0}).phase_spread == 2.0  # a stored value wins
     assert ModelConfig.from_dict({}).phase_spread == ModelConfig().phase_spread != 1.0  # what a person writes
+
+
+def test_sizes_beyond_the_memory_budget_are_refused_before_anything_is_built() -> None:
+    with pytest.raises(ConfigError, match=r"ModelConfig\.d_model: 2048 is invalid \(with ff_size=8192 and layers=32"):
+        ModelConfig(d_model=2048, ff_size=8192, layers=32, heads=4)
+    assert ModelConfig(d_model=512, ff_size=2048, layers=2).parameters() <= MAX_PARAMETERS  # large, but within
+    with pytest.raises(ConfigError, match=r"TrainConfig\.batch_size \* k_samples: 409,600,000 sequences at once"):
+        resolve("naive", ModelConfig(), TrainConfig(batch_size=4096, k_samples=100_000))
+    check_budget(ModelConfig(), 100, "n")
+    with pytest.raises(ConfigError, match=r"-n: 10,000,000 sequences at once .* exceed the memory budget"):
+        check_budget(ModelConfig(), 10_000_000, "-n")
+

@@ -8,7 +8,22 @@ from dataclasses import dataclass
 
 import pytest
 
-from validation import REQUIRED, Rule, Validated, checked, choice, integer, number, numbers, optional
+from vae.config import ModelConfig
+from vae.errors import ConfigError, VaeError
+from validation import (
+    REQUIRED,
+    Rule,
+    Validated,
+    checked,
+    choice,
+    conforms,
+    excerpt,
+    integer,
+    number,
+    numbers,
+    optional,
+    parse_json,
+)
 
 
 class SpecError(ValueError):
@@ -62,3 +77,26 @@ def test_a_validated_class_must_name_its_package_error() -> None:
         @dataclass(frozen=True)
         class Unnamed(Validated):
             size: int = checked(1, integer(1, 2))
+
+
+def test_json_is_parsed_with_a_depth_cap_and_finite_numbers_only() -> None:
+    assert parse_json('{"a": [1, 2.5, "x"]}', "f.json", VaeError) == {"a": [1, 2.5, "x"]}
+    for text, says in [("[" * 100_000, "nested more than 64"), ("[" * 65 + "]" * 65, "nested more than 64"),
+                       ("1e400", "beyond the float range"), ("[NaN]", "NaN is not a number"),
+                       ("1" * 5000, "Exceeds the limit"), ("{", "line 1: Expecting")]:
+        with pytest.raises(VaeError, match=says) as info:
+            parse_json(text, "f.json", VaeError)
+        assert str(info.value).startswith("f.json: not valid JSON (")
+
+
+def test_structure_templates_and_excerpts() -> None:
+    row = {"n": 1, "x": [0.5, 2], "by": {"a": "s"}}
+    template = {"n": int, "x": [float], "by": {str: str}}
+    assert conforms(row, template)
+    for bad in ({**row, "n": True}, {**row, "x": [True]}, {**row, "by": {"a": 1}}, {"n": 1, "x": []}, [row]):
+        assert not conforms(bad, template), bad
+    assert excerpt("x" * 10_000) == repr("x" * 56)[:57] + "..."
+    assert excerpt(list(range(1000))) == "<list of 1000 items>"
+    with pytest.raises(ConfigError) as info:
+        ModelConfig(activation="y" * 1_000_000)
+    assert len(str(info.value)) < 200
