@@ -59,16 +59,56 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "write the dataset's angles, arm-up and hand-open flags as a motion file. Prints the extraction error "
         "against the generator's ground truth.",
     )
-    p.add_argument("--label", required=True, help="class label, several separated by commas, 'all' (the classes of "
+    p.add_argument("--label", help="class label, several separated by commas, 'all' (the classes of "
                    "the real data: dance, fly, wave) or 'all+extra' (every spec, e.g. clap too)")
     p.add_argument("-n", type=int, default=None, help="demonstrations per class (default 20)")
     p.add_argument("--seed", type=int, default=0, help="demonstrator seed (default 0)")
     p.add_argument("--split", metavar="TRAIN,TEST", help="mark the first TRAIN demos of each class train, the "
                    "next TEST test (e.g. 20,10)")
-    p.add_argument("--specs", metavar="DIR", help="folder of class specs (default: the shipped ones)")
+    p.add_argument("--specs", metavar="DIR", help="a folder of your own class specs (*.yaml), added to the shipped "
+                   "ones (pepper_sim/specs/README.md)")
+    p.add_argument("--preview", metavar="SPEC", help="instead of demonstrations, draw the template of classes (labels "
+                   "or .yaml files, separated by commas; 'all' for every spec) as a contact sheet: --out SHEET.png")
+    p.add_argument("--frames", type=int, default=6, help="--preview: frames per class (default 6)")
+    p.add_argument("--scale", type=float, default=1.0, help="--preview: size of each frame against 320x240 "
+                   "(default 1)")
     p.add_argument("--video", metavar="VIDEO.mp4", help="write the camera frames (.mp4 or .gif), detections drawn")
-    p.add_argument("--out", required=True, metavar="MOTIONS.npz", help="motion file to write")
+    p.add_argument("--out", required=True, metavar="MOTIONS.npz", help="motion file to write (--preview: SHEET.png)")
     p.set_defaults(func=run)
+
+
+def preview_specs(text: str, specs: dict) -> list:
+    """``--preview``: labels of ``specs``, 'all', or spec files (read on their own) -> the specs to draw."""
+    from pepper_sim.demonstrator.spec import load_spec
+
+    if text == "all":
+        return list(specs.values())
+    chosen = []
+    for item in (s.strip() for s in text.split(",")):
+        if item.endswith((".yaml", ".yml")):
+            chosen.append(load_spec(item))
+        elif item in specs:
+            chosen.append(specs[item])
+        else:
+            raise ExperimentError(f"field '--preview': {item!r} is neither a spec file (.yaml) nor one of "
+                                  f"{list(specs)}")
+    return chosen
+
+
+def run_preview(args: argparse.Namespace) -> int:
+    """``--preview``: the contact sheet of the chosen specs' templates."""
+    from pepper_sim.demonstrator.preview import contact_sheet, write_sheet
+    from pepper_sim.demonstrator.spec import load_specs
+
+    if args.label is not None or args.video is not None or args.split is not None or args.n is not None:
+        raise ExperimentError("field '--preview': draws templates only; drop --label, --video, --split and -n")
+    if not args.out.lower().endswith(".png"):
+        raise ExperimentError(f"{args.out}: field '--out': the contact sheet must end in '.png'")
+    chosen = preview_specs(args.preview, load_specs(args.specs))
+    write_sheet(args.out, contact_sheet(chosen, args.frames, args.scale))
+    print(f"wrote {args.out}: {len(chosen)} classes ({', '.join(s.label for s in chosen)}), "
+          f"{args.frames} frames of each template")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -80,6 +120,10 @@ def run(args: argparse.Namespace) -> int:
     from pepper_sim.files.motion_file import Motions, write_motions
     from pepper_sim.sim.render import VIDEO_SUFFIXES, write_video
 
+    if args.preview is not None:
+        return run_preview(args)
+    if args.label is None:
+        raise ExperimentError("field '--label': required (or --preview SPEC for a contact sheet)")
     check_outputs(args.out, args.video, VIDEO_SUFFIXES)
     if args.n is not None and args.n < 1:
         raise ExperimentError(f"field '-n': {args.n} is not a positive integer")

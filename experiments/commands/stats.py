@@ -13,6 +13,8 @@ from evaluation.intervals import LEVELS, Intervals
 from pepper_sim.files.motion_file import Motions
 from pepper_sim.retarget.methods import METHODS
 
+SYNTHETIC_SPLIT = (20, 10)  # train and test demonstrations per class without SRC (the dataset's split)
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register `stats`."""
@@ -25,7 +27,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "Fig. 3 histograms and write the intervals. Duplicate and near-duplicate demonstrations (resampled-L2 below "
         f"{NEAR_DUPLICATE_DEG} deg) are listed.",
     )
-    p.add_argument("src", metavar="MOTIONS.npz|DIR", help="motion file or ICDL 2022 folder")
+    p.add_argument("src", metavar="MOTIONS.npz|DIR", nargs="?",
+                   help="motion file or ICDL 2022 folder (none: the synthetic demonstrator performs --classes)")
+    p.add_argument("--classes", metavar="LABELS", help="without SRC: the classes the synthetic demonstrator "
+                   f"performs, {SYNTHETIC_SPLIT[0]} train and {SYNTHETIC_SPLIT[1]} test demonstrations each "
+                   "(labels separated by commas, 'all' or 'all+extra' as for demo --label)")
+    p.add_argument("--specs", metavar="DIR", help="without SRC: a folder of your own class specs, added to the "
+                   "shipped ones")
+    p.add_argument("--seed", type=int, default=0, help="without SRC: demonstrator seed (default 0)")
     p.add_argument("--plot", metavar="FIG3.png", help="write the per-class histograms of means and SDs")
     p.add_argument("--out", metavar="INTERVALS.json", help="write the intervals (with these statistics)")
     p.add_argument("--executed", action="store_true",
@@ -35,6 +44,21 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="retargeting of --executed: 3d (default, the picture in 3D) or planar (arms in the frontal "
                    "plane)")
     p.set_defaults(func=run)
+
+
+def synthetic_motions(classes: str, specs: str | None, seed: int) -> Motions:
+    """The synthetic demonstrator's demonstrations of ``classes`` (`SYNTHETIC_SPLIT` train and test each)."""
+    from experiments.commands.demo import select_labels
+    from pepper_sim.demonstrator import Demonstrator, takes_to_motions
+
+    train, test = SYNTHETIC_SPLIT
+    demonstrator = Demonstrator(seed=seed, specs=specs)
+    try:
+        return Motions.concatenate([takes_to_motions(label, demonstrator.record(label, train + test),
+                                                     ["train"] * train + ["test"] * test)
+                                    for label in select_labels(classes, demonstrator.classes)])
+    finally:
+        demonstrator.close()
 
 
 def fitting_set(motions: Motions) -> Motions:
@@ -146,7 +170,14 @@ def run(args: argparse.Namespace) -> int:
         raise ExperimentError(f"{args.plot}: field '--plot': suffix is not one of {list(FORMATS)}")
     from pepper_sim.files.importers import load_motions
 
-    motions = load_motions(args.src)
+    if (args.src is None) == (args.classes is None):
+        raise ExperimentError("field 'src': give a motion file or folder, or --classes for the synthetic demonstrator "
+                              "(not both)")
+    if args.src is not None and args.specs is not None:
+        raise ExperimentError(f"{args.specs}: field '--specs': class specs are for the synthetic demonstrator "
+                              "(--classes without SRC)")
+    motions = load_motions(args.src) if args.src is not None else synthetic_motions(args.classes, args.specs,
+                                                                                    args.seed)
     train = fitting_set(motions)
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
     stats = motion_stats(motions, intervals)
@@ -159,6 +190,6 @@ def run(args: argparse.Namespace) -> int:
         plot_feature_histograms(train, args.plot)
         print(f"wrote {args.plot}")
     if args.out is not None:
-        write_json(args.out, intervals.to_dict() | {"source": str(args.src), "stats": stats})
+        write_json(args.out, intervals.to_dict() | {"source": str(args.src or motions.source), "stats": stats})
         print(f"wrote {args.out}")
     return 0

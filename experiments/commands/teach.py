@@ -24,6 +24,7 @@ _OPTIONS = {
     "executed": "n_executed",
     "seed": "seed",
     "data": "data",
+    "specs": "specs",
     "retarget": "retarget",
 }
 
@@ -55,6 +56,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, help=f"seed of the whole run (default {d['seed']})")
     p.add_argument("--data", metavar="DIR|motions.npz",
                    help="real demonstrations (ICDL 2022 folder or motion file with a split), in their order")
+    p.add_argument("--specs", metavar="DIR", help="synthetic only: a folder of your own class specs (*.yaml), added "
+                   "to the shipped ones (pepper_sim/specs/README.md)")
     p.add_argument("--config", metavar="LEARNER.yaml", help="learner settings (model/train/replay sections)")
     p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
                    help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
@@ -89,8 +92,9 @@ def _run(args: argparse.Namespace) -> int:
     from experiments.run.session import default_run_dir, resume_run, start_run
 
     given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
-    if args.data is not None:
-        given["data"] = str(Path(args.data).resolve())  # a resumed run finds it from any folder
+    for path in ("data", "specs"):  # resolved: a resumed run finds them from any folder
+        if getattr(args, path) is not None:
+            given[path] = str(Path(getattr(args, path)).resolve())
     if args.config is not None:
         from experiments.config_io import read_learner_document
 

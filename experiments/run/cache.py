@@ -2,10 +2,10 @@
 
 The synthetic demonstrator renders a person and reads the angles back from the pixels; the judge's
 90 demonstrations cost most of a default run. Their result is a function of the demonstrator's code,
-its class specs, the library versions and the seeds, so a motion file stored under a digest of all of
-them is the same result, read back in milliseconds. ``PEPPER_IMITATION_CACHE`` names the folder
-(``off`` disables the cache); the default is ``$XDG_CACHE_HOME/pepper-imitation`` or
-``~/.cache/pepper-imitation``. A damaged entry is recomputed, never trusted.
+its class specs (the keys carry their digests), the library versions and the seeds, so a motion file
+stored under a digest of all of them is the same result, read back in milliseconds.
+``PEPPER_IMITATION_CACHE`` names the folder (``off`` disables the cache); the default is
+``$XDG_CACHE_HOME/pepper-imitation`` or ``~/.cache/pepper-imitation``. A damaged entry is recomputed, never trusted.
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ def cache_dir() -> Path | None:
 
 @cache
 def demonstrator_version() -> str:
-    """A digest of what the demonstrator's output depends on besides its seeds: its source, the shipped specs and
-    the versions of the renderer, the image library and numpy."""
+    """A digest of what the demonstrator's output depends on besides its seeds and class specs (the callers' keys
+    carry those): its source and the versions of the renderer, the image library and numpy."""
     import cv2
     import mujoco
     import numpy as np
@@ -45,8 +45,8 @@ def demonstrator_version() -> str:
     import pepper_sim
 
     root = Path(pepper_sim.__file__).parent
-    files = sorted([*(root / "demonstrator").glob("*.py"), *(root / "specs").glob("*.yaml"),
-                    root / "files" / "pose_angles.py", root / "files" / "motion_file.py"])
+    files = sorted([*(root / "demonstrator").glob("*.py"), root / "files" / "pose_angles.py",
+                    root / "files" / "motion_file.py"])
     h = hashlib.sha256()
     for path in files:
         h.update(path.name.encode() + b"\0" + path.read_bytes())

@@ -80,6 +80,8 @@ class RunConfig(Validated):
     data: str | None = checked(None, optional(Rule(lambda v: isinstance(v, str) and v != "", "must be a path")))
     # Recorded data only: present only the first this many training demonstrations of each class (None: all).
     demos: int | None = checked(None, optional(integer(1)))
+    # Synthetic only: a folder of the user's class specs, added to the shipped ones (`pepper_sim/specs/README.md`).
+    specs: str | None = checked(None, optional(Rule(lambda v: isinstance(v, str) and v != "", "must be a path")))
     # Synthetic only: seeded demonstrations per class the judge's intervals are fit on (the dataset's 20).
     reference_demos: int = checked(20, integer(2))
     # Synthetic only: held-out demonstrations per class for class success and test loss (the dataset's 10).
@@ -109,6 +111,8 @@ class RunConfig(Validated):
         self.require(self.consecutive <= self.max_demos, "consecutive", f"exceeds max_demos={self.max_demos}")
         self.require(self.data is not None or (self.protocol == "teach" and self.demos is None), "data",
                      f"a {self.protocol} run with demos={self.demos!r} needs recorded demonstrations")
+        self.require(self.data is None or self.specs is None, "specs",
+                     "class specs are for the synthetic demonstrator; recorded data (data) brings its own classes")
 
     @property
     def eval_seed(self) -> int:

@@ -224,4 +224,8 @@ def progress_line(row: dict[str, Any], target: float | None) -> str:
     if row.get("rehearsed"):
         line += "  | rehearsed " + " ".join(f"{c} {v['medium_before']:.2f}->{row['robustness'][c]['medium']:.2f} "
                                             f"({v['updates']} updates)" for c, v in row["rehearsed"].items())
-    return f"{line}  | {row['hint'][label]}" + ("  -> done" if row.get("class_done") else "")
+    line = f"{line}  | {row['hint'][label]}"
+    missing = row.get("missing")  # teaching runs: the conditions that keep the class from ending
+    if row.get("class_done"):
+        return line + ("  -> done" if not missing else f"  -> done at the most demos, missing {'; '.join(missing)}")
+    return line + (f"  -> not done: {'; '.join(missing)}" if missing else "")

@@ -6,9 +6,10 @@ as commands, the first K replayed in MuJoCo through the safety layer and scored 
 the class by the run's protocol:
 
 - ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
-  row, its samples' diversity is at least ``min_diversity`` and it is near its best (or after
-  ``max_demos``); a finished class that slips below its best is rehearsed from the replay snapshot in the
-  same step;
+  row, its samples' diversity is at least ``min_diversity`` and it is near its best (a best reached at a
+  diversity below ``min_diversity`` does not count) (or after ``max_demos``); each demonstration's log
+  line says which of these conditions is missing; a finished class that slips below its best is rehearsed
+  from the replay snapshot in the same step;
 - ``train``: after its last training demonstration (the paper's learning-curve protocol).
 
 A checkpoint follows every step; `resume_run` continues an interrupted run to the very report an
@@ -56,9 +57,25 @@ REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judge
 log = logging.getLogger(__name__)
 
 
-def best_medium(rows: list[dict[str, Any]], label: str) -> float:
-    """The highest medium robustness of ``label`` over curve ``rows`` (those that judged it)."""
-    return max(r["robustness"][label]["medium"] for r in rows if label in r["robustness"])
+def best_medium(rows: list[dict[str, Any]], label: str, min_diversity: float = 0.0) -> float:
+    """The highest medium robustness of ``label`` over curve ``rows`` (those that judged it) whose samples' diversity
+    was at least ``min_diversity``: a best of samples collapsed onto one motion sets no bar (-inf when none)."""
+    return max((r["robustness"][label]["medium"] for r in rows
+                if label in r["robustness"] and r["diversity"][label] >= min_diversity), default=float("-inf"))
+
+
+def missing_conditions(medium: float, streak: int, diversity: float, best: float, cfg: RunConfig) -> list[str]:
+    """What keeps a class of a teaching run from ending, in words (empty: it ends)."""
+    missing = []
+    if medium < cfg.target:
+        missing.append(f"target: medium {medium:.2f} < {cfg.target:.2f}")
+    elif streak < cfg.consecutive:
+        missing.append(f"target: {streak} of {cfg.consecutive} in a row")
+    if diversity < cfg.min_diversity:
+        missing.append(f"diversity {diversity:.2f} < {cfg.min_diversity:.2f}")
+    if medium < best - SLACK:
+        missing.append(f"near its best: medium {medium:.2f} < best {best:.2f} - {SLACK:.2f}")
+    return missing
 
 
 def default_run_dir() -> Path:
@@ -185,9 +202,11 @@ class Session:
             row["rehearsed"] = {lab: {"updates": n, "medium_before": before[lab]} for lab, n in rehearsed.items()}
             medium = row["robustness"][label]["medium"]
             state.streak = state.streak + 1 if medium >= cfg.target else 0
-            near_best = medium >= best_medium([*state.curve, row], label) - SLACK
+            best = best_medium([*state.curve, row], label, cfg.min_diversity)
+            missing = missing_conditions(medium, state.streak, row["diversity"][label], best, cfg)
             reached: bool | None = state.streak >= cfg.consecutive and row["diversity"][label] >= cfg.min_diversity
-            done = (reached and near_best) or state.demos_seen >= limit
+            done = not missing or state.demos_seen >= limit
+            row["missing"] = missing
         else:
             row["rehearsed"] = {}
             done, reached = state.demos_seen >= limit, None
@@ -212,7 +231,8 @@ class Session:
         its best so far, rehearse it beside the demonstrations of ``label`` just presented (REHEARSAL_CHUNK
         updates, re-judged after each chunk), up to REHEARSAL_BUDGET updates per class; returns the updates spent
         per class."""
-        best = {f["class"]: best_medium([*self.state.curve, row], f["class"]) for f in self.state.finished}
+        best = {f["class"]: best_medium([*self.state.curve, row], f["class"], self.cfg.min_diversity)
+                for f in self.state.finished}
         robustness, spent = row["robustness"], {}
         for _ in range(REHEARSAL_BUDGET // REHEARSAL_CHUNK):
             slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - SLACK]

@@ -137,7 +137,7 @@ class SyntheticDemos:
     """The built-in demonstrator: rendered human, angles extracted from its pixels."""
 
     def __init__(self, seed: int, classes: tuple[str, ...], reference_demos: int, heldout_demos: int,
-                 run_dir: Path) -> None:
+                 run_dir: Path, specs: str | None = None) -> None:
         from pepper_sim.demonstrator import Demonstrator
 
         self._stream_seed = derive_seed(seed, STREAM_TAG)
@@ -146,11 +146,13 @@ class SyntheticDemos:
         self._heldout = heldout_demos
         self._classes = classes
         self._judge_path = run_dir / JUDGE_FILE
-        self._demonstrator = Demonstrator(seed=self._stream_seed)
+        self._demonstrator = Demonstrator(seed=self._stream_seed, specs=specs)
         missing = [c for c in classes if c not in self._demonstrator.classes]
         if missing:
             raise ExperimentError(f"field 'classes': the synthetic demonstrator has no class {missing[0]!r} "
-                                  f"(it performs {self._demonstrator.classes})")
+                                  f"(it performs {self._demonstrator.classes}; --specs DIR adds your own)")
+        # the cache keys carry each class's spec: a user's spec edited under the same label is performed anew
+        self._digests = {c: self._demonstrator.specs[c].digest() for c in classes}
 
     def count(self, label: str) -> int | None:
         """Unlimited."""
@@ -166,7 +168,8 @@ class SyntheticDemos:
         """Demonstration ``index`` of the class for the run's stream seed (independent of all others)."""
         from pepper_sim.demonstrator import takes_to_motions
 
-        return cached_motions("demos", {"seed": self._stream_seed, "label": label, "index": index},
+        return cached_motions("demos", {"seed": self._stream_seed, "label": label, "index": index,
+                                        "spec": self._digests[label]},
                               lambda: takes_to_motions(label, self._takes(label, self._stream_seed,
                                                                           range(index, index + 1))))
 
@@ -182,7 +185,7 @@ class SyntheticDemos:
         cache) and write it."""
         if not self._judge_path.is_file():
             key = {"seed": self._judge_seed, "classes": list(self._classes), "reference": self._reference,
-                   "heldout": self._heldout}
+                   "heldout": self._heldout, "specs": [self._digests[c] for c in self._classes]}
             write_motions(self._judge_path, cached_motions("judge", key, self._judge_batch))
         return check_judge_motions(read_motions(self._judge_path), self._classes)
 
@@ -203,4 +206,4 @@ def make_source(cfg: RunConfig, run_dir: Path) -> DemoSource:
     """Recorded demonstrations when ``cfg.data`` is given, else the synthetic demonstrator."""
     if cfg.data is not None:
         return RecordedDemos(cfg.data, cfg.classes, cfg.demos, cfg.seed if cfg.protocol == "train" else None)
-    return SyntheticDemos(cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir)
+    return SyntheticDemos(cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir, cfg.specs)

@@ -8,19 +8,18 @@ deliberately varies his style), so 20 demonstrations span the class like the rea
 
 from __future__ import annotations
 
+import dataclasses
 import zlib
 from dataclasses import dataclass
 
 import numpy as np
 
 from pepper_sim.demonstrator.skeleton import planar_keypoints
-from pepper_sim.demonstrator.spec import ClassSpec
+from pepper_sim.demonstrator.spec import ELBOW_MAX, ClassSpec
 from pepper_sim.files.motion_file import PLANAR_COLUMNS
 from pepper_sim.files.pose_angles import keypoints_to_columns
 
 BLOCK = 20  # demonstrations per stratification block (the paper's 20 training demos per class)
-SHOULDER_RANGE = (-90.0, 90.0)  # planar shoulder rolls the 2D formula can express, degrees
-ELBOW_MAX = 179.0  # largest elbow fold, degrees
 MAX_REPEAT_SHARE = 0.5  # repeated frames come in pairs, so at most every other frame repeats
 
 
@@ -89,6 +88,22 @@ def generate(spec: ClassSpec, seed: int, index: int) -> Performance:
     """Demonstration ``index`` of ``spec``'s class for ``seed`` (deterministic)."""
     u = stratified_draws(spec, seed, index)
     rng = np.random.default_rng([seed, zlib.crc32(spec.label.encode()), 3, index])
+    return perform(spec, u, rng)
+
+
+def template(spec: ClassSpec) -> Performance:
+    """The class's template: every range at its middle, no style, noise or repeated frame (what ``--preview``
+    shows)."""
+    u = dict.fromkeys(parameter_names(spec), 0.5) | {"repeats": 0.0}
+    u |= {f"style.{name}": 0.0 for name in spec.styles}
+    return perform(dataclasses.replace(spec, noise_deg=0.0), u, np.random.default_rng(0))
+
+
+def perform(spec: ClassSpec, u: dict[str, float], rng: np.random.Generator) -> Performance:
+    """The performance of the draws ``u`` (`stratified_draws`) with noise, repeats and hands from ``rng``.
+
+    The shoulders stop at the spec's ``shoulder_stop`` and the elbows between straight and `ELBOW_MAX`
+    (the person's joint stops: a spec's own values are checked against them when it is read)."""
     lo, hi = spec.frames
     n = min(lo + int(u["frames"] * (hi - lo + 1)), hi)
     tau = np.clip(np.linspace(0.0, 1.0, n) + (2.0 * u["time_shift"] - 1.0) * spec.time_shift, 0.0, 1.0)
@@ -109,7 +124,7 @@ def generate(spec: ClassSpec, seed: int, index: int) -> Performance:
             phase = _lerp(js.sine.phase, u[f"{joint}.sine.phase"])
             curve += amp * np.sin(2.0 * np.pi * (js.sine.periods * tau + phase))
         planar[:, j] = curve + spec.noise_deg * rng.standard_normal(n)
-    planar[:, [0, 2]] = np.clip(planar[:, [0, 2]], *SHOULDER_RANGE)
+    planar[:, [0, 2]] = np.clip(planar[:, [0, 2]], -spec.shoulder_stop, spec.shoulder_stop)
     planar[:, 1] = np.clip(planar[:, 1], -ELBOW_MAX, 0.0)
     planar[:, 3] = np.clip(planar[:, 3], 0.0, ELBOW_MAX)
     raised = {side: 1.0 if mode == "raised" else -1.0 for side, mode in spec.forearm.items()}

@@ -69,11 +69,12 @@ def test_a_new_class_from_a_spec_folder(tmp_path):
     (tmp_path / "specs").mkdir()
     (tmp_path / "specs" / "raise.yaml").write_text(yaml.safe_dump(spec))
     out = tmp_path / "raise.npz"
-    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "all", "-n", "1", "--out", str(out)]) == 2
-    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "all+extra", "-n", "1", "--out", str(out)]) == 0
+    # the folder's classes are added to the shipped ones
+    assert main(["demo", "--specs", str(tmp_path / "specs"), "--label", "raise,fly", "-n", "1", "--out", str(out)]) == 0
     m = read_motions(out)
-    assert m.classes == ["raise"]
-    assert 70 < m.angles_deg[0, :, 0].max() < 90 and -90 < m.angles_deg[0, :, 2].min() < -70  # read from pixels
+    assert sorted(m.classes) == ["fly", "raise"]
+    mine = m.where(label="raise")
+    assert 70 < mine.angles_deg[0, :, 0].max() < 90 and -90 < mine.angles_deg[0, :, 2].min() < -70  # from pixels
 
 
 def test_all_means_the_classes_of_the_real_data() -> None:

@@ -116,11 +116,12 @@ def test_repeated_camera_frames_and_hand_chain():
     assert abs(open_share - spec.hand_open_fraction) < 0.2
 
 
-def test_ground_truth_columns_are_the_clipped_planar_angles():
+def test_ground_truth_columns_are_within_the_joint_stops():
     spec = load_specs()["fly"]
     p = generate(spec, 0, 0)
+    assert spec.shoulder_stop == 90  # its keyframes stay below horizontal: so do its variations
     assert np.all(p.planar_deg[:, 1] <= 0) and np.all(p.planar_deg[:, 3] >= 0)
-    assert np.all(np.abs(p.planar_deg[:, [0, 2]]) <= 90)
+    assert np.all(np.abs(p.hinge_deg[:, [0, 2]]) <= 90)
     # fly: arms flap up to about horizontal and down again
     assert p.planar_deg[:, 0].max() > 55 and p.planar_deg[:, 0].min() < 25
 

@@ -1,0 +1,27 @@
+# Grab: both forearms raised in front of the shoulders (the elbows bent up, hands by the head), held,
+# while the hands open and close quickly: a held pose whose motion is in the hands.
+label: grab
+description: both forearms raised by the head and held, the hands opening and closing quickly
+frames: [27, 33]
+time_shift: 0.04
+repeat_prob: 0.28
+noise_deg: 1.2
+hand_open: {fraction: 0.5, mean_run: 2}
+forearm: {L: raised, R: raised}
+joints:
+  LShoulderRoll:
+    keyframes: [[0, 62], [1, 62]]
+    offset: [-6, 6]
+    sine: {amplitude: [0, 3], periods: 2}
+  LElbowRoll:
+    keyframes: [[0, -100], [1, -100]]
+    offset: [-8, 8]
+    sine: {amplitude: [0, 4], periods: 2}
+  RShoulderRoll:
+    keyframes: [[0, -62], [1, -62]]
+    offset: [-6, 6]
+    sine: {amplitude: [0, 3], periods: 2}
+  RElbowRoll:
+    keyframes: [[0, 100], [1, 100]]
+    offset: [-8, 8]
+    sine: {amplitude: [0, 4], periods: 2}
