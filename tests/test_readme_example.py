@@ -19,3 +19,12 @@ def test_the_api_example_runs(icdl_dir: Path, capsys) -> None:
     assert safe in ("True", "False") and float(worst) >= 0.0
     assert namespace["env"].action_space.shape == (10,)
     assert namespace["action"].commanded_rad.shape[1] == 10
+
+
+def test_the_own_gesture_example_is_a_spec_folder() -> None:
+    from pepper_sim.demonstrator.spec import load_specs
+
+    text = (REPO / "README.md").read_text()
+    assert "cp docs/examples/my_specs/touchdown.yaml my_specs/" in text
+    spec = load_specs(REPO / "docs" / "examples" / "my_specs")["touchdown"]
+    assert spec.shoulder_stop == 180 and max(k[1] for k in spec.joints["LShoulderRoll"].keyframes) == 170

@@ -106,7 +106,8 @@ def run_preview(args: argparse.Namespace) -> int:
         raise ExperimentError(f"{args.out}: field '--out': the contact sheet must end in '.png'")
     chosen = preview_specs(args.preview, load_specs(args.specs))
     write_sheet(args.out, contact_sheet(chosen, args.frames, args.scale))
-    print(f"wrote {args.out}: {len(chosen)} classes ({', '.join(s.label for s in chosen)}), "
+    print(f"wrote {args.out}: {len(chosen)} class{'es' if len(chosen) > 1 else ''} "
+          f"({', '.join(s.label for s in chosen)}), "
           f"{args.frames} frames of each template")
     return 0
 

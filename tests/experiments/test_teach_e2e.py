@@ -84,15 +84,17 @@ def test_report_follows_the_stop_rule(runs) -> None:
         assert [row["demos_seen"] for row in rows] == list(range(1, len(rows) + 1))
         streak, stopped, best = 0, None, 0.0
         for i, row in enumerate(rows):
-            medium = row["robustness"][label]["medium"]
-            streak, best = streak + 1 if medium >= cfg["target"] else 0, max(best, medium)
-            if (streak >= cfg["consecutive"] and medium >= best - SLACK) or i + 1 == cfg["max_demos"]:
+            medium, diverse = row["robustness"][label]["medium"], row["diversity"][label] >= cfg["min_diversity"]
+            streak = streak + 1 if medium >= cfg["target"] else 0
+            best = max(best, medium) if diverse else best  # a best of collapsed samples sets no bar
+            if (streak >= cfg["consecutive"] and diverse and medium >= best - SLACK) or i + 1 == cfg["max_demos"]:
                 stopped = i + 1
                 break
         assert stopped == len(rows), f"{label}: the loop went on after its stop rule fired (or stopped early)"
         assert [row["class_done"] for row in rows] == [False] * (len(rows) - 1) + [True]
         s = summary["classes"][label]
-        assert s["reached_target"] == (streak >= cfg["consecutive"])
+        assert s["reached_target"] == (streak >= cfg["consecutive"] and diverse)
+        assert all(("missing" in row) for row in rows) and (rows[-1]["missing"] == []) == s["reached_target"]
         assert s["robustness"] == curve[-1]["robustness"][label]
     # Every learned class is judged after every demonstration, with every metric.
     for row in curve:
@@ -113,11 +115,14 @@ def test_report_follows_the_stop_rule(runs) -> None:
             assert (before < best - SLACK) == (rehearsed is not None), (row["step"], label)
             if rehearsed is not None:
                 assert 1 <= rehearsed["updates"] <= REHEARSAL_BUDGET
-            finished[label] = max(best, before, row["robustness"][label]["medium"])
+            if row["diversity"][label] >= cfg["min_diversity"]:  # (the row's diversity is that after rehearsal)
+                finished[label] = max(best, before, row["robustness"][label]["medium"])
         assert set(row["rehearsed"]) <= set(finished)
         label = row["class"]
         if row["class_done"]:
-            finished[label] = max(r["robustness"][label]["medium"] for r in curve[: row["step"]] if r["class"] == label)
+            finished[label] = max((r["robustness"][label]["medium"] for r in curve[: row["step"]]
+                                   if r["class"] == label and r["diversity"][label] >= cfg["min_diversity"]),
+                                  default=float("-inf"))
     table = summary["table"]
     assert all(f"| {label} |" in table for label in CLASSES)
     assert table in (runs["full"] / "summary.md").read_text()

@@ -1,0 +1,44 @@
+"""A class that does not end says why; a best reached by collapsed samples sets no "near its best" bar."""
+
+from __future__ import annotations
+
+from experiments.run.config import RunConfig
+from experiments.run.judge import progress_line
+from experiments.run.session import SLACK, best_medium, missing_conditions
+
+
+def _row(step: int, medium: float, diversity: float, label: str = "mine", **extra) -> dict:
+    return {"step": step, "class": label, "demos_seen": step, "robustness": {label: {
+        "difficult": medium, "medium": medium, "easy": medium}}, "executed_robustness": {}, "diversity": {
+        label: diversity}, "hint": {label: f"{label}: all samples inside"}, **extra}
+
+
+def test_a_best_of_collapsed_samples_sets_no_bar():
+    rows = [_row(1, 1.00, 0.23), _row(2, 0.93, 0.60), _row(3, 0.95, 0.55)]
+    assert best_medium(rows, "mine") == 1.00  # the paper's rule (min_diversity 0): every row counts
+    assert best_medium(rows, "mine", 0.5) == 0.95
+    assert best_medium(rows[:1], "mine", 0.5) == float("-inf")
+    cfg = RunConfig()
+    # the stalled class of the issue: 0.93 at diversity 0.6, after a 1.00 at diversity 0.23
+    assert missing_conditions(0.93, 2, 0.60, best_medium(rows[:2], "mine", cfg.min_diversity), cfg) == []
+    stalled = missing_conditions(0.93, 2, 0.60, best_medium(rows[:2], "mine"), cfg)
+    assert stalled == [f"near its best: medium 0.93 < best 1.00 - {SLACK:.2f}"]
+
+
+def test_every_missing_condition_is_named():
+    cfg = RunConfig()
+    assert missing_conditions(0.80, 0, 0.3, 0.99, cfg) == [
+        "target: medium 0.80 < 0.90", "diversity 0.30 < 0.50", "near its best: medium 0.80 < best 0.99 - 0.03"]
+    assert missing_conditions(0.95, 1, 0.7, 0.95, cfg) == ["target: 1 of 2 in a row"]
+    assert missing_conditions(0.95, 2, 0.7, 0.96, cfg) == []
+
+
+def test_the_log_line_says_why_a_class_goes_on():
+    going = progress_line(_row(4, 0.93, 0.2, missing=["diversity 0.20 < 0.50"], class_done=False), 0.9)
+    assert going.endswith("-> not done: diversity 0.20 < 0.50")
+    done = progress_line(_row(5, 0.95, 0.7, missing=[], class_done=True), 0.9)
+    assert done.endswith("-> done")
+    capped = progress_line(_row(20, 0.5, 0.7, missing=["target: medium 0.50 < 0.90"], class_done=True), 0.9)
+    assert capped.endswith("-> done at the most demos, missing target: medium 0.50 < 0.90")
+    trained = progress_line(_row(3, 0.5, 0.7, class_done=False), None)  # train runs: no stop rule, nothing to say
+    assert "done" not in trained
