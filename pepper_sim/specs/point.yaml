@@ -18,9 +18,10 @@ joints:
     offset: [-5, 4]
     sine: {amplitude: [0.5, 5], periods: 1.5}
   RShoulderRoll:
-    keyframes: [[0, -14], [0.25, -80], [1, -82]]
-    offset: [-6, 4]
-    scale: [0.9, 1.05]
+    keyframes: [[0, -14], [0.25, -78], [1, -80]]
+    offset: [-6, 6]
+    scale: [0.7, 1.1]
+    sine: {amplitude: [0, 4], periods: 1}
   RElbowRoll:
     keyframes: [[0, 6], [0.25, 8], [1, 6]]
     offset: [-4, 6]

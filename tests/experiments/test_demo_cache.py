@@ -70,3 +70,27 @@ def test_the_key_names_the_demonstrators_code(monkeypatch: pytest.MonkeyPatch) -
     finally:
         monkeypatch.undo()
         cache.demonstrator_version.cache_clear()
+
+
+def test_a_users_spec_edited_under_its_label_is_performed_anew(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+                                                              ) -> None:
+    import yaml
+
+    monkeypatch.setenv(cache.ENV, str(tmp_path / "cache"))
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    doc = {"label": "mine", "joints": {"LShoulderRoll": {"keyframes": [[0, 10], [1, 60]]},
+                                       "LElbowRoll": {"keyframes": [[0, -5], [1, -5]]},
+                                       "RShoulderRoll": {"keyframes": [[0, -10], [1, -10]]},
+                                       "RElbowRoll": {"keyframes": [[0, 5], [1, 5]]}}}
+    (folder / "mine.yaml").write_text(yaml.safe_dump(doc))
+
+    def source(name: str) -> SyntheticDemos:
+        return SyntheticDemos(0, ("mine",), 2, 1, tmp_path / name, specs=str(folder))
+
+    first = source("a").demo("mine", 0)
+    assert np.array_equal(first.angles_deg, source("b").demo("mine", 0).angles_deg)  # the same spec: the same demo
+    doc["joints"]["LShoulderRoll"]["keyframes"] = [[0, 10], [1, 80]]
+    (folder / "mine.yaml").write_text(yaml.safe_dump(doc))
+    edited = source("c").demo("mine", 0)
+    assert edited.angles_deg[0, int(edited.lengths[0]) - 1, 0] > first.angles_deg[0, int(first.lengths[0]) - 1, 0] + 10

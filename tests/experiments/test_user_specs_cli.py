@@ -1,4 +1,4 @@
-"""Your own classes in every command: `--specs DIR` on demo, teach, stats and the envs; bad specs are one line, exit 2."""
+"""Your own classes in every command: `--specs DIR` on demo, teach, stats and the envs; bad specs: one line, exit 2."""
 
 from __future__ import annotations
 
