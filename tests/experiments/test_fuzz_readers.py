@@ -121,6 +121,20 @@ def test_grid_spec(tmp_path: Path, noise: bytes, cut: int, doc: object) -> None:
     _feed(path, [*_mutations(good, noise, cut), *docs], lambda p: load_grid_spec(p).trials())
 
 
+@FUZZ
+@given(noise=st.binary(max_size=200), cut=st.integers(0, 900), doc=JSON_VALUES, joint=JSON_VALUES)
+def test_class_spec(tmp_path: Path, noise: bytes, cut: int, doc: object, joint: object) -> None:
+    from pepper_sim.demonstrator.spec import SPECS_DIR, load_spec
+
+    path = tmp_path / "mine.yaml"
+    good = (SPECS_DIR / "wave.yaml").read_bytes()
+    wave = yaml.safe_load(good)
+    docs = [yaml.safe_dump(doc).encode(), yaml.safe_dump({**wave, "joints": {**wave["joints"], "LElbowRoll": joint}})
+            .encode(), yaml.safe_dump({**wave, "styles": doc}).encode(), yaml.safe_dump({**wave, "forearm": doc})
+            .encode(), yaml.safe_dump({**wave, "hand_open": doc, "frames": joint}).encode()]
+    _feed(path, [*_mutations(good, noise, cut), *docs], load_spec)
+
+
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory: pytest.TempPathFactory) -> Path:
     strategy = make_strategy("replay-continuous", SMALL_MODEL, SMALL_TRAIN, StrategyConfig(), seed=7)
