@@ -54,7 +54,8 @@ def takes_to_motions(label: str, takes: list[Take], split: list[str] | None = No
 
 
 class Demonstrator:
-    """A seeded synthetic demonstrator of the classes in a spec folder (default: the shipped specs).
+    """A seeded synthetic demonstrator of the shipped classes and those of the spec folder ``specs`` (or of a dict
+    of specs, as given).
 
     Demonstrations of a class are numbered in the order they are asked for; number k of a class
     is the same for the same seed whatever else was performed before.
