@@ -5,23 +5,23 @@ description: both forearms raised by the head and held, the hands opening and cl
 frames: [27, 33]
 time_shift: 0.04
 repeat_prob: 0.28
-noise_deg: 1.0
+noise_deg: 0.6
 hand_open: {fraction: 0.5, mean_run: 2}
 forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
     keyframes: [[0, 62], [1, 62]]
-    offset: [-10, 10]
+    offset: [-15, 15]
     sine: {amplitude: [1, 6], periods: 1}
   LElbowRoll:
     keyframes: [[0, -100], [1, -100]]
-    offset: [-14, 14]
+    offset: [-21, 21]
     sine: {amplitude: [1, 6], periods: 1}
   RShoulderRoll:
     keyframes: [[0, -62], [1, -62]]
-    offset: [-10, 10]
+    offset: [-15, 15]
     sine: {amplitude: [1, 6], periods: 1}
   RElbowRoll:
     keyframes: [[0, 100], [1, 100]]
-    offset: [-14, 14]
+    offset: [-21, 21]
     sine: {amplitude: [1, 6], periods: 1}
