@@ -1,7 +1,7 @@
-# Grab: both forearms raised in front of the shoulders (the elbows bent up, hands by the head), held,
-# while the hands open and close quickly: a held pose whose motion is in the hands.
+# Grab: both arms lifted from hanging until the forearms stand up by the head (the elbows bent up), held
+# there while the hands open and close quickly: a held pose whose motion is in the hands.
 label: grab
-description: both forearms raised by the head and held, the hands opening and closing quickly
+description: both forearms lifted up by the head and held, the hands opening and closing quickly
 frames: [27, 33]
 time_shift: 0.04
 repeat_prob: 0.28
@@ -10,18 +10,22 @@ hand_open: {fraction: 0.5, mean_run: 2}
 forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
-    keyframes: [[0, 62], [1, 62]]
-    offset: [-15, 15]
+    keyframes: [[0, 12], [0.25, 60], [1, 62]]
+    offset: [-10, 10]
+    scale: [0.85, 1.1]
     sine: {amplitude: [1, 6], periods: 1}
   LElbowRoll:
-    keyframes: [[0, -100], [1, -100]]
-    offset: [-21, 21]
+    keyframes: [[0, -10], [0.25, -98], [1, -100]]
+    offset: [-14, 14]
+    scale: [0.9, 1.05]
     sine: {amplitude: [1, 6], periods: 1}
   RShoulderRoll:
-    keyframes: [[0, -62], [1, -62]]
-    offset: [-15, 15]
+    keyframes: [[0, -12], [0.25, -60], [1, -62]]
+    offset: [-10, 10]
+    scale: [0.85, 1.1]
     sine: {amplitude: [1, 6], periods: 1}
   RElbowRoll:
-    keyframes: [[0, 100], [1, 100]]
-    offset: [-21, 21]
+    keyframes: [[0, 10], [0.25, 98], [1, 100]]
+    offset: [-14, 14]
+    scale: [0.9, 1.05]
     sine: {amplitude: [1, 6], periods: 1}
