@@ -11,21 +11,21 @@ forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
     keyframes: [[0, 12], [0.25, 60], [1, 62]]
-    offset: [-10, 10]
-    scale: [0.85, 1.1]
+    offset: [-6, 6]
+    scale: [0.8, 1.15]
     sine: {amplitude: [1, 6], periods: 1}
   LElbowRoll:
     keyframes: [[0, -10], [0.25, -98], [1, -100]]
-    offset: [-14, 14]
-    scale: [0.9, 1.05]
+    offset: [-8, 8]
+    scale: [0.8, 1.15]
     sine: {amplitude: [1, 6], periods: 1}
   RShoulderRoll:
     keyframes: [[0, -12], [0.25, -60], [1, -62]]
-    offset: [-10, 10]
-    scale: [0.85, 1.1]
+    offset: [-6, 6]
+    scale: [0.8, 1.15]
     sine: {amplitude: [1, 6], periods: 1}
   RElbowRoll:
     keyframes: [[0, 10], [0.25, 98], [1, 100]]
-    offset: [-14, 14]
-    scale: [0.9, 1.05]
+    offset: [-8, 8]
+    scale: [0.8, 1.15]
     sine: {amplitude: [1, 6], periods: 1}
