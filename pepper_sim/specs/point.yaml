@@ -11,18 +11,18 @@ forearm: {L: raised, R: raised}
 joints:
   LShoulderRoll:
     keyframes: [[0, 12], [1, 12]]
-    offset: [-6, 6]
+    offset: [-4, 4]
     sine: {amplitude: [0, 3], periods: 1}
   LElbowRoll:
     keyframes: [[0, -6], [1, -6]]
-    offset: [-7.5, 6]
+    offset: [-5, 4]
     sine: {amplitude: [0.5, 5], periods: 1.5}
   RShoulderRoll:
     keyframes: [[0, -14], [0.25, -78], [1, -80]]
-    offset: [-9, 9]
-    scale: [0.7, 1.1]
+    offset: [-5, 5]
+    scale: [0.7, 1.2]
     sine: {amplitude: [0, 4], periods: 1}
   RElbowRoll:
     keyframes: [[0, 6], [0.25, 8], [1, 6]]
-    offset: [-6, 9]
+    offset: [-4, 6]
     sine: {amplitude: [0.5, 5], periods: 1.5}
