@@ -11,6 +11,7 @@ import sys
 import traceback
 
 from experiments import commands
+from experiments.config_io import OVERRIDE
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -21,7 +22,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     verbosity = parser.add_mutually_exclusive_group()
-    verbosity.add_argument("-v", "--verbose", action="store_true", help="log debug messages too")
+    verbosity.add_argument("-v", "--verbose", "--debug", action="store_true",
+                           help="log debug messages too (also other libraries' information)")
     verbosity.add_argument("-q", "--quiet-log", action="store_true", help="log warnings and errors only")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
@@ -51,11 +53,17 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+# The project's loggers; the others (OpenGL, PIL, matplotlib, ...) log warnings only, unless -v.
+PROJECT_LOGGERS = ("experiments", "pepper_sim", "vae", "evaluation")
+
+
 def configure_logging(verbose: bool = False, quiet: bool = False) -> None:
     """Log records go to stderr with a time stamp; results stay on stdout."""
     # basicConfig adds a handler only where none is installed (a host program's or pytest's stay in place)
     logging.basicConfig(format="%(asctime)s %(levelname)s %(name)s: %(message)s", datefmt="%H:%M:%S")
-    logging.getLogger().setLevel(logging.DEBUG if verbose else logging.WARNING if quiet else logging.INFO)
+    logging.getLogger().setLevel(logging.DEBUG if verbose else logging.WARNING)
+    for name in PROJECT_LOGGERS:
+        logging.getLogger(name).setLevel(logging.DEBUG if verbose else logging.WARNING if quiet else logging.INFO)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,7 +72,14 @@ def main(argv: list[str] | None = None) -> int:
     Expected failures print one line and exit 2; anything else is a bug and keeps its traceback, with a hint.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # SECTION.FIELD=VALUE overrides may stand anywhere after the command (argparse takes positionals in one run)
+    overrides = [a for a in argv if OVERRIDE.match(a)]
+    args = parser.parse_args([a for a in argv if not OVERRIDE.match(a)])
+    if overrides:
+        if not hasattr(args, "overrides"):
+            parser.error(f"{args.command} takes no SECTION.FIELD=VALUE overrides, got {overrides[0]!r}")
+        args.overrides = [*overrides, *args.overrides]
     configure_logging(args.verbose, args.quiet_log)
     try:
         return int(args.func(args) or 0)

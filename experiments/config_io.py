@@ -5,12 +5,16 @@ A learner config file has up to three mappings, each optional (grid specs use th
     model:  {latent_dim: 12, d_model: 64, ...}       # vae.config.ModelConfig
     train:  {lr: 0.002, beta: 0.001, ...}             # vae.config.TrainConfig
     replay: {replay_ratio: 1.0, ...}                  # vae.config.StrategyConfig (the replay strategies' settings)
+
+`teach` and `train` also take ``SECTION.FIELD=VALUE`` overrides (``train.lr=0.001``), applied over the file's
+sections, each value read as a YAML scalar and checked by the same rules (`apply_overrides`).
 """
 
 from __future__ import annotations
 
 import os
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +24,7 @@ from pepper_sim.files.bounded_read import read_bounded_text
 from vae.config import ConfigError, ModelConfig, StrategyConfig, TrainConfig
 
 SECTIONS = {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}
+OVERRIDE = re.compile(r"^(?P<section>[A-Za-z_]\w*)\.(?P<field>[A-Za-z_]\w*)=(?P<value>.*)$", re.DOTALL)
 
 
 class YamlLoader(yaml.SafeLoader):
@@ -71,3 +76,28 @@ def read_learner_document(path: str | os.PathLike[str]) -> dict[str, Any]:
 def load_learner_config(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Read a learner YAML file into {"model": ModelConfig, "train": TrainConfig, "replay": StrategyConfig}."""
     return learner_configs(read_yaml(path), str(path))
+
+
+def apply_overrides(doc: Mapping[str, Any], items: Sequence[str]) -> dict[str, Any]:
+    """Learner sections ``doc`` with each ``SECTION.FIELD=VALUE`` of ``items`` applied in turn (VALUE read as a YAML
+    scalar: ``0.001``, ``1e-3``, ``true``, ``[1, 2]``), validated after each; errors name the item."""
+    out = {name: dict(doc.get(name) or {}) for name in SECTIONS}
+    for item in items:
+        match = OVERRIDE.match(item)
+        if match is None:
+            raise ConfigError(f"override {item!r}: expected SECTION.FIELD=VALUE with a section of {list(SECTIONS)}")
+        section, field = match["section"], match["field"]
+        if section not in SECTIONS:
+            raise ConfigError(f"override {item!r}: unknown section {section!r} (known: {list(SECTIONS)})")
+        try:
+            value = yaml.load(match["value"], Loader=YamlLoader)
+        except yaml.YAMLError:
+            raise ConfigError(f"override {item!r}: {match['value']!r} is not a YAML value") from None
+        out[section][field] = value
+        learner_configs(out, f"override {item!r}")
+    return {name: values for name, values in out.items() if values}
+
+
+def learner_document(path: str | os.PathLike[str] | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
+    """The validated learner sections of a YAML file (None: no file) with ``overrides`` applied over them."""
+    return apply_overrides({} if path is None else read_learner_document(path), overrides)

@@ -25,11 +25,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--video-fps", type=float, default=None, help="video frame rate (default: the motion's fps)")
     p.add_argument("--shadows", action="store_true", help="render shadows when the video holds several sequences too "
                    "(about twice the rendering time; a single sequence always has them)")
+    p.add_argument("--render-workers", type=int, default=0, metavar="N",
+                   help="processes that render the video (default 0: one per core for a long video; 1: this one)")
     p.add_argument("--report", default=None, metavar="OUT.json", help="write the per-action safety report")
     p.add_argument("--label", default=None, help="only the sequences with this label")
     p.add_argument("--split", default=None, choices=("train", "test"), help="only the sequences of this split")
-    p.add_argument("--index", type=int, default=None, metavar="I",
-                   help="only sequence I (0-based, after --label and --split)")
+    p.add_argument("--index", type=_indices, default=None, metavar="I[,J...]",
+                   help="only these sequences, in this order (0-based, after --label and --split), e.g. 0,1,2")
     p.add_argument("--arm-up-from", default=None, metavar="TRAIN.npz",
                    help="motion file whose per-class arm_up majority is used where MOTIONS.npz has no flags")
     p.add_argument("--retarget", default="3d", choices=METHODS,
@@ -39,6 +41,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="write the measured motion (planar angles and arm-up flags read back from MuJoCo at the "
                    "frame times) as a motion file with the same labels, lengths, fps and split")
     p.set_defaults(func=_run)
+
+
+def _indices(text: str) -> tuple[int, ...]:
+    """argparse type for "I[,J...]": sequence indices separated by commas."""
+    try:
+        return tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected integers separated by commas, got {text!r}") from None
 
 
 def _action_entry(index: int, label: str, result, picture_error) -> dict:
@@ -67,12 +77,14 @@ def picture_summary(errors: list) -> dict:
 
 def _run(args: argparse.Namespace) -> int:
 
+    from experiments.errors import ExperimentError
     from experiments.run.progress import progress_bar
     from pepper_sim.files.atomic_io import write_json
     from pepper_sim.files.motion_file import read_motions, write_motions
     from pepper_sim.retarget.frontal import arm_up_from_majority, picture_error_deg
     from pepper_sim.sim.execute import measured_motions, retarget_motions
-    from pepper_sim.sim.render import check_video_path, write_replays_video
+    from pepper_sim.sim.render import check_video_path
+    from pepper_sim.sim.replay_video import write_replays_video
     from pepper_sim.sim.safety import summarize_reports
     from pepper_sim.sim.simulator import PepperSimulator
 
@@ -82,9 +94,12 @@ def _run(args: argparse.Namespace) -> int:
     if args.label is not None or args.split is not None:
         motions = motions.where(label=args.label, split=args.split)
     if args.index is not None:
-        if not 0 <= args.index < len(motions):
-            raise ValueError(f"--index: {args.index} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
-        motions = motions.select([args.index])
+        for i in args.index:
+            if not 0 <= i < len(motions):
+                raise ExperimentError(f"--index: {i} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
+            if args.index.count(i) > 1:
+                raise ExperimentError(f"--index: {i} is given twice")
+        motions = motions.select(list(args.index))
     majority = arm_up_from_majority(read_motions(args.arm_up_from)) if args.arm_up_from else None
     if motions.arm_up is None and majority is None:
         logging.getLogger(__name__).warning(
@@ -109,7 +124,7 @@ def _run(args: argparse.Namespace) -> int:
         with progress_bar(len(results), "sequences rendered") as done:
             write_replays_video(args.video, sim, results, captions, camera=args.camera, width=args.width,
                                 height=args.height, fps=args.video_fps, done=done,
-                                shadows=args.shadows or len(results) == 1)
+                                shadows=args.shadows or len(results) == 1, workers=args.render_workers)
         print(f"video: {args.video} ({len(results)} sequences, lead-ins left out)")
     if args.measured:
         write_motions(args.measured, measured_motions(motions, results, args.measured))

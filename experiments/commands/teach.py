@@ -56,6 +56,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--data", metavar="DIR|motions.npz",
                    help="real demonstrations (ICDL 2022 folder or motion file with a split), in their order")
     p.add_argument("--config", metavar="LEARNER.yaml", help="learner settings (model/train/replay sections)")
+    p.add_argument("overrides", nargs="*", metavar="SECTION.FIELD=VALUE",
+                   help="learner settings over --config's, e.g. train.lr=0.001 model.latent_dim=16")
     p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
                    help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
                    f"out (default {d['reference_demos']},{d['heldout_demos']})")
@@ -91,16 +93,16 @@ def _run(args: argparse.Namespace) -> int:
     given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
     if args.data is not None:
         given["data"] = str(Path(args.data).resolve())  # a resumed run finds it from any folder
-    if args.config is not None:
-        from experiments.config_io import read_learner_document
+    if args.config is not None or args.overrides:
+        from experiments.config_io import learner_document
 
-        given["learner"] = read_learner_document(args.config)
+        given["learner"] = learner_document(args.config, args.overrides)
     if args.judge_demos is not None:
         given["reference_demos"], given["heldout_demos"] = args.judge_demos
     if args.video_size is not None:
         given["video_width"], given["video_height"] = args.video_size
     if args.resume:
-        extra = sorted(given) + [opt for opt in ("out", "no_video") if getattr(args, opt)]
+        extra = sorted(given) + [opt for opt in ("out", "no_video", "config", "overrides") if getattr(args, opt)]
         if extra:
             raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop option {extra[0]!r}")
         run_dir = args.resume

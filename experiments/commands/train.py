@@ -16,6 +16,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--strategy", choices=STRATEGIES, help="incremental strategy")
     p.add_argument("--classes", default=None, help="comma-separated class order (default: the data's order)")
     p.add_argument("--config", default=None, help="learner YAML (sections model, train, replay)")
+    p.add_argument("overrides", nargs="*", metavar="SECTION.FIELD=VALUE",
+                   help="learner settings over --config's, e.g. train.lr=0.001 replay.replay_ratio=0.5")
     p.add_argument("--seed", type=int, default=0, help="seed of initialisation, demo order and evaluation")
     p.add_argument("--samples", type=int, default=100, help="prior samples per class for robustness (paper: 100)")
     p.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
@@ -29,6 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    "run resumes from the last finished class)")
     p.add_argument("--out", help="run folder: report.json, summary.md, report.html, checkpoint/, plots/")
     p.add_argument("--resume", metavar="RUN", help="continue an interrupted run with its own settings")
+    p.add_argument("--quiet", action="store_true", help="no progress (the summary is still printed)")
     p.set_defaults(func=run)
 
 
@@ -36,20 +39,22 @@ def run(args: argparse.Namespace) -> int:
     """Check the data and settings, run the curriculum, print the summary."""
     import time
 
-    from experiments.config_io import read_learner_document
+    from experiments.config_io import learner_document
     from experiments.run.config import RunConfig
     from experiments.run.session import resume_run, start_run
     from experiments.run.sources import load_dataset
 
     start = time.perf_counter()
     if args.resume:
-        if args.data or args.out or args.strategy:
-            raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop DATA, --strategy, --out")
-        report = resume_run(args.resume, progress=False)
+        if args.data or args.out or args.strategy or args.config or args.overrides:
+            raise ValueError(f"--resume {args.resume}: the run keeps its own settings; drop DATA, --strategy, --out, "
+                             "--config and the overrides")
+        report = resume_run(args.resume, progress=not args.quiet)
         out = args.resume
     else:
         if not (args.data and args.strategy and args.out):
             raise ValueError("train: DATA, --strategy and --out are needed (or --resume RUN)")
+        learner = learner_document(args.config, args.overrides)  # settings checked before the data is read
         data = load_dataset(args.data)
         classes = [c.strip() for c in args.classes.split(",") if c.strip()] if args.classes else data.classes
         missing = [c for c in classes if c not in data.classes]
@@ -59,8 +64,8 @@ def run(args: argparse.Namespace) -> int:
                         strategy=args.strategy, seed=args.seed, n_samples=args.samples, n_executed=args.executed,
                         temperature=args.temperature,
                         videos=False, plots=not args.no_plots, checkpoints=args.checkpoints,
-                        learner={} if args.config is None else read_learner_document(args.config))
-        report = start_run(cfg, args.out, progress=False)
+                        learner=learner)
+        report = start_run(cfg, args.out, progress=not args.quiet)
         out = args.out
     print(report["summary"]["table"])
     print(f"wrote {out}/report.json ({time.perf_counter() - start:.1f} s)")

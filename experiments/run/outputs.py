@@ -147,6 +147,12 @@ def summary_markdown(report: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def learner_settings(learner: Any) -> dict[str, Any]:
+    """The resolved model / train / replay settings a learner (a `vae.strategies.Strategy`) runs with."""
+    return {"model": learner.model_cfg.to_dict(), "train": learner.train_cfg.to_dict(),
+            "replay": learner.strategy_cfg.to_dict()}
+
+
 def build_report(cfg: RunConfig, learner: Any, judge: dict[str, Any], state: RunState,
                  real: dict[str, dict[str, float]], videos: dict[str, Any], timing: dict[str, Any]) -> dict[str, Any]:
     """The report of a finished curriculum (``judge``: `Judge.describe`; ``real``: the held-out demos' figures)."""
@@ -158,8 +164,7 @@ def build_report(cfg: RunConfig, learner: Any, judge: dict[str, Any], state: Run
     motors: MotorRange = state.motors
     return {
         "config": cfg.to_dict(),
-        "learner": {"model": learner.model_cfg.to_dict(), "train": learner.train_cfg.to_dict(),
-                    "replay": learner.strategy_cfg.to_dict()},
+        "learner": learner_settings(learner),
         "judge": judge,
         "curve": state.curve,
         "summary": {

@@ -18,6 +18,7 @@ uninterrupted one writes (only the ``timing`` section differs).
 from __future__ import annotations
 
 import importlib
+import json
 import logging
 import sys
 import threading
@@ -31,8 +32,8 @@ from typing import Any
 from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
 from experiments.run.judge import Judge, judge_step, make_accept, progress_line
-from experiments.run.outputs import build_report, write_outputs, write_plots
-from experiments.run.progress import ProgressLog
+from experiments.run.outputs import build_report, learner_settings, write_outputs, write_plots
+from experiments.run.progress import BAR_FORMAT, ProgressLog, likely_left
 from experiments.run.sources import DemoSource, make_source
 from experiments.run.state import (
     CHECKPOINT_DIR,
@@ -95,6 +96,8 @@ class Session:
         self.learner = build_learner(cfg) if learner is None else Strategy.load(learner)
         # the replay filter: the judge's intervals at the learner's own accept level
         self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)
+        settings = {"run": cfg.to_dict(), "learner": learner_settings(self.learner)}
+        log.debug("resolved settings: %s", json.dumps(settings))
         self.sim = PepperSimulator()
         if cfg.plots:  # matplotlib loads beside the loop (half a second), ready for the plots at the end
             threading.Thread(target=importlib.import_module, args=("evaluation.plots",), daemon=True).start()
@@ -126,12 +129,12 @@ class Session:
                  cfg.protocol, self.run_dir, ",".join(cfg.classes), cfg.strategy, self._rule(), cfg.n_samples,
                  cfg.n_executed, cfg.retarget, cfg.seed,
                  "" if self.resumed_at is None else f", resumed at step {self.resumed_at}")
-        # A bar on a terminal; elsewhere a log line every few seconds with an estimate of the time left.
+        # A bar on a terminal; elsewhere a log line every few seconds; both with an estimate of the time left.
         tty = progress and sys.stderr.isatty()
-        ticker = ProgressLog(state.step, "demonstrations (at most)") if progress and not tty else None
+        ticker = ProgressLog("demonstrations") if progress else None
         target = None if cfg.protocol == "train" else cfg.target  # what the progress lines show beside the class
-        with tqdm(total=total, initial=state.step, disable=not tty, unit="demo", leave=True,
-                  dynamic_ncols=True) as bar:
+        with tqdm(total=total, initial=state.step, disable=not tty, unit="demo", leave=True, dynamic_ncols=True,
+                  bar_format=BAR_FORMAT) as bar:
             while state.class_index < len(cfg.classes):
                 label = cfg.classes[state.class_index]
                 row = self._step(label)
@@ -144,8 +147,18 @@ class Session:
                     bar.total -= self.limit(label) - row["demos_seen"]
                     bar.refresh()
                 if ticker is not None:
-                    ticker.update(state.step, bar.total)
+                    bound = cfg.protocol == "teach"  # a teaching run's total counts every class's most
+                    likely = self._likely_left() if bound else None
+                    if tty:
+                        bar.set_postfix_str(ticker.estimator.text(state.step, bar.total, bound, likely))
+                    else:
+                        ticker.update(state.step, bar.total, bound, likely)
         return self._finish()
+
+    def _likely_left(self) -> int | None:
+        """Demonstrations the run will likely still present (`likely_left`)."""
+        state, classes = self.state, self.cfg.classes[self.state.class_index:]
+        return likely_left([f["demos"] for f in state.finished], state.demos_seen, [self.limit(c) for c in classes])
 
     def _rule(self) -> str:
         cfg = self.cfg

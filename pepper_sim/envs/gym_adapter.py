@@ -2,6 +2,8 @@
 
 Observations are a ``Dict`` of the dm_env observations; the episode ends by truncation (time limit)
 when the reference is exhausted. ``reset(seed=...)`` reseeds the task's start-pose perturbation.
+The action and the ``position``, ``velocity`` and ``reference`` observations are indexed by the arm joints in
+``metadata["joint_names"]`` (`ARM_JOINTS`); ``info`` carries them too, beside the tracking error.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 from pepper_sim.envs.imitation import make_environment
+from pepper_sim.robot.joints import ARM_JOINTS
 from pepper_sim.sim.render import CAMERAS
 from pepper_sim.sim.simulator import PepperSimulator
 
@@ -20,9 +23,15 @@ VELOCITY_BOUND = 100.0  # rad/s, bound of the velocity observation space (10x th
 
 
 class PepperImitationEnv(gym.Env):
-    """Imitate a (T, 10) reference arm trajectory; ``render_mode="rgb_array"`` renders the front camera."""
+    """Imitate a (T, 10) reference arm trajectory; ``render_mode="rgb_array"`` renders the front camera.
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    ``info`` (reset and step): ``tracking_error`` (10,) position - the reference frame just commanded (rad; at reset
+    the first frame), ``tracking_rms`` its RMS (minus the reward), ``joint_names`` and, after a step,
+    ``clamped_frames`` (10,) the safety layer's clamped actions so far this episode.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10,
+                                          "joint_names": ARM_JOINTS}
 
     def __init__(self, reference_rad: np.ndarray, fps: float = 10.0, camera: tuple[int, int] | None = None,
                  render_mode: str | None = None, render_size: tuple[int, int] = (240, 320),
@@ -56,13 +65,17 @@ class PepperImitationEnv(gym.Env):
         super().reset(seed=seed)
         if seed is not None:
             self._env.task.random.seed(seed)
-        return dict(self._env.reset().observation), {}
+        return dict(self._env.reset().observation), self._info()
 
     def step(self, action: np.ndarray):
         """Apply one action (one reference frame)."""
         ts = self._env.step(np.asarray(action, dtype=np.float64))
-        info = {"clamped_frames": self.task.clamped_frames.copy()}
+        info = {**self._info(), "clamped_frames": self.task.clamped_frames.copy()}
         return dict(ts.observation), float(ts.reward), False, bool(ts.last()), info
+
+    def _info(self) -> dict[str, Any]:
+        error = self.task.tracking_error(self._env.physics)
+        return {"tracking_error": error, "tracking_rms": float(np.sqrt(np.mean(error**2))), "joint_names": ARM_JOINTS}
 
     def render(self) -> np.ndarray | None:
         """The front camera image (``rgb_array`` mode)."""

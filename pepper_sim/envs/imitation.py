@@ -109,10 +109,13 @@ class ImitationTask(base.Task):
             spec["head_camera"] = specs.Array((*self.camera, 3), np.uint8, name="head_camera")
         return spec
 
+    def tracking_error(self, physics: dm_mujoco.Physics) -> np.ndarray:
+        """(10,) position - the reference frame just commanded (rad); before the first step, - the first frame."""
+        return physics.data.qpos[self.sim.arm_qpos] - self._target(max(self._frame - 1, 0))
+
     def get_reward(self, physics: dm_mujoco.Physics) -> float:
         """Minus the RMS (rad) over the joints of position - the frame just commanded."""
-        error = physics.data.qpos[self.sim.arm_qpos] - self._target(self._frame - 1)
-        return -float(np.sqrt(np.mean(error**2)))
+        return -float(np.sqrt(np.mean(self.tracking_error(physics) ** 2)))
 
 
 def planar_reference(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0,

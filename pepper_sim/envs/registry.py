@@ -22,7 +22,7 @@ from pepper_sim.demonstrator.generator import generate
 from pepper_sim.envs.gym_adapter import PepperImitationEnv
 from pepper_sim.envs.imitation import make_environment, planar_reference
 from pepper_sim.errors import PepperSimError
-from pepper_sim.files.motion_file import read_motions
+from pepper_sim.files.motion_file import MAX_FRAMES, read_motions
 from pepper_sim.sim.execute import motion_flags
 
 DOMAIN = "pepper"
@@ -77,6 +77,11 @@ def make_gym_env(label: str | None = None, motion: str | os.PathLike[str] | None
 
 
 def register_envs() -> None:
-    """Register ``PepperImitation-v0`` with Gymnasium (done when `pepper_sim.envs` is imported)."""
+    """Register ``PepperImitation-v0`` with Gymnasium (done when `pepper_sim.envs` is imported).
+
+    An episode is one pass over its reference, which ends it (truncation); the registered ``max_episode_steps`` is
+    the longest a motion file holds, so Gymnasium's ``TimeLimit`` never cuts an episode short.
+    """
     if GYM_ID not in gym.registry:
-        gym.register(id=GYM_ID, entry_point="pepper_sim.envs.registry:make_gym_env", disable_env_checker=False)
+        gym.register(id=GYM_ID, entry_point="pepper_sim.envs.registry:make_gym_env", disable_env_checker=False,
+                     max_episode_steps=MAX_FRAMES)

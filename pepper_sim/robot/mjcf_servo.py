@@ -13,7 +13,7 @@ force = kp (r - q) + kv (dr/dt - qdot) + gravity: the servo damps the velocity e
 and a ramp is followed without lag.
 
 Tuning (physics at 100 Hz, the cycle of NAOqi's DCM motor loop; implicitfast integrator;
-`tests/test_mjcf_model.py` checks the settling):
+`tests/pepper_sim/test_mjcf_model.py` checks the settling):
 
 - damping = effort / velocity limit: the torque-speed line of a DC motor (stall torque at 0 rad/s,
   none at the no-load speed). Being passive, it also brakes where the servo force is saturated.
@@ -32,7 +32,7 @@ Tuning (physics at 100 Hz, the cycle of NAOqi's DCM motor loop; implicitfast int
   cycle at 10 ms.
 
 Measured with `PepperSimulator` (safety layer in the loop) on the 60 training demonstrations of the
-ICDL 2022 data, clipped to the robot's reach and smoothed [1, 2, 1]/4 as in tests/test_simulator.py:
+ICDL 2022 data, clipped to the robot's reach and smoothed [1, 2, 1]/4 as in tests/pepper_sim/test_simulator.py:
 see the README's servo table for the figures. The misses are the shoulder rolls saturating at
 2.666 N m with the arm near horizontal, where gravity alone takes 2.2 N m: no gain fixes that.
 """

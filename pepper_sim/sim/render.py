@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable, Generator, Iterator
+from collections.abc import Generator, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -49,7 +49,8 @@ def shadow_size(model: mujoco.MjModel, width: int, height: int) -> int:
     return int(min(model.vis.quality.shadowsize, max(need, 256)))
 
 
-def _check_size(width: int, height: int) -> tuple[int, int]:
+def check_size(width: int, height: int) -> tuple[int, int]:
+    """(width, height) as ints, else PepperSimError naming the field."""
     for name, value in (("width", width), ("height", height)):
         if not isinstance(value, int | np.integer) or not 1 <= value <= MAX_SIZE:
             raise PepperSimError(f"field '{name}': must be an integer in 1..{MAX_SIZE}, got {value!r}")
@@ -59,7 +60,7 @@ def _check_size(width: int, height: int) -> tuple[int, int]:
 def make_renderer(model: mujoco.MjModel, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
     """A ``mujoco.Renderer`` of any size, raising the model's offscreen buffer where needed; ``antialias=False``
     leaves out the multisampling, which halves a software renderer's time per frame."""
-    width, height = _check_size(width, height)
+    width, height = check_size(width, height)
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, int(width))
     model.vis.global_.offheight = max(model.vis.global_.offheight, int(height))
     scene_shadow, scene_samples = model.vis.quality.shadowsize, model.vis.quality.offsamples
@@ -73,7 +74,7 @@ def make_renderer(model: mujoco.MjModel, width: int, height: int, antialias: boo
 
 def renderer_for(sim: PepperSimulator, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
     """The simulator's cached renderer of this size and quality (made on first use)."""
-    key = (*_check_size(width, height), antialias)
+    key = (*check_size(width, height), antialias)
     if key not in sim.renderers:
         sim.renderers[key] = make_renderer(sim.model, width, height, antialias)
     return sim.renderers[key]
@@ -86,6 +87,30 @@ def frame_times(duration: float, fps: float) -> np.ndarray:
     return np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
 
 
+def replay_frame_qpos(model: mujoco.MjModel, result: ReplayResult, fps: float | None = None,
+                      start_s: float = 0.0) -> np.ndarray:
+    """(frames, nq) positions a video of ``result`` shows from ``start_s`` on, at the motion's fps or at ``fps``:
+    each frame the physics step nearest to its time."""
+    fps = result.fps if fps is None else float(fps)
+    if result.qpos.shape[1] != model.nq:
+        raise PepperSimError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {model.nq}")
+    times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
+    return result.qpos[np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)]
+
+
+def render_pose(renderer: mujoco.Renderer, data: mujoco.MjData, camera: int, qpos: np.ndarray,
+                shadows: bool = True) -> np.ndarray:
+    """One (height, width, 3) uint8 frame of the model in pose ``qpos`` seen by camera id ``camera``."""
+    model = data.model
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+    renderer.update_scene(data, camera=camera)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
+    return renderer.render()
+
+
 def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
                        height: int = 480, fps: float | None = None, start_s: float = 0.0,
                        shadows: bool = True, antialias: bool = True) -> Iterator[np.ndarray]:
@@ -96,22 +121,12 @@ def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str =
     shadows and reflections, which cost a software renderer more than the rest of the picture; ``antialias=False``
     the multisampling (`make_renderer`).
     """
-    fps = result.fps if fps is None else float(fps)
-    if result.qpos.shape[1] != sim.model.nq:
-        raise PepperSimError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {sim.model.nq}")
+    qpos = replay_frame_qpos(sim.model, result, fps, start_s)
     cid = camera_id(sim.model, camera)
-    times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
-    steps = np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)
     renderer = renderer_for(sim, width, height, antialias)
     data = mujoco.MjData(sim.model)
-    for step in steps:
-        data.qpos[:] = result.qpos[step]
-        mujoco.mj_kinematics(sim.model, data)
-        mujoco.mj_camlight(sim.model, data)
-        renderer.update_scene(data, camera=cid)
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
-        yield renderer.render()
+    for pose in qpos:
+        yield render_pose(renderer, data, cid, pose, shadows)
 
 
 def render_replay(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
@@ -212,24 +227,6 @@ class VideoWriter:
     def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
         if exc_type is not None:
             self.abort()
-
-
-def write_replays_video(path: str | os.PathLike[str], sim: PepperSimulator, results: list[ReplayResult],
-                        captions: list[str], camera: str = "front", width: int = 640, height: int = 480,
-                        fps: float | None = None, done: Callable[[int], None] | None = None,
-                        shadows: bool = True) -> Path:
-    """One video of many replays, each from its first frame (lead-in left out) and captioned, streamed to the
-    encoder frame by frame (memory does not grow with the number of replays); ``done(i)`` after replay i."""
-    if len(captions) != len(results) or not results:
-        raise PepperSimError(f"{path}: field 'captions': need one per replay ({len(results)}), got {len(captions)}")
-    with VideoWriter(path, results[0].fps if fps is None else fps) as writer:
-        for i, (result, caption) in enumerate(zip(results, captions, strict=True)):
-            for frame in iter_replay_frames(sim, result, camera, width, height, writer.fps, start_s=result.lead_in_s,
-                                            shadows=shadows):
-                writer.append(draw_caption(frame, caption))
-            if done is not None:
-                done(i)
-        return writer.close()
 
 
 def write_video(path: str | os.PathLike[str], frames: list[np.ndarray], fps: float) -> Path:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -31,6 +33,10 @@ def test_teach_logs_a_header_and_progress_when_not_on_a_terminal(icdl_dir: Path,
     assert sum(" fly      demo " in line for line in log) == 2  # one line per demonstration
     assert any("progress: 2/2 demonstrations" in line and "left" in line for line in log)
     assert "| class |" in proc.stdout  # the result table stays on stdout
+    # other libraries' information (OpenGL's "No OpenGL_accelerate module loaded", ...) stays out by default
+    assert "OpenGL" not in proc.stderr
+    info = [line for line in log if re.match(r"\d\d:\d\d:\d\d (DEBUG|INFO) ", line)]
+    assert info and all(re.search(r" INFO (experiments|pepper_sim|vae|evaluation)\.", line) for line in info), info
 
 
 def test_quiet_log_keeps_only_warnings_and_verbose_adds_debug(icdl_dir: Path, tmp_path: Path) -> None:
@@ -44,3 +50,6 @@ def test_quiet_log_keeps_only_warnings_and_verbose_adds_debug(icdl_dir: Path, tm
                           text=True, timeout=300)
     assert loud.returncode == 0 and " INFO experiments.run.session: teach " in loud.stderr
     assert "DEBUG experiments.run.state: checkpoint " in loud.stderr
+    settings = next(line for line in loud.stderr.splitlines() if "resolved settings: " in line)
+    resolved = json.loads(settings.split("resolved settings: ", 1)[1])
+    assert resolved["run"]["max_demos"] == 1 and resolved["learner"]["train"]["lr"] > 0  # every learner field

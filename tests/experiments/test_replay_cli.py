@@ -6,6 +6,7 @@ import json
 
 import imageio.v3 as iio
 import numpy as np
+import pytest
 
 from experiments.cli import main
 from pepper_sim.files.importers import load_icdl2022
@@ -103,3 +104,19 @@ def test_bad_input_exits_2_naming_the_file(tmp_path, capsys) -> None:
     good = write_motions(tmp_path / "g.npz", Motions.from_sequences([np.zeros((3, 4), np.float32)], ["x"]))
     assert main(["replay", str(good), "--video", str(tmp_path / "v.avi")]) == 2
     assert "suffix" in capsys.readouterr().err
+
+
+def test_index_takes_a_list_in_its_order(tmp_path, capsys) -> None:
+    seqs = [np.tile(np.float32([10.0 * k, -20.0, -20.0, 20.0]), (4, 1)) for k in range(1, 5)]
+    path = write_motions(tmp_path / "m.npz", Motions.from_sequences(seqs, ["wave", "fly", "dance", "clap"]))
+    report = tmp_path / "r.json"
+    assert main(["replay", str(path), "--index", "2,0,3", "--report", str(report)]) == 0
+    assert [a["label"] for a in json.loads(report.read_text())["actions"]] == ["dance", "wave", "clap"]
+    capsys.readouterr()
+    for bad, says in (("1,4", "4 is not in 0..3"), ("1,1", "1 is given twice")):
+        assert main(["replay", str(path), "--index", bad]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"--index: {says}" in err[0]
+    with pytest.raises(SystemExit) as info:
+        main(["replay", str(path), "--index", "1,x"])
+    assert info.value.code == 2 and "integers separated by commas" in capsys.readouterr().err

@@ -88,13 +88,23 @@ def test_export_takes_a_train_run_folder(trained: Path, tmp_path: Path) -> None:
     assert main(["export", str(tmp_path), "--label", "wave", "--out", str(tmp_path / "x.json")]) == 2
 
 
-def test_same_seed_reproduces_the_report(trained: Path, small_data: Path, config: Path, tmp_path: Path) -> None:
+def test_same_seed_reproduces_the_report(trained: Path, small_data: Path, tmp_path: Path,
+                                        caplog: pytest.LogCaptureFixture) -> None:
+    """The same settings, half of them given as SECTION.FIELD=VALUE overrides, give the same report; the run logs
+    a line per demonstration and the progress, as teach does."""
+    partial = tmp_path / "partial.yaml"
+    partial.write_text("model: {d_model: 16, ff_size: 32}\nreplay: {replay_ratio: 1.0}\n")
     again = tmp_path / "again"
-    assert main(["train", str(small_data), "--strategy", "replay-continuous", "--classes", "wave,fly",
-                 "--config", str(config), "--seed", "3", "--samples", "12", "--no-plots", "--out", str(again)]) == 0
+    assert main(["train", str(small_data), "model.heads=2", "--strategy", "replay-continuous", "--classes",
+                 "wave,fly", "--config", str(partial), "--seed", "3", "--samples", "12", "--no-plots", "--out",
+                 str(again), "model.latent_dim=4", "train.lr=2e-3", "train.repetitions=2"]) == 0
     a = json.loads((trained / "report.json").read_text())
     b = json.loads((again / "report.json").read_text())
-    assert a["curve"] == b["curve"]
+    assert a["curve"] == b["curve"] and a["learner"] == b["learner"]
+    assert b["config"]["learner"]["train"] == {"lr": 0.002, "repetitions": 2}
+    demos = [m for m in caplog.messages if " demo " in m and "robustness d/m/e" in m]
+    assert len(demos) == 6 and "(target" not in demos[0]  # train has no target
+    assert any(m.startswith("progress: 6/6 demonstrations") and m.endswith("about 0 s left") for m in caplog.messages)
 
 
 def test_sample_writes_a_motion_file_in_degrees(trained: Path, tmp_path: Path) -> None:

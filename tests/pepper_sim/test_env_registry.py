@@ -77,3 +77,25 @@ def test_a_motion_file_sequence_is_imitated(tmp_path: Path) -> None:
     env.close()
     with pytest.raises(ValueError, match="field 'index'"):
         gym.make(GYM_ID, motion=str(path), index=2)
+
+
+def test_the_spec_bounds_every_episode_and_info_reports_the_tracking_error() -> None:
+    from pepper_sim.files.motion_file import MAX_FRAMES
+    from pepper_sim.robot.joints import ARM_JOINTS
+
+    env = gym.make(GYM_ID, label="fly")
+    assert env.spec.max_episode_steps == MAX_FRAMES  # the longest reference a motion file holds
+    assert env.unwrapped.metadata["joint_names"] == ARM_JOINTS and len(ARM_JOINTS) == env.action_space.shape[0]
+    obs, info = env.reset(seed=1)
+    reference = env.unwrapped.task.reference
+    assert info["joint_names"] == ARM_JOINTS
+    np.testing.assert_allclose(info["tracking_error"], obs["position"] - reference[0])
+    steps, truncated = 0, False
+    while not truncated:
+        obs, reward, terminated, truncated, info = env.step(reference[steps])
+        steps += 1
+        assert not terminated
+        np.testing.assert_allclose(info["tracking_error"], obs["position"] - reference[steps - 1])
+        assert info["tracking_rms"] == pytest.approx(-reward)
+    assert steps == len(reference) < MAX_FRAMES  # the reference's end, not the time limit, ended it
+    env.close()
