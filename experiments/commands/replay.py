@@ -25,8 +25,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--video-fps", type=float, default=None, help="video frame rate (default: the motion's fps)")
     p.add_argument("--shadows", action="store_true", help="render shadows when the video holds several sequences too "
                    "(about twice the rendering time; a single sequence always has them)")
-    p.add_argument("--render-workers", type=int, default=0, metavar="N",
-                   help="processes that render the video (default 0: one per core for a long video; 1: this one)")
     p.add_argument("--report", default=None, metavar="OUT.json", help="write the per-action safety report")
     p.add_argument("--label", default=None, help="only the sequences with this label")
     p.add_argument("--split", default=None, choices=("train", "test"), help="only the sequences of this split")
@@ -83,8 +81,7 @@ def _run(args: argparse.Namespace) -> int:
     from pepper_sim.files.motion_file import read_motions, write_motions
     from pepper_sim.retarget.frontal import arm_up_from_majority, picture_error_deg
     from pepper_sim.sim.execute import measured_motions, retarget_motions
-    from pepper_sim.sim.render import check_video_path
-    from pepper_sim.sim.replay_video import write_replays_video
+    from pepper_sim.sim.render import check_video_path, write_replays_video
     from pepper_sim.sim.safety import summarize_reports
     from pepper_sim.sim.simulator import PepperSimulator
 
@@ -124,7 +121,7 @@ def _run(args: argparse.Namespace) -> int:
         with progress_bar(len(results), "sequences rendered") as done:
             write_replays_video(args.video, sim, results, captions, camera=args.camera, width=args.width,
                                 height=args.height, fps=args.video_fps, done=done,
-                                shadows=args.shadows or len(results) == 1, workers=args.render_workers)
+                                shadows=args.shadows or len(results) == 1)
         print(f"video: {args.video} ({len(results)} sequences, lead-ins left out)")
     if args.measured:
         write_motions(args.measured, measured_motions(motions, results, args.measured))

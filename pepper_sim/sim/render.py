@@ -1,7 +1,7 @@
 """Offscreen rendering of replays and atomic video files (mp4 through imageio-ffmpeg, or gif).
 
-Headless: ``pepper_sim`` sets ``MUJOCO_GL=egl`` when unset. Any resolution works: the model's
-offscreen buffer (``visual/global offwidth/offheight``) is raised before a larger renderer is made.
+Headless: ``pepper_sim`` sets ``MUJOCO_GL=egl`` when unset. Any resolution works: each renderer's offscreen
+buffer is its image's size (the scene's ``visual/global offwidth/offheight`` are left as they are).
 Cameras: ``front`` (the scene's camera looking at the robot from +x) or ``head`` (Pepper's
 ``CameraTop``); any other camera name of the model is accepted as is.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Generator, Iterator
+from collections.abc import Callable, Generator, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -49,8 +49,7 @@ def shadow_size(model: mujoco.MjModel, width: int, height: int) -> int:
     return int(min(model.vis.quality.shadowsize, max(need, 256)))
 
 
-def check_size(width: int, height: int) -> tuple[int, int]:
-    """(width, height) as ints, else PepperSimError naming the field."""
+def _check_size(width: int, height: int) -> tuple[int, int]:
     for name, value in (("width", width), ("height", height)):
         if not isinstance(value, int | np.integer) or not 1 <= value <= MAX_SIZE:
             raise PepperSimError(f"field '{name}': must be an integer in 1..{MAX_SIZE}, got {value!r}")
@@ -58,23 +57,28 @@ def check_size(width: int, height: int) -> tuple[int, int]:
 
 
 def make_renderer(model: mujoco.MjModel, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
-    """A ``mujoco.Renderer`` of any size, raising the model's offscreen buffer where needed; ``antialias=False``
-    leaves out the multisampling, which halves a software renderer's time per frame."""
-    width, height = check_size(width, height)
-    model.vis.global_.offwidth = max(model.vis.global_.offwidth, int(width))
-    model.vis.global_.offheight = max(model.vis.global_.offheight, int(height))
-    scene_shadow, scene_samples = model.vis.quality.shadowsize, model.vis.quality.offsamples
+    """A ``mujoco.Renderer`` of any size; ``antialias=False`` leaves out the multisampling, which halves a software
+    renderer's time per frame.
+
+    Its offscreen buffer is the image's size, not the scene's ``offwidth`` x ``offheight`` (1920x1080): the same
+    pixels, and a software renderer spends less per frame on a smaller buffer (`benchmarks/bench_replay_video.py`).
+    """
+    width, height = _check_size(width, height)
+    scene = (model.vis.global_.offwidth, model.vis.global_.offheight, model.vis.quality.shadowsize,
+             model.vis.quality.offsamples)
+    model.vis.global_.offwidth, model.vis.global_.offheight = width, height
     model.vis.quality.shadowsize = shadow_size(model, width, height)
-    model.vis.quality.offsamples = scene_samples if antialias else 0
+    model.vis.quality.offsamples = scene[3] if antialias else 0
     try:
         return mujoco.Renderer(model, height=height, width=width)
     finally:
-        model.vis.quality.shadowsize, model.vis.quality.offsamples = scene_shadow, scene_samples
+        (model.vis.global_.offwidth, model.vis.global_.offheight, model.vis.quality.shadowsize,
+         model.vis.quality.offsamples) = scene
 
 
 def renderer_for(sim: PepperSimulator, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
     """The simulator's cached renderer of this size and quality (made on first use)."""
-    key = (*check_size(width, height), antialias)
+    key = (*_check_size(width, height), antialias)
     if key not in sim.renderers:
         sim.renderers[key] = make_renderer(sim.model, width, height, antialias)
     return sim.renderers[key]
@@ -85,17 +89,6 @@ def frame_times(duration: float, fps: float) -> np.ndarray:
     if not (np.isfinite(fps) and fps > 0):
         raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
     return np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
-
-
-def replay_frame_qpos(model: mujoco.MjModel, result: ReplayResult, fps: float | None = None,
-                      start_s: float = 0.0) -> np.ndarray:
-    """(frames, nq) positions a video of ``result`` shows from ``start_s`` on, at the motion's fps or at ``fps``:
-    each frame the physics step nearest to its time."""
-    fps = result.fps if fps is None else float(fps)
-    if result.qpos.shape[1] != model.nq:
-        raise PepperSimError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {model.nq}")
-    times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
-    return result.qpos[np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)]
 
 
 def render_pose(renderer: mujoco.Renderer, data: mujoco.MjData, camera: int, qpos: np.ndarray,
@@ -121,12 +114,16 @@ def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str =
     shadows and reflections, which cost a software renderer more than the rest of the picture; ``antialias=False``
     the multisampling (`make_renderer`).
     """
-    qpos = replay_frame_qpos(sim.model, result, fps, start_s)
+    fps = result.fps if fps is None else float(fps)
+    if result.qpos.shape[1] != sim.model.nq:
+        raise PepperSimError(f"field 'result': qpos has {result.qpos.shape[1]} values, the model {sim.model.nq}")
     cid = camera_id(sim.model, camera)
+    times = start_s + frame_times(max(result.duration - start_s, 0.0), fps)
+    steps = np.minimum(np.rint(times / result.step_dt).astype(int), len(result.qpos) - 1)
     renderer = renderer_for(sim, width, height, antialias)
     data = mujoco.MjData(sim.model)
-    for pose in qpos:
-        yield render_pose(renderer, data, cid, pose, shadows)
+    for step in steps:
+        yield render_pose(renderer, data, cid, result.qpos[step], shadows)
 
 
 def render_replay(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
@@ -227,6 +224,24 @@ class VideoWriter:
     def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
         if exc_type is not None:
             self.abort()
+
+
+def write_replays_video(path: str | os.PathLike[str], sim: PepperSimulator, results: list[ReplayResult],
+                        captions: list[str], camera: str = "front", width: int = 640, height: int = 480,
+                        fps: float | None = None, done: Callable[[int], None] | None = None,
+                        shadows: bool = True) -> Path:
+    """One video of many replays, each from its first frame (lead-in left out) and captioned, streamed to the
+    encoder frame by frame (memory does not grow with the number of replays); ``done(i)`` after replay i."""
+    if len(captions) != len(results) or not results:
+        raise PepperSimError(f"{path}: field 'captions': need one per replay ({len(results)}), got {len(captions)}")
+    with VideoWriter(path, results[0].fps if fps is None else fps) as writer:
+        for i, (result, caption) in enumerate(zip(results, captions, strict=True)):
+            for frame in iter_replay_frames(sim, result, camera, width, height, writer.fps, start_s=result.lead_in_s,
+                                            shadows=shadows):
+                writer.append(draw_caption(frame, caption))
+            if done is not None:
+                done(i)
+        return writer.close()
 
 
 def write_video(path: str | os.PathLike[str], frames: list[np.ndarray], fps: float) -> Path:

@@ -49,10 +49,36 @@ def test_head_camera_sees_something_else(sim: PepperSimulator, raised) -> None:
 
 
 def test_sizes_beyond_the_default_offscreen_buffer(sim: PepperSimulator, raised) -> None:
-    wide = sim.model.vis.global_.offwidth + 128
+    scene = sim.model.vis.global_.offwidth, sim.model.vis.global_.offheight, sim.model.vis.quality.shadowsize
+    wide = scene[0] + 128
     frames = render_replay(sim, raised, width=wide, height=24, fps=0.5)
     assert frames[0].shape == (24, wide, 3)
-    assert sim.model.vis.global_.offwidth >= wide
+    assert (sim.model.vis.global_.offwidth, sim.model.vis.global_.offheight,
+            sim.model.vis.quality.shadowsize) == scene  # the scene's settings are left as they were
+
+
+def test_a_buffer_of_the_image_size_draws_the_pixels_of_the_scenes_larger_one(sim: PepperSimulator, raised) -> None:
+    """`make_renderer` sizes its offscreen buffer to the image (less work for a software renderer); a renderer on
+    the scene's 1920x1080 buffer, as before, draws the very same pixels."""
+    import mujoco
+
+    from pepper_sim.sim.render import camera_id, make_renderer, render_pose, shadow_size
+
+    width, height = 160, 120
+    scene_shadow = sim.model.vis.quality.shadowsize
+    sim.model.vis.quality.shadowsize = shadow_size(sim.model, width, height)
+    try:
+        large = mujoco.Renderer(sim.model, height=height, width=width)
+    finally:
+        sim.model.vis.quality.shadowsize = scene_shadow
+    small = make_renderer(sim.model, width, height)
+    assert sim.model.vis.global_.offwidth > width  # the large one's buffer is the scene's
+    data, camera = mujoco.MjData(sim.model), camera_id(sim.model, "front")
+    for qpos, shadows in ((raised.qpos[0], True), (raised.qpos[-1], True), (raised.qpos[-1], False)):
+        np.testing.assert_array_equal(render_pose(small, data, camera, qpos, shadows),
+                                      render_pose(large, data, camera, qpos, shadows))
+    small.close()
+    large.close()
 
 
 @pytest.mark.parametrize(("kwargs", "match"), [
