@@ -61,7 +61,7 @@ def make_renderer(model: mujoco.MjModel, width: int, height: int, antialias: boo
     renderer's time per frame.
 
     Its offscreen buffer is the image's size, not the scene's ``offwidth`` x ``offheight`` (1920x1080): the same
-    pixels, and a software renderer spends less per frame on a smaller buffer (`benchmarks/bench_replay_video.py`).
+    pixels with less memory to clear and resolve; the scene's settings are left as they were.
     """
     width, height = _check_size(width, height)
     scene = (model.vis.global_.offwidth, model.vis.global_.offheight, model.vis.quality.shadowsize,
