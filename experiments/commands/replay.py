@@ -29,8 +29,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--report", default=None, metavar="OUT.json", help="write the per-action safety report")
     p.add_argument("--label", default=None, help="only the sequences with this label")
     p.add_argument("--split", default=None, choices=("train", "test"), help="only the sequences of this split")
-    p.add_argument("--index", type=int, default=None, metavar="I",
-                   help="only sequence I (0-based, after --label and --split)")
+    p.add_argument("--index", type=_indices, default=None, metavar="I[,J...]",
+                   help="only these sequences, in this order (0-based, after --label and --split), e.g. 0,1,2")
     p.add_argument("--arm-up-from", default=None, metavar="TRAIN.npz",
                    help="motion file whose per-class arm_up majority is used where MOTIONS.npz has no flags")
     p.add_argument("--retarget", default=DEFAULT_METHOD, choices=METHODS,
@@ -40,6 +40,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="write the measured motion (planar angles and arm-up flags read back from MuJoCo at the "
                    "frame times) as a motion file with the same labels, lengths, fps and split")
     p.set_defaults(func=_run)
+
+
+def _indices(text: str) -> tuple[int, ...]:
+    """argparse type for "I[,J...]": sequence indices separated by commas."""
+    try:
+        return tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected integers separated by commas, got {text!r}") from None
 
 
 def _action_entry(index: int, label: str, result, picture_error) -> dict:
@@ -83,9 +91,12 @@ def _run(args: argparse.Namespace) -> int:
     if args.label is not None or args.split is not None:
         motions = motions.where(label=args.label, split=args.split)
     if args.index is not None:
-        if not 0 <= args.index < len(motions):
-            raise ExperimentError(f"--index: {args.index} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
-        motions = motions.select([args.index])
+        for i in args.index:
+            if not 0 <= i < len(motions):
+                raise ExperimentError(f"--index: {i} is not in 0..{len(motions) - 1} ({len(motions)} sequences)")
+            if args.index.count(i) > 1:
+                raise ExperimentError(f"--index: {i} is given twice")
+        motions = motions.select(list(args.index))
     majority = arm_up_from_majority(read_motions(args.arm_up_from)) if args.arm_up_from else None
     if motions.arm_up is None and majority is None:
         logging.getLogger(__name__).warning(

@@ -60,6 +60,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--specs", metavar="DIR", help="synthetic only: a folder of your own class specs (*.yaml), added "
                    "to the shipped ones (pepper_sim/specs/README.md)")
     p.add_argument("--config", metavar="LEARNER.yaml", help="learner settings (model/train/replay sections)")
+    p.add_argument("overrides", nargs="*", metavar="SECTION.FIELD=VALUE",
+                   help="learner settings over --config's, e.g. train.lr=0.001 model.latent_dim=16")
     p.add_argument("--judge-demos", type=_pair(int, ","), metavar="FIT,HELD",
                    help="synthetic only: judge demonstrations per class that fit the intervals and that are held "
                    f"out (default {d['reference_demos']},{d['heldout_demos']})")
@@ -94,10 +96,10 @@ def _run(args: argparse.Namespace) -> int:
     for path in ("data", "specs"):  # resolved: a resumed run finds them from any folder
         if getattr(args, path) is not None:
             given[path] = str(Path(getattr(args, path)).resolve())
-    if args.config is not None:
-        from experiments.config_io import read_learner_document
+    if args.config is not None or args.overrides:
+        from experiments.config_io import learner_document
 
-        given["learner"] = read_learner_document(args.config)
+        given["learner"] = learner_document(args.config, args.overrides)
     if args.judge_demos is not None:
         given["reference_demos"], given["heldout_demos"] = args.judge_demos
     if args.video_size is not None:
@@ -105,7 +107,7 @@ def _run(args: argparse.Namespace) -> int:
     from experiments.run.session import default_run_dir, resume_run, start_run  # after the inputs: a bad one is quick
 
     if args.resume:
-        extra = sorted(given) + [opt for opt in ("out", "no_video") if getattr(args, opt)]
+        extra = sorted(given) + [opt for opt in ("out", "no_video", "config", "overrides") if getattr(args, opt)]
         if extra:
             raise ExperimentError(f"--resume {args.resume}: the run keeps its own settings; drop option {extra[0]!r}")
         run_dir = args.resume

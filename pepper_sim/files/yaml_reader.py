@@ -109,23 +109,28 @@ def _flow_depth(text: str) -> tuple[int, int]:
 def read_yaml(path: str | os.PathLike[str], what: str = "YAML file", max_bytes: int = MAX_YAML_BYTES) -> Any:
     """The plain data of the YAML file ``path`` (None for an empty file); `YamlFileError` naming file and line."""
     path = Path(path)
-    text = read_bounded_text(path, max_bytes, what)
+    return parse_yaml(read_bounded_text(path, max_bytes, what), str(path))
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """The plain data of the YAML document ``text`` (bounded by the caller), under the same rules as `read_yaml`;
+    errors are `YamlFileError`s that start with ``source``."""
     depth, line = _flow_depth(text)
     if depth > MAX_DEPTH:
-        raise YamlFileError(f"{path}: line {line + 1}: nested more than {MAX_DEPTH} levels deep")
+        raise YamlFileError(f"{source}: line {line + 1}: nested more than {MAX_DEPTH} levels deep")
     loader = None
     try:
         loader = _PlainLoader(text)  # its reader refuses control characters here
         return loader.get_single_data()
     except _Refused as exc:
-        raise YamlFileError(f"{path}: {exc}") from None
+        raise YamlFileError(f"{source}: {exc}") from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}: " if mark is not None else ""
-        raise YamlFileError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
+        raise YamlFileError(f"{source}: {where}not valid YAML ({exc.problem or exc.context})") from None
     except (yaml.YAMLError, ValueError, RecursionError) as exc:  # e.g. an integer of more than 4300 digits
         detail = " ".join(str(exc).split())[:100]
-        raise YamlFileError(f"{path}: not valid YAML ({type(exc).__name__}: {detail})") from None
+        raise YamlFileError(f"{source}: not valid YAML ({type(exc).__name__}: {detail})") from None
     finally:
         if loader is not None:
             loader.dispose()

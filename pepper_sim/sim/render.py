@@ -1,7 +1,7 @@
 """Offscreen rendering of replays and atomic video files (mp4 through imageio-ffmpeg, or gif).
 
-Headless: ``pepper_sim`` sets ``MUJOCO_GL=egl`` when unset. Any resolution works: the model's
-offscreen buffer (``visual/global offwidth/offheight``) is raised before a larger renderer is made.
+Headless: ``pepper_sim`` sets ``MUJOCO_GL=egl`` when unset. Any resolution works: each renderer's offscreen
+buffer is its image's size (the scene's ``visual/global offwidth/offheight`` are left as they are).
 Cameras: ``front`` (the scene's camera looking at the robot from +x) or ``head`` (Pepper's
 ``CameraTop``); any other camera name of the model is accepted as is.
 """
@@ -57,18 +57,23 @@ def _check_size(width: int, height: int) -> tuple[int, int]:
 
 
 def make_renderer(model: mujoco.MjModel, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
-    """A ``mujoco.Renderer`` of any size, raising the model's offscreen buffer where needed; ``antialias=False``
-    leaves out the multisampling, which halves a software renderer's time per frame."""
+    """A ``mujoco.Renderer`` of any size; ``antialias=False`` leaves out the multisampling, which halves a software
+    renderer's time per frame.
+
+    Its offscreen buffer is the image's size, not the scene's ``offwidth`` x ``offheight`` (1920x1080): the same
+    pixels with less memory to clear and resolve; the scene's settings are left as they were.
+    """
     width, height = _check_size(width, height)
-    model.vis.global_.offwidth = max(model.vis.global_.offwidth, int(width))
-    model.vis.global_.offheight = max(model.vis.global_.offheight, int(height))
-    scene_shadow, scene_samples = model.vis.quality.shadowsize, model.vis.quality.offsamples
+    scene = (model.vis.global_.offwidth, model.vis.global_.offheight, model.vis.quality.shadowsize,
+             model.vis.quality.offsamples)
+    model.vis.global_.offwidth, model.vis.global_.offheight = width, height
     model.vis.quality.shadowsize = shadow_size(model, width, height)
-    model.vis.quality.offsamples = scene_samples if antialias else 0
+    model.vis.quality.offsamples = scene[3] if antialias else 0
     try:
         return mujoco.Renderer(model, height=height, width=width)
     finally:
-        model.vis.quality.shadowsize, model.vis.quality.offsamples = scene_shadow, scene_samples
+        (model.vis.global_.offwidth, model.vis.global_.offheight, model.vis.quality.shadowsize,
+         model.vis.quality.offsamples) = scene
 
 
 def renderer_for(sim: PepperSimulator, width: int, height: int, antialias: bool = True) -> mujoco.Renderer:
@@ -84,6 +89,19 @@ def frame_times(duration: float, fps: float) -> np.ndarray:
     if not (np.isfinite(fps) and fps > 0):
         raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
     return np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
+
+
+def render_pose(renderer: mujoco.Renderer, data: mujoco.MjData, camera: int, qpos: np.ndarray,
+                shadows: bool = True) -> np.ndarray:
+    """One (height, width, 3) uint8 frame of the model in pose ``qpos`` seen by camera id ``camera``."""
+    model = data.model
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+    renderer.update_scene(data, camera=camera)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
+    return renderer.render()
 
 
 def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
@@ -105,13 +123,7 @@ def iter_replay_frames(sim: PepperSimulator, result: ReplayResult, camera: str =
     renderer = renderer_for(sim, width, height, antialias)
     data = mujoco.MjData(sim.model)
     for step in steps:
-        data.qpos[:] = result.qpos[step]
-        mujoco.mj_kinematics(sim.model, data)
-        mujoco.mj_camlight(sim.model, data)
-        renderer.update_scene(data, camera=cid)
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
-        yield renderer.render()
+        yield render_pose(renderer, data, cid, result.qpos[step], shadows)
 
 
 def render_replay(sim: PepperSimulator, result: ReplayResult, camera: str = "front", width: int = 640,
