@@ -20,6 +20,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--format", required=True, choices=FORMATS, help="layout of SRC")
     p.add_argument("--label", help="class label (openpose: for every sequence; icdl2022: keep only this class)")
     p.add_argument("--fps", type=float, default=10.0, help="frame rate of OpenPose input (default 10, the paper's)")
+    p.add_argument("--representation", choices=("dataset", "frontal"), default="dataset",
+                   help="openpose: the dataset's columns (default) or the frontal ones (arms over the head, the "
+                   "forearm's side: pepper_sim/files/pose_angles.py)")
     p.add_argument("--out", required=True, metavar="MOTIONS.npz", help="motion file to write")
     p.set_defaults(func=run)
 
@@ -40,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
         if args.label is not None:
             motions = motions.where(label=args.label)
     else:
-        motions = load_openpose(args.src, args.label, fps=args.fps)
+        motions = load_openpose(args.src, args.label, fps=args.fps, representation=args.representation)
     write_motions(out, motions)
     counts = ", ".join(f"{c} {int((motions.labels == c).sum())}" for c in motions.classes)
     splits = "" if motions.split is None else " (" + ", ".join(

@@ -1,9 +1,9 @@
 """The synthetic demonstrator: generate a performance, render it from Pepper's camera, read the angles back.
 
 ``Demonstrator(seed=0).perform("wave", n=20)`` returns `Motions` whose angles, arm-up and hand-open
-flags were extracted from the rendered pixels (markers -> COCO keypoints -> the dataset README's
-formulas in `pepper_sim.files.pose_angles`), never copied from the generator. `record` also returns the
-ground truth and, when asked, the frames (for a video).
+flags were extracted from the rendered pixels (markers -> COCO keypoints -> the frontal representation of
+`pepper_sim.files.pose_angles`: full-circle shoulders, signed elbows), never copied from the generator.
+`record` also returns the ground truth and, when asked, the frames (for a video).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pepper_sim.demonstrator.skeleton import pose_to_qpos
 from pepper_sim.demonstrator.spec import ClassSpec, SpecError, load_specs
 from pepper_sim.demonstrator.stage import CAMERA, HEIGHT, WIDTH, Stage
 from pepper_sim.files.motion_file import Motions
-from pepper_sim.files.pose_angles import keypoints_to_columns
+from pepper_sim.files.pose_angles import keypoints_to_columns, wrap_deg
 
 FPS = 10.0  # the paper's camera rate
 
@@ -30,14 +30,14 @@ class Take:
     """One recorded demonstration: what was performed, what was seen, what was read."""
 
     truth: Performance  # generator ground truth
-    columns: np.ndarray  # (T, 8) dataset columns extracted from the pixels
+    columns: np.ndarray  # (T, 8) frontal columns extracted from the pixels
     keypoints: np.ndarray  # (T, 18, 3) detected COCO-18 keypoints (x, y, confidence)
     frames: np.ndarray | None  # (T, H, W, 3) uint8 RGB, when kept
 
     @property
     def errors_deg(self) -> np.ndarray:
-        """(T, 4) absolute extraction error of the planar angles against the ground truth."""
-        return np.abs(self.columns[:, :4] - self.truth.planar_deg)
+        """(T, 4) absolute extraction error of the frontal angles against the ground truth."""
+        return np.abs(wrap_deg(self.columns[:, :4] - self.truth.planar_deg))
 
 
 def takes_to_motions(label: str, takes: list[Take], split: list[str] | None = None) -> Motions:
@@ -50,6 +50,7 @@ def takes_to_motions(label: str, takes: list[Take], split: list[str] | None = No
         hand_open=[t.columns[:, 6:8] >= 50 for t in takes],
         split=split,
         source=f"<demonstrator:{label}>",
+        representation="frontal",
     )
 
 
@@ -95,7 +96,7 @@ class Demonstrator:
         frames = self.stage.render(pose_to_qpos(truth.hinge_deg[source], truth.hand_open[source]))
         body, hands = detect(frames)
         body, hands = body[where], hands[where]
-        columns = keypoints_to_columns(body, "coco18", hands=hands)
+        columns = keypoints_to_columns(body, "coco18", hands=hands, representation="frontal")
         return Take(truth, columns, body, frames[where] if keep_frames else None)
 
     def record(self, label: str, n: int = 1, keep_frames: bool = False) -> list[Take]:

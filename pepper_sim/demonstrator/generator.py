@@ -19,7 +19,8 @@ from pepper_sim.files.motion_file import PLANAR_COLUMNS
 from pepper_sim.files.pose_angles import keypoints_to_columns
 
 BLOCK = 20  # demonstrations per stratification block (the paper's 20 training demos per class)
-SHOULDER_RANGE = (-90.0, 90.0)  # planar shoulder rolls the 2D formula can express, degrees
+SHOULDER_RANGE = (-90.0, 90.0)  # shoulders of a class whose keyframes stay within it (today's specs), degrees
+FULL_SHOULDER_RANGE = (-180.0, 180.0)  # a class with a shoulder keyframe beyond +-90: the full circle (180 = up)
 ELBOW_MAX = 179.0  # largest elbow fold, degrees
 MAX_REPEAT_SHARE = 0.5  # repeated frames come in pairs, so at most every other frame repeats
 
@@ -31,12 +32,12 @@ class Performance:
     label: str
     hinge_deg: np.ndarray  # (T, 4) figure joints: R shoulder, R elbow, L shoulder, L elbow (person's sides)
     hand_open: np.ndarray  # (T, 2) bool, (left, right) in the robot's naming (= person's right, left)
-    columns: np.ndarray  # (T, 8) the dataset's columns computed from the exact frontal-plane keypoints
+    columns: np.ndarray  # (T, 8) frontal columns computed from the exact frontal-plane keypoints
     image_index: np.ndarray  # (T,) int: frame i shows the image of frame image_index[i] (camera repeats)
 
     @property
     def planar_deg(self) -> np.ndarray:
-        """(T, 4) ground-truth planar angles (dataset columns 0-3)."""
+        """(T, 4) ground-truth frontal angles (columns 0-3)."""
         return self.columns[:, :4]
 
 
@@ -49,6 +50,13 @@ def smooth_keyframes(keys: tuple[tuple[float, float], ...], t: np.ndarray) -> np
     i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(keys) - 2)
     s = np.clip((t - times[i]) / (times[i + 1] - times[i]), 0.0, 1.0)
     return values[i] + (values[i + 1] - values[i]) * s * s * (3.0 - 2.0 * s)
+
+
+def shoulder_range(spec: ClassSpec) -> tuple[float, float]:
+    """Where the class's shoulders are clipped: +-90 (as the dataset's formula saw them) unless a shoulder keyframe
+    goes beyond it, then the full circle of the frontal representation."""
+    keys = [v for joint in (PLANAR_COLUMNS[0], PLANAR_COLUMNS[2]) for _, v in spec.joints[joint].keyframes]
+    return FULL_SHOULDER_RANGE if max(abs(v) for v in keys) > SHOULDER_RANGE[1] else SHOULDER_RANGE
 
 
 def parameter_names(spec: ClassSpec) -> list[str]:
@@ -109,7 +117,7 @@ def generate(spec: ClassSpec, seed: int, index: int) -> Performance:
             phase = _lerp(js.sine.phase, u[f"{joint}.sine.phase"])
             curve += amp * np.sin(2.0 * np.pi * (js.sine.periods * tau + phase))
         planar[:, j] = curve + spec.noise_deg * rng.standard_normal(n)
-    planar[:, [0, 2]] = np.clip(planar[:, [0, 2]], *SHOULDER_RANGE)
+    planar[:, [0, 2]] = np.clip(planar[:, [0, 2]], *shoulder_range(spec))
     planar[:, 1] = np.clip(planar[:, 1], -ELBOW_MAX, 0.0)
     planar[:, 3] = np.clip(planar[:, 3], 0.0, ELBOW_MAX)
     raised = {side: 1.0 if mode == "raised" else -1.0 for side, mode in spec.forearm.items()}
@@ -122,6 +130,6 @@ def generate(spec: ClassSpec, seed: int, index: int) -> Performance:
             image_index[i] = i - 1
     hand = np.repeat(_hand_chain(spec, n, rng)[:, None], 2, axis=1)
     hinge, hand = hinge[image_index], hand[image_index]
-    columns = keypoints_to_columns(planar_keypoints(hinge))
+    columns = keypoints_to_columns(planar_keypoints(hinge), representation="frontal")
     columns[:, 6:8] = np.where(hand, 100.0, 0.0)
     return Performance(spec.label, hinge, hand, columns, image_index)

@@ -66,8 +66,8 @@ def validate_columns(array: np.ndarray, source: str) -> np.ndarray:
 
 def motions_from_columns(columns: list[np.ndarray], labels: list[str], *, fps: float = 10.0,
                          split: list[str] | None = None, source: str = "<memory>",
-                         with_hands: bool = True) -> Motions:
-    """Turn validated (T_i, 8) arrays into Motions (angles, arm_up, hand_open)."""
+                         with_hands: bool = True, representation: str = "dataset") -> Motions:
+    """Turn validated (T_i, 8) arrays of ``representation`` into Motions (angles, arm_up, hand_open)."""
     return Motions.from_sequences(
         [c[:, :4].astype(np.float32) for c in columns],
         labels,
@@ -76,6 +76,7 @@ def motions_from_columns(columns: list[np.ndarray], labels: list[str], *, fps: f
         hand_open=[c[:, 6:8] >= 50 for c in columns] if with_hands else None,
         split=split,
         source=source,
+        representation=representation,
     )
 
 
@@ -153,7 +154,7 @@ def _frame_order(path: Path) -> list[str | int]:
     return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path.name)]
 
 
-def _openpose_sequence(folder: Path) -> tuple[np.ndarray, bool]:
+def _openpose_sequence(folder: Path, representation: str) -> tuple[np.ndarray, bool]:
     """One folder of per-frame JSONs -> ((T, 8) validated columns, whether every frame had hand keypoints)."""
     files = sorted(folder.glob("*.json"), key=_frame_order)
     if not files:
@@ -167,18 +168,21 @@ def _openpose_sequence(folder: Path) -> tuple[np.ndarray, bool]:
     layout = {k: name for name, k in LAYOUTS.items()}[sizes.pop()]
     hands = None if any(h is None for _, h in frames) else np.stack([h for _, h in frames])
     try:
-        columns = keypoints_to_columns(np.stack([kp for kp, _ in frames]), layout, hands=hands)
+        columns = keypoints_to_columns(np.stack([kp for kp, _ in frames]), layout, hands=hands,
+                                       representation=representation)
     except KeypointError as exc:
         raise PepperSimError(f"{folder}: {exc}") from None
     return validate_columns(columns, str(folder)), hands is not None
 
 
-def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, fps: float = 10.0) -> Motions:
+def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, fps: float = 10.0,
+                  representation: str = "dataset") -> Motions:
     """Read an OpenPose ``--write_json`` folder (one JSON per frame) as one sequence, or a folder of such folders.
 
     Without ``label`` each sequence folder's name must be ``<label>_<index>``. Missing keypoints
     are interpolated (see `pepper_sim.files.pose_angles`). Hand columns are filled only when every frame
-    carries hand keypoints; otherwise ``hand_open`` is absent.
+    carries hand keypoints; otherwise ``hand_open`` is absent. ``representation``: the dataset's columns or the
+    frontal ones (arms over the head, the forearm's side; `pepper_sim.files.pose_angles`).
     """
     folder = Path(folder)
     if not folder.is_dir():
@@ -191,6 +195,6 @@ def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, f
     if not seq_dirs:
         raise PepperSimError(f"{folder}: field 'frames': no OpenPose *.json files or sequence folders")
     labels = [label if label is not None else parse_folder_name(d)[0] for d in seq_dirs]
-    sequences = [_openpose_sequence(d) for d in seq_dirs]
+    sequences = [_openpose_sequence(d, representation) for d in seq_dirs]
     return motions_from_columns([c for c, _ in sequences], labels, fps=fps, source=str(folder),
-                                with_hands=all(h for _, h in sequences))
+                                with_hands=all(h for _, h in sequences), representation=representation)

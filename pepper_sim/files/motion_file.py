@@ -9,7 +9,9 @@ Fields (N sequences, T = longest length):
 - ``fps`` float: frame rate (the paper's camera: 10 fps);
 - optional ``arm_up`` bool (N, T, 2): (left, right) wrist above elbow;
 - optional ``hand_open`` bool (N, T, 2): (left, right) hand open;
-- optional ``split`` str (N,): ``train`` or ``test``.
+- optional ``split`` str (N,): ``train`` or ``test``;
+- optional ``representation`` str: ``dataset`` (absent: the ICDL 2022 columns) or ``frontal`` (full-circle
+  shoulders and signed elbows, `pepper_sim.files.pose_angles`).
 
 Reading and writing validate every field; errors name the file, the field and the value.
 Files are written atomically (temporary file, then rename). Reading never unpickles and is bounded: every
@@ -29,6 +31,7 @@ import numpy as np
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.atomic_io import atomic_write
 from pepper_sim.files.labels import LABEL_RULE, is_label
+from pepper_sim.files.pose_angles import REPRESENTATIONS
 
 PLANAR_COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll")
 SPLITS = ("train", "test")
@@ -36,7 +39,7 @@ MAX_FRAMES = 1000
 MAX_SEQUENCES = 100_000
 FPS_RANGE = (1.0, 100.0)  # frames per second: at most one frame per 10 ms physics step
 _REQUIRED = ("angles_deg", "lengths", "labels", "fps")
-_OPTIONAL = ("arm_up", "hand_open", "split")
+_OPTIONAL = ("arm_up", "hand_open", "split")  # and ``representation``, written when not "dataset"
 
 
 class MotionFileError(PepperSimError):
@@ -56,6 +59,7 @@ class Motions:
     hand_open: np.ndarray | None = None
     split: np.ndarray | None = None
     source: str = field(default="<memory>", compare=False)
+    representation: str = "dataset"  # what angles_deg holds: one of REPRESENTATIONS
 
     def __post_init__(self) -> None:
         validate(self)
@@ -116,6 +120,7 @@ class Motions:
         hand_open: list[np.ndarray] | None = None,
         split: list[str] | None = None,
         source: str = "<memory>",
+        representation: str = "dataset",
     ) -> Motions:
         """Pad variable-length (T_i, 4) sequences (and optional (T_i, 2) flags) into Motions."""
         if not sequences:
@@ -138,6 +143,7 @@ class Motions:
             hand_open=None if hand_open is None else pad(hand_open, 2, bool),
             split=None if split is None else np.asarray(split, dtype=str),
             source=source,
+            representation=representation,
         )
 
     @staticmethod
@@ -148,6 +154,9 @@ class Motions:
         fps = {p.fps for p in parts}
         if len(fps) != 1:
             raise MotionFileError(f"{parts[0].source}: field 'fps' differs between parts: {sorted(fps)}")
+        kinds = {p.representation for p in parts}
+        if len(kinds) != 1:
+            raise MotionFileError(f"{parts[0].source}: field 'representation' differs between parts: {sorted(kinds)}")
 
         def seqs(name: str) -> list[np.ndarray] | None:
             if any(getattr(p, name) is None for p in parts):
@@ -163,6 +172,7 @@ class Motions:
             hand_open=seqs("hand_open"),
             split=splits,
             source=parts[0].source,
+            representation=kinds.pop(),
         )
 
 
@@ -216,6 +226,8 @@ def validate(m: Motions) -> None:
         if not isinstance(flags, np.ndarray) or flags.dtype != bool or flags.shape != (n, t, 2):
             raise _fail(src, name, f"must be bool of shape ({n}, {t}, 2), got "
                         f"{getattr(flags, 'dtype', type(flags).__name__)} {getattr(flags, 'shape', '')}")
+    if m.representation not in REPRESENTATIONS:
+        raise _fail(src, "representation", f"{m.representation!r} is not one of {list(REPRESENTATIONS)}")
     if m.split is not None:
         s = m.split
         if not isinstance(s, np.ndarray) or s.dtype.kind != "U" or s.shape != (n,):
@@ -227,7 +239,7 @@ def validate(m: Motions) -> None:
 
 # field -> (dtype kinds allowed, ndim): checked in each member's .npy header before any data is decompressed
 _SCHEMA = {"angles_deg": ("f", 3), "lengths": ("iu", 1), "labels": ("U", 1), "fps": ("fiu", 0),
-           "arm_up": ("b", 3), "hand_open": ("b", 3), "split": ("U", 1)}
+           "arm_up": ("b", 3), "hand_open": ("b", 3), "split": ("U", 1), "representation": ("U", 0)}
 MAX_ARRAY_BYTES = 256 * 1024 * 1024  # all members together, uncompressed
 _MAX_STR_CHARS = 64  # labels and splits are short names
 
@@ -302,6 +314,7 @@ def read_motions(path: str | os.PathLike[str]) -> Motions:
         hand_open=data.get("hand_open"),
         split=data.get("split"),
         source=src,
+        representation=str(data["representation"]) if "representation" in data else "dataset",
     )
 
 
@@ -319,5 +332,7 @@ def write_motions(path: str | os.PathLike[str], motions: Motions) -> Path:
         value = getattr(motions, name)
         if value is not None:
             arrays[name] = value
+    if motions.representation != "dataset":
+        arrays["representation"] = np.asarray(motions.representation)
     atomic_write(path, lambda f: np.savez_compressed(f, **arrays))
     return path

@@ -10,6 +10,33 @@ interpolated over time from the frames where it was detected (held constant befo
 after the last detection). A keypoint that is never detected in the sequence raises
 ``KeypointError``. The dataset itself set the raw angle to 0 instead, which turns one
 dropped detection into a 90-180 degree spike; interpolation keeps the features honest.
+
+**Two representations of the same keypoints.** ``keypoints_to_columns`` gives the dataset's columns (the
+ICDL 2022 data, the paper's learner and ``reproduce`` use them unchanged); ``keypoints_to_frontal`` gives the
+*frontal* representation, which expresses every frontal-plane arm pose (`REPRESENTATIONS`):
+
+- the dataset's shoulder is ``angle(neck, shoulder, elbow) - 90``. With the upper arm's image direction at the
+  signed angle ``theta`` from straight down (positive outward), the neck lies inward along the horizontal, so
+  ``angle = acos(-sin theta) = 90 + asin(sin theta)`` and the column is ``asin(sin theta)``: ``theta`` folded
+  into [-90, 90]. An arm hanging (0) and one raised overhead (180) both read 0; 135 and 45 agree too.
+  The frontal shoulder is ``theta`` itself, ``atan2(outward x, down y)`` of elbow - shoulder, over the full
+  circle (-180, 180]: 0 hanging, 90 horizontal outward, 180 straight up, negative across the body (the
+  dataset's convention continued past horizontal; equal to the dataset's whenever the elbow is not above the
+  shoulder). The cut at +-180 is the arm straight up and slightly across the head.
+- the dataset's elbow is ``180 - angle(shoulder, elbow, wrist)``, the unsigned bend: it says how far the
+  forearm turns away from the upper arm's line but not to which side. With the forearm's direction ``phi``
+  measured like ``theta``, the frontal elbow is the signed bend ``wrap(phi - theta)`` in (-180, 180]:
+  positive when the forearm turns the way raising the arm turns (outward, then up, then over the head:
+  the demonstrator's ``forearm: raised``), negative the other way (``lowered``: in front of the body for a
+  hanging arm). Its magnitude is the dataset's bend; the sign is the forearm's direction relative to the
+  upper arm, frame by frame. Wrist above elbow (columns 4-5) then follows: ``cos(phi) <= 0``.
+- both columns keep the dataset's side signs: the robot-left columns (0, 1: the person's right arm) are
+  ``(theta, -bend)``, the robot-right ones (2, 3) ``(-theta, bend)``. So a forearm folded the ``raised``
+  way reads exactly as in the dataset, and a class whose elbows stay below the shoulders with ``raised``
+  forearms (wave, dance, fly) has the same numbers in both representations.
+
+Two angles per arm with the side signs fix the picture: elbow = shoulder + upper arm * d(theta), wrist =
+elbow + forearm * d(theta + bend) (``frontal_picture``).
 """
 
 from __future__ import annotations
@@ -28,6 +55,8 @@ COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll",
 HAND_TIPS = (4, 8, 12, 16, 20)  # OpenPose hand model: fingertips
 HAND_KNUCKLES = (5, 9, 13, 17)  # and the finger bases (MCP joints); 0 is the wrist
 HAND_OPEN_RATIO = 1.5  # open when fingertips are this much farther from the wrist than the knuckles
+REPRESENTATIONS = ("dataset", "frontal")  # the ICDL 2022 columns; full-circle shoulders and signed elbows
+SIDE_SIGNS = np.array([1.0, -1.0, -1.0, 1.0])  # frontal columns = SIDE_SIGNS * (theta_R, bend_R, theta_L, bend_L)
 
 
 class KeypointError(PepperSimError):
@@ -112,16 +141,69 @@ def arm_columns(xy: np.ndarray) -> np.ndarray:
     return out
 
 
+def wrap_deg(angle: np.ndarray) -> np.ndarray:
+    """Degrees wrapped into (-180, 180]."""
+    return 180.0 - np.mod(180.0 - np.asarray(angle, dtype=np.float64), 360.0)
+
+
+def frontal_columns(xy: np.ndarray) -> np.ndarray:
+    """(T, K >= 8, 2) image points, every one of ``USED_KEYPOINTS`` present -> (T, 8) frontal columns, hands 0.
+
+    Columns 0-3: full-circle shoulders and signed elbows (module docstring); 4-5: wrist above elbow, as in the
+    dataset.
+    """
+    out = np.zeros((xy.shape[0], 8), dtype=np.float64)
+    for k, (shoulder, elbow, wrist, outward) in enumerate(((R_SHOULDER, R_ELBOW, R_WRIST, -1.0),
+                                                           (L_SHOULDER, L_ELBOW, L_WRIST, 1.0))):
+        upper, fore = xy[:, elbow] - xy[:, shoulder], xy[:, wrist] - xy[:, elbow]
+        theta = wrap_deg(np.degrees(np.arctan2(outward * upper[:, 0], upper[:, 1])))
+        phi = np.degrees(np.arctan2(outward * fore[:, 0], fore[:, 1]))
+        out[:, 2 * k] = theta
+        out[:, 2 * k + 1] = wrap_deg(phi - theta)
+    out[:, :4] *= SIDE_SIGNS
+    out[:, 4:6] = np.where(xy[:, [R_WRIST, L_WRIST], 1] <= xy[:, [R_ELBOW, L_ELBOW], 1], 100.0, 0.0)
+    return out
+
+
+def frontal_picture(angles_deg: np.ndarray, upper: float = 1.0, forearm: float = 1.0) -> np.ndarray:
+    """(..., 4) frontal columns -> (..., 2, 2, 2) elbow and wrist of the robot-left, robot-right arm, relative to
+    its shoulder (x outward, y up; limb lengths ``upper`` and ``forearm``): the picture the columns describe."""
+    a = np.radians(np.asarray(angles_deg, dtype=np.float64) * SIDE_SIGNS)
+    theta, phi = a[..., [0, 2]], a[..., [0, 2]] + a[..., [1, 3]]
+    out = np.empty((*a.shape[:-1], 2, 2, 2))
+    out[..., 0, 0], out[..., 0, 1] = upper * np.sin(theta), -upper * np.cos(theta)
+    out[..., 1, 0] = out[..., 0, 0] + forearm * np.sin(phi)
+    out[..., 1, 1] = out[..., 0, 1] - forearm * np.cos(phi)
+    return out
+
+
+def frontal_to_dataset(angles_deg: np.ndarray) -> np.ndarray:
+    """(..., 4) frontal columns -> the dataset's 4 columns of the same picture (shoulders folded, elbows unsigned)."""
+    a = np.asarray(angles_deg, dtype=np.float64) * SIDE_SIGNS
+    out = np.empty_like(a)
+    out[..., [0, 2]] = np.degrees(np.arcsin(np.sin(np.radians(a[..., [0, 2]]))))
+    out[..., [1, 3]] = np.abs(a[..., [1, 3]])
+    return out * SIDE_SIGNS
+
+
+def wrist_above_elbow(angles_deg: np.ndarray) -> np.ndarray:
+    """(..., 4) frontal columns -> (..., 2) bool: the wrist level with or above the elbow (the dataset's flag)."""
+    a = np.radians(np.asarray(angles_deg, dtype=np.float64) * SIDE_SIGNS)
+    return np.cos(a[..., [0, 2]] + a[..., [1, 3]]) <= 1e-9
+
+
 def keypoints_to_columns(keypoints: np.ndarray, layout: str = "coco18",
-                         hands: np.ndarray | None = None) -> np.ndarray:
-    """(T, K, 3) keypoints (x, y, confidence) -> (T, 8) dataset columns (see the module docstring).
+                         hands: np.ndarray | None = None, representation: str = "dataset") -> np.ndarray:
+    """(T, K, 3) keypoints (x, y, confidence) -> (T, 8) columns of ``representation`` (module docstring).
 
     ``hands`` (T, 2, 21, 3) are the person's (right, left) hand keypoints; without them the hand
     columns 6-7 are 0 (closed / unknown).
     """
+    if representation not in REPRESENTATIONS:
+        raise KeypointError(f"field 'representation': {representation!r} is not one of {list(REPRESENTATIONS)}")
     kp = _check(keypoints, layout)
     xy, _ = fill_missing(kp[..., :2], kp[..., 2], names=KEYPOINT_NAMES, indices=USED_KEYPOINTS)
-    out = arm_columns(xy)
+    out = arm_columns(xy) if representation == "dataset" else frontal_columns(xy)
     if hands is not None:
         hands = np.asarray(hands)
         if hands.ndim != 4 or hands.shape[:2] != (kp.shape[0], 2):

@@ -46,6 +46,11 @@ projected onto the frontal plane, the neck taken as the midpoint of the shoulder
 neck keypoint lies between the shoulders), then the dataset README's formulas
 (``pepper_sim.files.pose_angles.arm_columns``, the core of ``keypoints_to_columns``).
 
+**The frontal representation** (``representation="frontal"``, `pepper_sim.files.pose_angles`): full-circle
+shoulders and signed elbows name the picture, so the 3D method takes them without flags (one 2D arm per frame,
+`pepper_sim.retarget.solve3d`) and the inverse reads them back with ``frontal_columns``; the planar method
+takes their dataset columns and wrist-above-elbow flags (``frontal_to_dataset``, ``wrist_above_elbow``).
+
 **What the planar method can show.** Because of the 15 mm elbow offset an arm never looks perfectly
 straight or perfectly vertical: ``planar_range_deg()`` gives the box of planar angles whose
 joints lie inside the limits (about 5.2..90 deg at the shoulder, 5.2..93.6 deg of bend). Inside
@@ -62,9 +67,22 @@ import numpy as np
 
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.motion_file import MotionFileError, Motions
-from pepper_sim.files.pose_angles import arm_columns
+from pepper_sim.files.pose_angles import (
+    REPRESENTATIONS,
+    arm_columns,
+    frontal_columns,
+    frontal_to_dataset,
+    wrist_above_elbow,
+)
 from pepper_sim.retarget.methods import METHODS
-from pepper_sim.retarget.solve3d import Solution, arm_geometry, arm_picture, left_frame, retarget_3d
+from pepper_sim.retarget.solve3d import (
+    Solution,
+    arm_geometry,
+    arm_picture,
+    arm_picture_frontal,
+    left_frame,
+    retarget_3d,
+)
 from pepper_sim.robot.joints import ARM_JOINTS, SITES, robot_path
 
 DELTA = float(np.arctan2(0.015, 0.1812))  # rad: projected offset of the elbow beside the upper-arm axis
@@ -109,27 +127,41 @@ def check_method(method: str) -> str:
     return method
 
 
-def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0) -> Solution:
+def check_representation(representation: str) -> str:
+    """``representation`` if it is one of ``REPRESENTATIONS``; PepperSimError naming the field otherwise."""
+    if representation not in REPRESENTATIONS:
+        raise PepperSimError(f"field 'representation': {representation!r} is not one of {list(REPRESENTATIONS)}")
+    return representation
+
+
+def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0,
+             representation: str = "dataset") -> Solution:
     """The 3D method with its diagnostics: (T, 4) planar degrees, flags (T, 2) or (2,) bool (None: free) ->
-    ``Solution`` (joints, picture error, frames out of reach or shortened to the velocity limits)."""
+    ``Solution`` (joints, picture error, frames out of reach or shortened to the velocity limits).
+    Frontal angles name the picture: their flags are not used."""
+    frontal = check_representation(representation) == "frontal"
     planar = _check_planar(planar_deg)
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
         raise PepperSimError(f"field 'fps': must be a positive number, got {fps!r}")
-    flags = None if arm_up is None else _check_arm_up(arm_up, planar.shape[0])
-    return retarget_3d(planar, flags, float(fps))
+    flags = None if arm_up is None or frontal else _check_arm_up(arm_up, planar.shape[0])
+    return retarget_3d(planar, flags, float(fps), frontal)
 
 
 def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, method: str = "3d",
-                     fps: float = 10.0) -> np.ndarray:
+                     fps: float = 10.0, representation: str = "dataset") -> np.ndarray:
     """(T, 4) planar degrees and (T, 2) or (2,) bool arm-up flags -> (T, 10) rad, by ``method``.
 
     ``"3d"``: inside the joint ranges less the safety margin, steps within the velocity limits at
     ``fps``; flags None leave each arm free to show its wrist above or below the elbow.
     ``"planar"``: flags None mean both arms down; the joints are not clamped: out-of-reach angles give
-    out-of-range joints, which the safety layer clamps and counts.
+    out-of-range joints, which the safety layer clamps and counts. ``representation``: what the angles are
+    (module docstring); frontal angles need no flags.
     """
     if check_method(method) == "3d":
-        return retarget(planar_deg, arm_up, fps).joints
+        return retarget(planar_deg, arm_up, fps, representation).joints
+    if check_representation(representation) == "frontal":
+        frontal = _check_planar(planar_deg)
+        planar_deg, arm_up = frontal_to_dataset(frontal), wrist_above_elbow(frontal)
     planar = np.radians(_check_planar(planar_deg))
     flags = _check_arm_up(arm_up, planar.shape[0])
     out = np.zeros((planar.shape[0], len(ARM_JOINTS)))
@@ -142,8 +174,9 @@ def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, m
     return out
 
 
-def picture_deg(joints_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(T, 10) arm joints -> (T, 4) planar degrees and (T, 2) wrist-above-elbow flags the camera sees.
+def picture_deg(joints_rad: np.ndarray, representation: str = "dataset") -> tuple[np.ndarray, np.ndarray]:
+    """(T, 10) arm joints -> (T, 4) planar degrees (of ``representation``) and (T, 2) wrist-above-elbow flags the
+    camera sees.
 
     Closed-form forward kinematics, the same numbers as ``joints_to_columns`` (MuJoCo) without a model pass.
     """
@@ -151,7 +184,8 @@ def picture_deg(joints_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if q.ndim != 2 or q.shape[1] != len(ARM_JOINTS):
         raise PepperSimError(f"field 'joints_rad': shape must be (T, {len(ARM_JOINTS)}), got {q.shape}")
     arms = left_frame(q)  # the right arm as the left one's mirror image
-    shoulder, bend, up = arm_picture(arms, arm_geometry())
+    picture = arm_picture_frontal if check_representation(representation) == "frontal" else arm_picture
+    shoulder, bend, up = picture(arms, arm_geometry())
     planar = np.column_stack([shoulder[0], -bend[0], -shoulder[1], bend[1]])
     return planar, up.T
 
@@ -179,10 +213,10 @@ def planar_range_deg(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     return box
 
 
-def sites_to_planar(sites: np.ndarray) -> np.ndarray:
+def sites_to_planar(sites: np.ndarray, representation: str = "dataset") -> np.ndarray:
     """(T, 6, 3) world positions of L shoulder, elbow, wrist, R shoulder, elbow, wrist -> (T, 8) columns.
 
-    Columns as in the dataset (4 planar degrees, arm direction 0/100, hand columns 0).
+    Columns as in the dataset, or the frontal ones (4 degrees, arm direction 0/100, hand columns 0).
     """
     sites = np.asarray(sites, dtype=np.float64)
     if sites.ndim != 3 or sites.shape[1:] != (6, 3):
@@ -195,7 +229,7 @@ def sites_to_planar(sites: np.ndarray) -> np.ndarray:
     points[:, 2:, 0] = sites[..., 1]
     np.negative(sites[..., 2], out=points[:, 2:, 1])
     points[:, 1] = 0.5 * (points[:, 2] + points[:, 5])  # neck between the shoulders
-    return arm_columns(points)
+    return arm_columns(points) if check_representation(representation) == "dataset" else frontal_columns(points)
 
 
 @lru_cache(maxsize=1)

@@ -29,6 +29,12 @@ shows what the frontal plane cannot: with ``u`` and ``f`` the upper arm and fore
 only ``tan(phi) tan(chi) >= 1`` (a forearm pointing at the viewer folds back in the image), within
 ElbowRoll's 89.5 deg; and the upper arm below the shoulder with the forearm up is just another 2D arm.
 
+**The frontal representation** (`pepper_sim.files.pose_angles`: the shoulder ``a`` over the full circle from
+hanging, the bend ``b`` signed by the forearm's side) names one 2D arm: ``alpha = a - 90`` and
+``beta = alpha + b``, so there is one candidate branch and no flag; the arm raised overhead (``a`` near 180)
+is ``alpha`` near 90, which the closed form reaches with ShoulderPitch near -90 deg (Pepper raises its arm
+forward and up), inside the pitch range. Picture errors are then those of the frontal angles (wrapped).
+
 **Choosing one member per frame.** Candidates are the 2D arms the flag allows (one per fold side; all
 four without flags) times a grid of leans (``PHI_DEG`` x ``CHI_DEG``). Each is clipped into the joint
 ranges less ``MARGIN_RAD`` (so nothing is clamped later) and scored by how far it had to be clipped
@@ -297,6 +303,27 @@ def arm_picture(q: np.ndarray, geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray
     return shoulder, np.degrees(np.abs(np.arctan2(cross, dot))), f[..., 2] >= 0.0
 
 
+def arm_picture_frontal(q: np.ndarray, geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(..., 4) left-arm joints -> full-circle shoulder angle, signed bend (deg) and wrist above elbow, as the
+    camera sees them (the frontal representation)."""
+    _, elbow, fore = arm_frames(q, geo)
+    e = elbow - geo.shoulder
+    f = fore @ geo.wrist_offset
+    shoulder = np.degrees(np.arctan2(e[..., 1], -e[..., 2]))
+    bend = np.degrees(np.arctan2(f[..., 1], -f[..., 2])) - shoulder
+    return shoulder, 180.0 - np.mod(180.0 - bend, 360.0), f[..., 2] >= 0.0
+
+
+def plain_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| (the dataset's angles never wrap)."""
+    return np.abs(a - b)
+
+
+def wrapped_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| of angles in degrees, the short way round the circle."""
+    return np.abs(180.0 - np.mod(180.0 - (a - b), 360.0))
+
+
 def arm_spheres(q: np.ndarray, geo: ArmGeometry) -> np.ndarray:
     """(..., 4) left-arm joints -> (..., S, 4) world centres and radii of the spheres covering the arm."""
     bicep, elbow, fore = arm_frames(q, geo)
@@ -371,14 +398,16 @@ class Solution:
     velocity_shortened: np.ndarray  # (T, 2) bool, the picture changed faster than the arm could follow
     held: np.ndarray  # (T, 2) bool, every configuration showing the picture touches: the arm held its last clear pose
     requested: np.ndarray  # (2, 2, T) per arm the outward shoulder angle and the bend asked for (deg)
+    frontal: bool = False  # the request was in the frontal representation (full-circle shoulder, signed bend)
 
     @property
     def picture_error_deg(self) -> np.ndarray:
-        """(T, 4) |requested - shown| planar degrees."""
-        shoulder, bend, _ = arm_picture(left_frame(self.joints), arm_geometry())
+        """(T, 4) |requested - shown| planar degrees (frontal: wrapped)."""
+        picture, error = (arm_picture_frontal, wrapped_error) if self.frontal else (arm_picture, plain_error)
+        shoulder, bend, _ = picture(left_frame(self.joints), arm_geometry())
         err = np.empty((self.joints.shape[0], 4))
-        err[:, [0, 2]] = np.abs(shoulder - self.requested[:, 0]).T
-        err[:, [1, 3]] = np.abs(bend - self.requested[:, 1]).T
+        err[:, [0, 2]] = error(shoulder, self.requested[:, 0]).T
+        err[:, [1, 3]] = error(bend, self.requested[:, 1]).T
         return err
 
 
@@ -386,10 +415,14 @@ FOLDS = np.array([1.0, -1.0])  # which way the forearm folds in the image
 FREE_FOLDS, FREE_SIDES = np.repeat(FOLDS, 2), np.tile(FOLDS, 2)  # without flags: both elbow sides of each fold
 
 
-def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
+              frontal: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(2, T) targets -> image angles alpha, beta (2, T, B) of the 2D arms: both fold sides, each with the
     elbow side the flag asks for (B = 2; the two elbow sides of a fold are mirror images: sin(beta) changes
-    sign), or with both elbow sides without flags (B = 4)."""
+    sign), or with both elbow sides without flags (B = 4); frontal targets name one 2D arm (B = 1)."""
+    if frontal:
+        alpha = np.radians(a - 90.0)[..., None]
+        return alpha, alpha + np.radians(b)[..., None]
     up = np.radians(90.0 - a)[..., None]
     bend = np.radians(b)[..., None]
     if flags is None:
@@ -400,13 +433,13 @@ def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None) -> tuple[n
     return side * up, side * folded
 
 
-def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
-                geo: ArmGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: ArmGeometry,
+                frontal: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(2, T) targets -> the ``KEEP`` cheapest candidates of every 2D arm: joints (4, 2, T, B * KEEP) (joint-major)
     clipped into the limits, unary costs (2, T, B * KEEP), and (2, T) bool whether some candidate shows the
     picture exactly."""
     sphi, cphi, lean_cost, _ = _leans()
-    alpha, beta = _branches(a, b, flags)  # (2, T, B)
+    alpha, beta = _branches(a, b, flags, frontal)  # (2, T, B)
     upper = solve_upper((sphi, cphi * np.cos(alpha), cphi * np.sin(alpha)), geo)  # (2, P, 2, T, B): pitch, roll
     fore = solve_forearm(upper[0], upper[1], beta, geo)  # (2, C, P, 2, T, B): yaw, elbow
     low_upper, high_upper, low_fore, high_fore = geo.joint_bounds
@@ -436,8 +469,9 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
     cost = cost.take(rows * cost.shape[-1] + keep).reshape((*shape[:2], -1))
     if not exact.all():  # out of reach: the picture error of the clipped candidates, to take the nearest
         arm, frame = np.nonzero(~exact)
-        shown_a, shown_b, shown_up = arm_picture(np.moveaxis(q[:, arm, frame], 0, -1), geo)
-        error = np.abs(shown_a - a[arm, frame, None]) + np.abs(shown_b - b[arm, frame, None])
+        picture, diff = (arm_picture_frontal, wrapped_error) if frontal else (arm_picture, plain_error)
+        shown_a, shown_b, shown_up = picture(np.moveaxis(q[:, arm, frame], 0, -1), geo)
+        error = diff(shown_a, a[arm, frame, None]) + diff(shown_b, b[arm, frame, None])
         if flags is not None:
             error = error + (W_FLAG / W_PICTURE) * (shown_up != flags[arm, frame, None])
         cost[arm, frame] = W_PICTURE * error
@@ -528,16 +562,17 @@ def _hold_clear(q: np.ndarray, touching: np.ndarray) -> np.ndarray:
 PLANAR_TO_ARMS = np.array([0, 2, 1, 3]), np.array([1.0, -1.0, -1.0, 1.0])  # planar columns -> a (L, R), b (L, R)
 
 
-def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float) -> Solution:
-    """(T, 4) finite planar degrees and (T, 2) bool flags (None: either) -> one continuous 3D solution."""
+def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, frontal: bool = False) -> Solution:
+    """(T, 4) finite planar degrees and (T, 2) bool flags (None: either) -> one continuous 3D solution;
+    ``frontal``: the angles are frontal ones (flags unused: the angles name the picture)."""
     geo = arm_geometry()
     planar = np.asarray(planar_deg, dtype=np.float64)
     columns, signs = PLANAR_TO_ARMS
     targets = (planar[:, columns] * signs).T
     a, b = targets[:2], targets[2:]  # (2, T) outward shoulder angles, bends
-    flags = None if arm_up is None else np.asarray(arm_up, dtype=bool).T
+    flags = None if arm_up is None or frontal else np.asarray(arm_up, dtype=bool).T
     dt = 1.0 / fps
-    q, cost, exact = _candidates(a, b, flags, geo)
+    q, cost, exact = _candidates(a, b, flags, geo, frontal)
     transitions = _transitions(q, dt, geo.velocity)
     arms, frames = np.arange(2)[:, None], np.arange(len(planar))[None]
     joints_last = q.transpose(1, 2, 3, 0)  # (2, T, K, 4) view
@@ -564,4 +599,4 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float) -
     joints = np.zeros((len(planar), len(ARM_JOINTS)))
     joints[:, ARM_COLUMNS] = (limited * MIRROR[:, None]).transpose(1, 0, 2).reshape(len(planar), 8)
     return Solution(joints=joints, out_of_reach=~exact.T, velocity_shortened=shortened.T, held=held.T,
-                    requested=np.stack([a, b], axis=1))
+                    requested=np.stack([a, b], axis=1), frontal=frontal)

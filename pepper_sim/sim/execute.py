@@ -10,13 +10,15 @@ from pepper_sim.sim.simulator import PepperSimulator, ReplayResult
 
 
 def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = 10.0,
-                   sim: PepperSimulator | None = None, method: str = "3d") -> ReplayResult:
+                   sim: PepperSimulator | None = None, method: str = "3d",
+                   representation: str = "dataset") -> ReplayResult:
     """Retarget (T, 4) planar degrees (arm-up flags (T, 2) or (2,)) by ``method`` and replay them.
 
     Flags None: the 3D method leaves each arm free, the planar one puts both down. A new simulator is
     loaded when ``sim`` is None (pass one to reuse it across actions).
     """
-    joints = planar_to_joints(planar_deg, arm_up, method=method, fps=fps)  # raises before anything is sent
+    joints = planar_to_joints(planar_deg, arm_up, method=method, fps=fps,  # raises before anything is sent
+                              representation=representation)
     sim = PepperSimulator() if sim is None else sim
     return sim.replay(joints, fps=fps)
 
@@ -30,9 +32,10 @@ def motion_flags(motions: Motions, i: int, arm_up: dict[str, np.ndarray] | None 
 
 def retarget_motions(motions: Motions, arm_up: dict[str, np.ndarray] | None = None,
                      method: str = "3d") -> list[np.ndarray]:
-    """(T_i, 10) joint targets of every sequence of ``motions`` (flags as in ``motion_flags``)."""
-    return [planar_to_joints(motions.sequence(i), motion_flags(motions, i, arm_up), method=method, fps=motions.fps)
-            for i in range(len(motions))]
+    """(T_i, 10) joint targets of every sequence of ``motions`` (flags as in ``motion_flags``; frontal motions
+    name their pictures without them)."""
+    return [planar_to_joints(motions.sequence(i), motion_flags(motions, i, arm_up), method=method, fps=motions.fps,
+                             representation=motions.representation) for i in range(len(motions))]
 
 
 def execute_motions(motions: Motions, sim: PepperSimulator | None = None,
@@ -48,10 +51,13 @@ def execute_motions(motions: Motions, sim: PepperSimulator | None = None,
 
 
 def measured_motions(motions: Motions, results: list[ReplayResult], source: str) -> Motions:
-    """What the robot showed: the measured planar angles and arm-up flags of each replayed sequence, with
-    the same labels, lengths, fps and split as ``motions``."""
+    """What the robot showed: the measured planar angles (in ``motions``' representation) and arm-up flags of each
+    replayed sequence, with the same labels, lengths, fps and split as ``motions``."""
     lengths = motions.lengths.tolist()
-    return Motions.from_sequences([r.planar_deg[:n] for r, n in zip(results, lengths, strict=True)],
+    frontal = motions.representation == "frontal"
+    return Motions.from_sequences([(r.frontal_deg if frontal else r.planar_deg)[:n]
+                                   for r, n in zip(results, lengths, strict=True)],
                                   motions.labels.tolist(), fps=motions.fps,
                                   arm_up=[r.arm_up[:n] for r, n in zip(results, lengths, strict=True)],
-                                  split=None if motions.split is None else motions.split.tolist(), source=source)
+                                  split=None if motions.split is None else motions.split.tolist(), source=source,
+                                  representation=motions.representation)

@@ -60,6 +60,7 @@ class ReplayResult:
     measured_rad: np.ndarray  # (T, 10) joint positions at each frame's time
     planar_deg: np.ndarray  # (T, 4) measured planar angles (inverse retargeting of the sites)
     arm_up: np.ndarray  # (T, 2) bool, measured wrist above elbow (left, right)
+    frontal_deg: np.ndarray  # (T, 4) the same sites in the frontal representation (full-circle shoulders)
     tracking_rms_deg: np.ndarray  # (10,) RMS of commanded - measured over the frames
     tracking_max_deg: np.ndarray  # (10,) max |commanded - measured| over the frames
     safety: SafetyReport  # what the safety layer had to change, and what touched
@@ -355,10 +356,12 @@ class PepperSimulator:
         commanded = plan.cmd.commanded[plan.skip:]
         measured = arm_qpos[at_frame]
         error = np.degrees(commanded - measured)
-        columns = sites_to_planar(self._sites(qpos[-1], sensors, at_frame))
+        sites = self._sites(qpos[-1], sensors, at_frame)
+        columns = sites_to_planar(sites)
         return ReplayResult(
             fps=plan.fps, commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
-            arm_up=columns[:, 4:6] > 50, tracking_rms_deg=np.sqrt(np.add.reduce(error**2, axis=0) / len(error)),
+            arm_up=columns[:, 4:6] > 50, frontal_deg=sites_to_planar(sites, "frontal")[:, :4],
+            tracking_rms_deg=np.sqrt(np.add.reduce(error**2, axis=0) / len(error)),
             tracking_max_deg=np.maximum(error.max(axis=0), -error.min(axis=0)),
             safety=self._report(plan.cmd, sensors, plan.fps, arm_qpos),
             qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
