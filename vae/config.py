@@ -12,12 +12,15 @@ from dataclasses import dataclass, replace
 from typing import Any, ClassVar
 
 from vae.errors import ConfigError
-from vae.validation import Validated, boolean, checked, choice, integer, number, numbers, optional
+from vae.validation import Rule, Validated, boolean, checked, choice, integer, number, numbers, optional
 
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
 STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+FLAG_NAME = Rule(lambda v: isinstance(v, tuple | list) and all(isinstance(n, str) and n.isidentifier() and n not in
+                                                                 ("rc", "kl", "total") for n in v),
+                 "must be a list of loss-term names (identifiers other than rc, kl, total)", tuple)
 # Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.15 or 1.25:
 # with them the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
@@ -33,8 +36,11 @@ class ModelConfig(Validated):
     retired: ClassVar[dict[str, Any]] = {"memory_tokens": 1, "pooling": "tokens", "encoder_conditioned": False}
     introduced: ClassVar[dict[str, Any]] = {"phase_spread": 1.0}
 
-    # Angles per frame (the dataset's 4 planar columns).
+    # Channels per frame: the dataset's 4 planar columns, then the flag channels.
     n_features: int = checked(4, integer(1, 64))
+    # The last len(flag_channels) channels are flags (0/1 per frame, e.g. the forearm's side and the hand open), each
+    # named by the loss term it goes into (one term per distinct name, outside rc); () = the paper's angles only.
+    flag_channels: tuple[str, ...] = checked((), FLAG_NAME)
     # Latent size; None: the strategy's (`resolve`).
     latent_dim: int | None = checked(None, optional(integer(1, 1024)))
     # Transformer width (not given in the paper; measured in vae/README.md).
@@ -84,6 +90,13 @@ class ModelConfig(Validated):
     def check(self) -> None:
         self.require(self.d_model % self.heads == 0, "heads", f"must divide d_model={self.d_model}")
         self.require(self.class_statistics or not self.centered_output, "centered_output", "needs class_statistics")
+        self.require(len(self.flag_channels) < self.n_features, "flag_channels",
+                     f"needs fewer names than n_features={self.n_features}")
+
+    @property
+    def n_angles(self) -> int:
+        """Channels before the flags: the angles rc, the features and the phase alignment use."""
+        return self.n_features - len(self.flag_channels)
 
 
 @dataclass(frozen=True)
@@ -125,6 +138,8 @@ class TrainConfig(Validated):
     # Weight of the moment-matching term (per-joint mean and SD of reconstruction vs input) added to rc.
     # Deviation (beyond the paper): 2.0 - keeps the oscillation amplitude that phase averaging shrinks.
     feature_weight: float = checked(2.0, number(0.0, 1e3))
+    # Weight of each flag term (squared error of the 0/1 flag channels, ModelConfig.flag_channels) beside rc.
+    flag_weight: float = checked(1.0, number(0.0, 1e3))
     # Reconstruction error divided by the class's per-angle scale (needs class_statistics): every joint counts.
     # Deviation: True - still joints have tiny errors in degrees but narrow intervals.
     standardized_loss: bool = checked(True, boolean())

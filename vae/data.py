@@ -35,34 +35,36 @@ def denormalize(x: np.ndarray | torch.Tensor) -> np.ndarray:
     return (np.asarray(x, dtype=np.float64) * SCALE_DEG).astype(np.float32)
 
 
-def _as_sequence(s: np.ndarray | torch.Tensor, i: int) -> np.ndarray:
+def _as_sequence(s: np.ndarray | torch.Tensor, i: int, width: int = N_ANGLES) -> np.ndarray:
     if isinstance(s, torch.Tensor):
         s = s.detach().cpu().numpy()
     a = np.asarray(s)
     if a.dtype.kind not in "fiu":
         raise VaeError(f"field 'sequences[{i}]': non-numeric dtype {a.dtype}")
-    if a.ndim != 2 or a.shape[1] != N_ANGLES or a.shape[0] == 0:
-        raise VaeError(f"field 'sequences[{i}]': shape must be (T>=1, {N_ANGLES}), got {a.shape}")
+    if a.ndim != 2 or a.shape[1] != width or a.shape[0] == 0:
+        raise VaeError(f"field 'sequences[{i}]': shape must be (T>=1, {width}), got {a.shape}")
     if not np.isfinite(a).all():
         raise VaeError(f"field 'sequences[{i}]': non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
     return a.astype(np.float32)
 
 
-def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[int]) -> dict[str, torch.Tensor]:
-    """Pad normalised (T_i, 4) sequences to the longest: {x (B,T,4) float32, y (B,) long, mask (B,T) bool, lengths}.
+def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[int],
+               width: int = N_ANGLES) -> dict[str, torch.Tensor]:
+    """Pad normalised (T_i, F) sequences to the longest: {x (B,T,F) float32, y (B,) long, mask (B,T) bool, lengths}.
 
-    ``mask`` is True on valid frames; padding is zero.
+    ``mask`` is True on valid frames; padding is zero. F = ``width``: the 4 angles, or the angles and the flag
+    channels (`vae.config.ModelConfig.flag_channels`).
     """
     if len(sequences) == 0:
         raise VaeError("field 'sequences': empty batch")
     if len(labels) != len(sequences):
         raise VaeError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
-    arrays = [_as_sequence(s, i) for i, s in enumerate(sequences)]
+    arrays = [_as_sequence(s, i, width) for i, s in enumerate(sequences)]
     y = np.asarray(labels)
     if y.dtype.kind not in "iu" or (y < 0).any():
         raise VaeError(f"field 'labels': must be non-negative integers, got {y.tolist()}")
     lengths = np.array([len(a) for a in arrays], dtype=np.int64)
-    x = np.zeros((len(arrays), int(lengths.max()), N_ANGLES), dtype=np.float32)
+    x = np.zeros((len(arrays), int(lengths.max()), width), dtype=np.float32)
     for i, a in enumerate(arrays):
         x[i, : len(a)] = a
     mask = np.arange(x.shape[1])[None, :] < lengths[:, None]

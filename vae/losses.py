@@ -1,4 +1,9 @@
-"""The ELBO of the paper's eq. 1: reconstruction over valid frames only, plus beta times KL."""
+"""The ELBO of the paper's eq. 1: reconstruction over valid frames only, plus beta times KL.
+
+Beyond the paper (off unless the model has flag channels): the 0/1 flag channels after the angles (the forearm's
+side, the hand open) are scored apart from rc, one named term per flag name, the squared error per valid frame
+(not standardised: a flag's class scale can be near 0), weighted by ``flag_weight`` into the total.
+"""
 
 from __future__ import annotations
 
@@ -79,17 +84,39 @@ def kl_per_dim(mu: torch.Tensor, logvar: torch.Tensor, weight: torch.Tensor | No
     return kl.mean(0) if weight is None else weighted_mean(kl, weight)
 
 
+def flag_terms(recon: torch.Tensor, x: torch.Tensor, mask: torch.Tensor, names: tuple[str, ...],
+               weight: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+    """{name: mean squared error per valid frame of the flag channels of that name}; the flags are the last
+    ``len(names)`` channels of (K, B, T, F) ``recon`` and (B, T, F) ``x``."""
+    first = x.shape[-1] - len(names)
+    return {name: reconstruction(recon[..., [first + i for i, n in enumerate(names) if n == name]],
+                                 x[..., [first + i for i, n in enumerate(names) if n == name]], mask, "mse",
+                                 weight=weight)
+            for name in dict.fromkeys(names)}
+
+
 def elbo_loss(out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor], *, beta: float, kind: str,
               log_sigma: torch.Tensor | None = None, scale: torch.Tensor | None = None,
-              feature_weight: float = 0.0) -> dict[str, torch.Tensor]:
+              feature_weight: float = 0.0, flags: tuple[str, ...] = (),
+              flag_weight: float = 1.0) -> dict[str, torch.Tensor]:
     """Named terms ``rc``, ``kl`` and ``total = rc + beta * kl`` of a forward pass on ``batch``.
 
     With ``feature_weight`` > 0, ``rc`` also holds that weight times `feature_loss`. An optional ``batch["weight"]``
-    (B,) weighs each sequence in every term.
+    (B,) weighs each sequence in every term. ``flags``: names of the last channels (`flag_terms`): rc and the
+    features leave them out, each name is a term of its own and ``total`` adds ``flag_weight`` times their sum.
     """
     weight = batch.get("weight")
-    rc = reconstruction(out["recon"], batch["x"], batch["mask"], kind, log_sigma, scale, weight)
+    recon, x = out["recon"], batch["x"]
+    if flags:
+        n = x.shape[-1] - len(flags)
+        recon, x = recon[..., :n], x[..., :n]
+        scale = None if scale is None else scale[..., :n]
+        log_sigma = None if log_sigma is None else log_sigma[:n]
+    rc = reconstruction(recon, x, batch["mask"], kind, log_sigma, scale, weight)
     if feature_weight > 0:
-        rc = rc + feature_weight * feature_loss(out["recon"], batch["x"], batch["mask"], scale, weight)
+        rc = rc + feature_weight * feature_loss(recon, x, batch["mask"], scale, weight)
     kl = kl_per_dim(out["mu"], out["logvar"], weight).sum()
-    return {"rc": rc, "kl": kl, "total": rc + beta * kl}
+    if not flags:
+        return {"rc": rc, "kl": kl, "total": rc + beta * kl}
+    named = flag_terms(out["recon"], batch["x"], batch["mask"], flags, weight)
+    return {"rc": rc, "kl": kl, **named, "total": rc + flag_weight * sum(named.values()) + beta * kl}

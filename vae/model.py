@@ -136,7 +136,8 @@ class SequenceVAE(nn.Module):
         with torch.no_grad():
             z = torch.zeros(b * c, self.cfg.latent_dim)
             out = self.decode(z, y.repeat_interleave(c), mask.repeat_interleave(c, 0), shift=grid.reshape(-1))
-            diff = (out.reshape(b, c, *x.shape[1:]) - x[:, None]) / self.scale_of(y)[:, None, None, :]
+            n = self.cfg.n_angles  # the flags do not move the phase
+            diff = (out.reshape(b, c, *x.shape[1:]) - x[:, None])[..., :n] / self.scale_of(y)[:, None, None, :n]
             err = 0.5 * (diff.square() * mask[:, None, :, None]).sum((2, 3))
             err = err + (grid - centre[:, None]).square() / (2 * PHASE_PRIOR_SD**2)
         return grid[torch.arange(b), err.argmin(1)]

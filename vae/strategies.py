@@ -32,15 +32,16 @@ from vae.trainer import OnlineTrainer, RngState, loss_terms
 Accept = Callable[[str, np.ndarray, np.ndarray], np.ndarray]
 
 
-def check_sequences(sequences: list[np.ndarray], max_len: int) -> list[np.ndarray]:
-    """Validate normalised (T_i, 4) sequences: non-empty list, finite, 1 <= T_i <= max_len."""
+def check_sequences(sequences: list[np.ndarray], max_len: int, width: int = 4) -> list[np.ndarray]:
+    """Validate normalised (T_i, width) sequences: non-empty list, finite, 1 <= T_i <= max_len."""
     if not isinstance(sequences, list | tuple) or len(sequences) == 0:
-        raise ValueError(f"sequences: expected a non-empty list of (T, 4) arrays, got {type(sequences).__name__}")
+        raise ValueError(f"sequences: expected a non-empty list of (T, {width}) arrays, got "
+                         f"{type(sequences).__name__}")
     out = []
     for i, s in enumerate(sequences):
         a = np.asarray(s, dtype=np.float32)
-        if a.ndim != 2 or a.shape[1] != 4 or not 1 <= a.shape[0] <= max_len:
-            raise ValueError(f"sequences[{i}]: shape must be (T, 4) with 1 <= T <= {max_len}, got {a.shape}")
+        if a.ndim != 2 or a.shape[1] != width or not 1 <= a.shape[0] <= max_len:
+            raise ValueError(f"sequences[{i}]: shape must be (T, {width}) with 1 <= T <= {max_len}, got {a.shape}")
         if not np.isfinite(a).all():
             raise ValueError(f"sequences[{i}]: non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
         out.append(a)
@@ -60,7 +61,7 @@ class Learner:
     trainer: OnlineTrainer
     labels: list[str] = field(default_factory=list)
     lengths: list[list[int]] = field(default_factory=list)
-    moments: list[list[float]] = field(default_factory=list)  # per row: frames, sum (4), sum of squares (4)
+    moments: list[list[float]] = field(default_factory=list)  # per row: frames, sum (F), sum of squares (F)
 
     def row(self, label: str) -> int:
         """The class-table row of ``label``."""
@@ -74,7 +75,7 @@ class Learner:
         self.trainer.add_class()
         self.labels.append(label)
         self.lengths.append([])
-        self.moments.append([0.0] * 9)
+        self.moments.append([0.0] * (1 + 2 * self.model.cfg.n_features))
 
     def record(self, row: int, seqs: list[np.ndarray]) -> None:
         """Add demonstrations of class ``row`` to its lengths and running mean / scale statistics."""
@@ -85,8 +86,9 @@ class Learner:
         self.model.set_statistics(row, *self._mean_scale(m), *self._mean_scale(np.sum(self.moments, axis=0)))
 
     def _mean_scale(self, m: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
-        mean = m[1:5] / m[0]
-        sd = np.sqrt(np.maximum(m[5:9] / m[0] - mean**2, 0.0))
+        f = self.model.cfg.n_features
+        mean = m[1:1 + f] / m[0]
+        sd = np.sqrt(np.maximum(m[1 + f:1 + 2 * f] / m[0] - mean**2, 0.0))
         scale = np.maximum(sd, self.model.cfg.min_scale)
         return torch.as_tensor(mean, dtype=torch.float32), torch.as_tensor(scale, dtype=torch.float32)
 
@@ -160,14 +162,14 @@ class Strategy:
     def batch(self, sequences: list[np.ndarray], rows: list[int],
               shifts: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
         """The batch dict ``{x, y, mask, lengths}`` of ``vae.data.make_batch`` (plus ``shift`` when given)."""
-        batch = make_batch(sequences, rows)
+        batch = make_batch(sequences, rows, self.model_cfg.n_features)
         if shifts is not None:
             batch["shift"] = torch.as_tensor(shifts, dtype=torch.float32)
         return batch
 
     def observe(self, sequences: list[np.ndarray], label: str) -> dict[str, float]:
         """Train on one presented batch (N repetitions); returns the mean rc, kl and total of the updates."""
-        seqs = check_sequences(sequences, self.model_cfg.max_len)
+        seqs = check_sequences(sequences, self.model_cfg.max_len, self.model_cfg.n_features)
         if not isinstance(label, str) or not label:
             raise ValueError(f"label: expected a non-empty str, got {label!r}")
         learner = self.learner_of(label) if label in self.classes else self.start_class(label)
@@ -227,7 +229,7 @@ class Strategy:
 
     def _posterior(self, sequences: list[np.ndarray], label: str):
         learner = self.learner_of(label)
-        seqs = check_sequences(sequences, self.model_cfg.max_len)
+        seqs = check_sequences(sequences, self.model_cfg.max_len, self.model_cfg.n_features)
         row = learner.row(label)
         batch = self.batch(seqs, [row] * len(seqs), self.align(learner, seqs, row))
         model = learner.trainer.sampler.eval()
@@ -346,7 +348,7 @@ class Replay(Strategy):
             return 0
         learner = self.learner_of(label)
         row, snap_row, now = learner.row(label), self.snapshot_labels.index(label), learner.row(current)
-        seqs = check_sequences(sequences, self.model_cfg.max_len)
+        seqs = check_sequences(sequences, self.model_cfg.max_len, self.model_cfg.n_features)
         aligned = self.align(learner, seqs, now)
         demo = len(learner.lengths[row])
         made = 0

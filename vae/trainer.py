@@ -27,7 +27,7 @@ def loss_terms(model: SequenceVAE, out: dict[str, torch.Tensor], batch: dict[str
     """The configured ELBO terms of a forward pass (standardised by the class scales if configured)."""
     scale = model.scale_of(batch["y"]) if cfg.standardized_loss else None
     return elbo_loss(out, batch, beta=cfg.beta, kind=cfg.recon, log_sigma=model.log_sigma, scale=scale,
-                     feature_weight=cfg.feature_weight)
+                     feature_weight=cfg.feature_weight, flags=model.cfg.flag_channels, flag_weight=cfg.flag_weight)
 
 
 class RngState:
@@ -183,7 +183,7 @@ class OnlineTrainer:
         """
         self._schedule(demo)
         self.model.train()
-        totals = {"rc": 0.0, "kl": 0.0, "total": 0.0}
+        totals = {"rc": 0.0, "kl": 0.0, **dict.fromkeys(self.model.cfg.flag_channels, 0.0), "total": 0.0}
         with self.rng.active():
             for r in range(repetitions):
                 for k, v in self._update(build(r)).items():
