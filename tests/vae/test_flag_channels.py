@@ -59,6 +59,6 @@ def test_a_flag_that_flips_mid_sequence_is_learned_per_frame() -> None:
     for demo in demos:
         losses = learner.observe([demo], "open_late")
     assert {"forearm", "hand"} <= set(losses)
-    x, lengths = learner.sample("open_late", 20, seed=1, lengths=np.full(20, 30))
+    x, _ = learner.sample("open_late", 20, seed=1, lengths=np.full(20, 30))
     hands = x[:, :, 6:8].mean(axis=(0, 2))
     assert hands[:10].mean() < 0.3 and hands[-10:].mean() > 0.7
