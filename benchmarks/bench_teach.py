@@ -41,26 +41,26 @@ def quick() -> dict:
     from pepper_sim.files.motion_file import read_motions
     from pepper_sim.sim.execute import execute_planar
     from pepper_sim.sim.simulator import PepperSimulator
-    from vae.data import denormalize, normalize
 
     torch.set_num_threads(1)
     cfg = RunConfig(classes=("wave",), max_demos=6, consecutive=6)
     # Warm torch up first (its first update and sampling allocate), so that neither side pays for it.
-    warm = build_learner(cfg)
+    warm = build_learner(cfg)  # the angles-only learner: its allocations warm up the wider one's too
     warm.observe([np.zeros((30, 4), np.float32)], "wave")
     warm.sample("wave", cfg.n_samples, 0)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         report = start_run(cfg, Path(tmp) / "run", progress=False)
         loop_s = time.perf_counter() - t0
-        judge = Judge.from_motions(read_motions(Path(tmp) / "run" / "judge_demos.npz"), "bench")
+        judge = Judge.from_motions(read_motions(Path(tmp) / "run" / "judge_demos.npz"), "bench", cfg.retarget,
+                                   cfg.flag_channels)
     demos = report["summary"]["demos_total"]
     stages = report["timing"]["stages_s"]
     per_demo_loop = sum(stages[k] for k in PER_DEMO_STAGES) / demos
 
     # Baseline: the same work per demonstration, each part called bare.
-    learner = build_learner(cfg)
-    learner.accept = make_accept(judge.intervals)
+    learner = build_learner(cfg, judge.channels)
+    learner.accept = make_accept(judge)
     evaluator = judge.evaluator(cfg.n_samples, 0)
     sim = PepperSimulator()
     parts = {"demonstrate": 0.0, "update": 0.0, "evaluate": 0.0}
@@ -71,14 +71,15 @@ def quick() -> dict:
         demo = demonstrator.perform("wave", n=1)
         parts["demonstrate"] += time.perf_counter() - t
         t = time.perf_counter()
-        learner.observe([normalize(demo.sequence(0))], "wave")
+        learner.observe([judge.channels.encode(demo, 0)], "wave")
         parts["update"] += time.perf_counter() - t
         t = time.perf_counter()
         evaluator(learner)
         x, lengths = learner.sample("wave", cfg.n_samples, 0)
-        deg = denormalize(x)
+        deg = judge.channels.decode(x, lengths)[0]
         for k in range(cfg.n_executed):
-            execute_planar(deg[k, : lengths[k]], judge.arm_up["wave"], fps=judge.fps, sim=sim)
+            execute_planar(deg[k, : lengths[k]], judge.arm_up["wave"], fps=judge.fps, sim=sim,
+                           representation=judge.channels.representation)
         parts["evaluate"] += time.perf_counter() - t
     bare = sum(parts.values()) / demos
     return {

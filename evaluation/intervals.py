@@ -21,8 +21,7 @@ from evaluation.features import FEATURES, sequence_features
 from pepper_sim.files.motion_file import PLANAR_COLUMNS
 
 LEVELS = {"difficult": 0.0, "medium": 0.15, "easy": 0.25}  # the paper's tolerance levels
-
-
+SHARE_SLACK = 0.1  # share of frames every flag's share interval is widened by, at every level
 
 def level_fraction(level: str | float) -> float:
     """A level name of LEVELS, or a non-negative fraction, -> the widening fraction."""
@@ -145,3 +144,56 @@ class Intervals:
                         raise EvaluationError(f"{source}: field '{where}.{joint}.{feat}': {pair!r} is not [low, high]")
                     low[i, j, f], high[i, j, f] = pair
         return cls(tuple(str(c) for c in classes), low, high, tuple(counts))
+
+
+def flag_shares(flags: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """(N, T, K) bool flags and (N,) lengths -> (N, K) share of each sequence's valid frames with the flag set."""
+    f = np.asarray(flags, dtype=bool)
+    lens = np.asarray(lengths, dtype=np.int64)
+    if f.ndim != 3 or lens.shape != (f.shape[0],) or (lens < 1).any() or (lens > f.shape[1]).any():
+        raise EvaluationError(f"field 'flags': shape {f.shape} does not fit lengths {lens.shape}")
+    valid = np.arange(f.shape[1])[None, :, None] < lens[:, None, None]
+    return (f & valid).sum(axis=1) / lens[:, None]
+
+
+@dataclass(frozen=True)
+class ShareIntervals:
+    """Beyond the paper: per class and flag channel (the forearm's side, the hand open), the min and max share of
+    frames with the flag set over the training demonstrations, widened like `Intervals` at each level and by
+    `SHARE_SLACK` more (a class whose demonstrations all share one value has an interval of width 0, where one
+    frame of a 30-frame motion would decide)."""
+
+    names: tuple[str, ...]  # one per flag channel, e.g. forearm, forearm, hand, hand (left, right)
+    classes: tuple[str, ...]
+    low: np.ndarray  # (C, K)
+    high: np.ndarray  # (C, K)
+
+    @classmethod
+    def fit(cls, flags: np.ndarray, lengths: np.ndarray, labels: np.ndarray | list[str],
+            names: tuple[str, ...]) -> ShareIntervals:
+        """Min/max share of each flag over each class's sequences (pass the training split only)."""
+        shares = flag_shares(flags, lengths)
+        labels = np.asarray(labels).astype(str)
+        if shares.shape[1] != len(names) or labels.shape != (shares.shape[0],):
+            raise EvaluationError(f"field 'names': {len(names)} names for {shares.shape[1]} flags")
+        classes = tuple(dict.fromkeys(labels.tolist()))
+        return cls(tuple(names), classes, np.stack([shares[labels == c].min(axis=0) for c in classes]),
+                   np.stack([shares[labels == c].max(axis=0) for c in classes]))
+
+    def accepts(self, label: str, flags: np.ndarray, lengths: np.ndarray, level: str | float,
+                name: str | None = None) -> np.ndarray:
+        """(N,) bool: every flag's share (only those called ``name`` if given) inside the widened interval."""
+        if label not in self.classes:
+            raise EvaluationError(f"field 'label': {label!r} has no share intervals (classes {list(self.classes)})")
+        i, f = self.classes.index(label), level_fraction(level)
+        width = self.high[i] - self.low[i]
+        shares = flag_shares(flags, lengths)
+        slack = f * width + SHARE_SLACK + 1e-9
+        inside = (shares >= self.low[i] - slack) & (shares <= self.high[i] + slack)
+        keep = [k for k, n in enumerate(self.names) if name is None or n == name]
+        return inside[:, keep].all(axis=1)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: {label: {"<name>_<k>": [lo, hi]}}."""
+        return {c: {f"{n}_{k}": [float(self.low[i, k]), float(self.high[i, k])] for k, n in enumerate(self.names)}
+                for i, c in enumerate(self.classes)}

@@ -3,9 +3,11 @@
 The action is sampled from a teaching run's final checkpoint, retargeted and executed on the
 simulated Pepper; what is exported is exactly what passed the safety layer there (positions clamped
 into the joint ranges, steps limited to the URDF velocities at the motion's frame rate), one key
-frame per motion frame. The first key frame is reached ``lead_in_s`` seconds after the call, from the home posture (arms
-hanging): by default the simulator's own lead-in (a cosine ease at a quarter of each velocity limit on
-average, at least 0.3 s, plus 0.3 s of holding), and never faster than the velocity limits allow.
+frame per motion frame; a run that learned the hands (flag channels, `experiments.run.channels`) exports
+``LHand`` and ``RHand`` too (NAOqi's open fraction, 0.02 closed .. 0.98 open). The first key frame is reached
+``lead_in_s`` seconds after the call, from the home posture (arms hanging): by default the simulator's own
+lead-in (a cosine ease at a quarter of each velocity limit on average, at least 0.3 s, plus 0.3 s of holding), and
+never faster than the velocity limits allow.
 """
 
 from __future__ import annotations
@@ -67,17 +69,18 @@ def plan_lead_in(first_rad: np.ndarray, requested_s: float | None, default_s: fl
                      "shortest_s": shortest, "peak_velocity_ratio": round(need / seconds, 4)}
 
 
-def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.ndarray], float, str]:
+def run_context(run_dir: Path, method: str | None) -> tuple[Path, dict[str, np.ndarray], float, str, str]:
     """What an export needs of a run folder (teach, train or grid trial): the learner checkpoint, each class's
-    arm-up flags (the judge's, `experiments.run.judge.Judge.arm_up`) and its frame rate, and the retargeting (the
-    run's own unless given)."""
+    arm-up flags (the judge's, `experiments.run.judge.Judge.arm_up`) and its frame rate, the retargeting (the
+    run's own unless given) and the representation of its angles."""
     from experiments.run.sources import make_source
     from experiments.run.state import learner_dir, read_run_config
     from pepper_sim.retarget.frontal import arm_up_from_majority
 
     cfg = read_run_config(run_dir)
     train = make_source(cfg, run_dir).judge_motions().where(split="train")
-    return learner_dir(run_dir), arm_up_from_majority(train), train.fps, cfg.retarget if method is None else method
+    return (learner_dir(run_dir), arm_up_from_majority(train), train.fps, cfg.retarget if method is None else method,
+            train.representation)
 
 
 def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
@@ -88,10 +91,10 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
 
     ``lead_in_s`` None: the simulator's gentle lead-in from the home posture (see `plan_lead_in`).
     """
-    from pepper_sim.retarget.frontal import check_method
-    from pepper_sim.robot.joints import ARM_JOINTS
-    from pepper_sim.sim.execute import execute_planar
-    from vae.data import denormalize
+    from experiments.run.channels import Channels
+    from pepper_sim.retarget.frontal import check_method, planar_to_joints
+    from pepper_sim.robot.joints import ARM_JOINTS, HAND_JOINTS, hand_targets
+    from pepper_sim.sim.simulator import PepperSimulator
     from vae.strategies import Strategy
 
     run_dir = Path(run_dir)
@@ -99,16 +102,24 @@ def export_action(run_dir: str | Path, label: str, n: int = 1, seed: int = 0,
         check_method(method)
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ExperimentError(f"field 'n': {n!r} must be an integer >= 1")
-    checkpoint, arm_up, fps, method = run_context(run_dir, method)
+    checkpoint, arm_up, fps, method, representation = run_context(run_dir, method)
     learner = Strategy.load(checkpoint)
     if label not in learner.classes:
         raise ExperimentError(f"{checkpoint}: field 'label': {label!r} has not been taught (classes {learner.classes})")
     x, lengths = learner.sample(label, n, seed)
-    deg = denormalize(x)
+    deg, flags = Channels(bool(learner.model_cfg.flag_channels), representation).decode(x, lengths)
     planar = np.concatenate([deg[i, :k] for i, k in enumerate(lengths.tolist())])
-    result = execute_planar(planar, arm_up.get(label), fps=fps, method=method)
+    joints = planar_to_joints(planar, arm_up.get(label), method=method, fps=fps, representation=representation)
+    hands = None if flags is None else hand_targets(np.concatenate([flags[i, :k, 2:]
+                                                                    for i, k in enumerate(lengths.tolist())]))
+    result = PepperSimulator().replay(joints, fps=fps, hands=hands)
     lead_in_s, lead_in = plan_lead_in(result.commanded_rad[0], lead_in_s, result.lead_in_s)
-    doc = angle_interpolation_args(result.commanded_rad, tuple(ARM_JOINTS), fps, lead_in_s)
+    if result.hand_commanded is None:
+        doc = angle_interpolation_args(result.commanded_rad, tuple(ARM_JOINTS), fps, lead_in_s)
+    else:
+        doc = angle_interpolation_args(np.hstack([result.commanded_rad, result.hand_commanded]),
+                                       (*ARM_JOINTS, *HAND_JOINTS), fps, lead_in_s)
     doc.update(label=label, samples=n, seed=seed, fps=fps, lead_in_s=lead_in_s, retarget=method, run=str(run_dir),
+               representation=representation,
                checkpoint=str(checkpoint.relative_to(run_dir)), safety={**result.safety.to_dict(), "lead_in": lead_in})
     return doc

@@ -239,8 +239,7 @@
       <geometry><cylinder radius="0.03" length="0.03"/></geometry>
     </collision>
   </link>
-  <!-- the hand (open fraction 0.02-0.98 on the real robot) is a fixed visual here -->
-  <joint name="LHand" type="fixed">
+  <joint name="LHandMount" type="fixed">
     <parent link="l_wrist"/>
     <child link="l_hand"/>
     <origin xyz="0.025 0 0" rpy="0 0 0"/>
@@ -255,15 +254,31 @@
       <origin xyz="0.015 0 -0.005" rpy="0 0 0"/>
       <geometry><sphere radius="0.028"/></geometry>
     </collision>
-    <visual>
-      <origin xyz="0.055 -0.004 -0.008" rpy="0 0 0"/>
-      <geometry><box size="0.05 0.045 0.022"/></geometry>
-      <material name="white"/>
-    </visual>
     <collision>
       <origin xyz="0.055 -0.004 -0.008" rpy="0 0 0"/>
       <geometry><box size="0.05 0.045 0.022"/></geometry>
     </collision>
+  </link>
+  <!-- the fingers: LHand is the open fraction (0.02 closed .. 0.98 open, NAOqi's), here the angle (rad) they
+       turn about the hand's y axis; straight at 0.98, curled 55 deg at 0.02; the collision box above covers them -->
+  <joint name="LHand" type="revolute">
+    <parent link="l_hand"/>
+    <child link="l_fingers"/>
+    <origin xyz="0.03 -0.004 -0.008" rpy="0 -0.98 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="0.02" upper="0.98" velocity="12.56" effort="0.144"/>
+  </joint>
+  <link name="l_fingers">
+    <inertial>
+      <origin xyz="0.025 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="1.1e-09" ixy="0" ixz="0" iyy="1.1e-09" iyz="0" izz="1.1e-09"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.025 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.045 0.022"/></geometry>
+      <material name="white"/>
+    </visual>
   </link>
 
   <!-- right arm (robot's right; mirrors the demonstrator) -->
@@ -382,8 +397,7 @@
       <geometry><cylinder radius="0.03" length="0.03"/></geometry>
     </collision>
   </link>
-  <!-- the hand (open fraction 0.02-0.98 on the real robot) is a fixed visual here -->
-  <joint name="RHand" type="fixed">
+  <joint name="RHandMount" type="fixed">
     <parent link="r_wrist"/>
     <child link="r_hand"/>
     <origin xyz="0.025 0 0" rpy="0 0 0"/>
@@ -398,15 +412,31 @@
       <origin xyz="0.015 0 -0.005" rpy="0 0 0"/>
       <geometry><sphere radius="0.028"/></geometry>
     </collision>
-    <visual>
-      <origin xyz="0.055 0.004 -0.008" rpy="0 0 0"/>
-      <geometry><box size="0.05 0.045 0.022"/></geometry>
-      <material name="white"/>
-    </visual>
     <collision>
       <origin xyz="0.055 0.004 -0.008" rpy="0 0 0"/>
       <geometry><box size="0.05 0.045 0.022"/></geometry>
     </collision>
+  </link>
+  <!-- the fingers: RHand is the open fraction (0.02 closed .. 0.98 open, NAOqi's), here the angle (rad) they
+       turn about the hand's y axis; straight at 0.98, curled 55 deg at 0.02; the collision box above covers them -->
+  <joint name="RHand" type="revolute">
+    <parent link="r_hand"/>
+    <child link="r_fingers"/>
+    <origin xyz="0.03 0.004 -0.008" rpy="0 -0.98 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="0.02" upper="0.98" velocity="12.56" effort="0.144"/>
+  </joint>
+  <link name="r_fingers">
+    <inertial>
+      <origin xyz="0.025 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="1.1e-09" ixy="0" ixz="0" iyy="1.1e-09" iyz="0" izz="1.1e-09"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.025 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.045 0.022"/></geometry>
+      <material name="white"/>
+    </visual>
   </link>
 
   <!-- head -->

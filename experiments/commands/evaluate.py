@@ -24,6 +24,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Judge the learner's classes against the data's training intervals and test demos."""
     from evaluation.intervals import Intervals
+    from experiments.run.channels import Channels
     from experiments.run.judge import LearnerEvaluator
     from experiments.run.sources import load_dataset
     from experiments.run.state import learner_dir
@@ -41,8 +42,10 @@ def run(args: argparse.Namespace) -> int:
     intervals = Intervals.fit(train.angles_deg, train.lengths, train.labels)
     if not 0.0 <= args.temperature <= 10.0:
         raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
+    # a learner with flag channels sees the data's demonstrations with them (`experiments.run.channels`)
+    channels = Channels(bool(learner.model_cfg.flag_channels), data.representation)
     metrics = LearnerEvaluator(intervals, train, test, n_samples=args.samples, seed=args.seed,
-                               temperature=args.temperature)(learner)
+                               temperature=args.temperature, channels=channels)(learner)
     result = {"run": str(args.run), "data": str(args.data), "strategy": learner.name, "classes": learner.classes,
               **metrics}
     print(metrics_table(result))

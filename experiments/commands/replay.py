@@ -70,6 +70,7 @@ def _run(args: argparse.Namespace) -> int:
     from experiments.run.progress import progress_bar
     from pepper_sim.files.atomic_io import write_json
     from pepper_sim.files.motion_file import read_motions, write_motions
+    from pepper_sim.files.pose_angles import picture_error_pct, picture_summary_pct
     from pepper_sim.retarget.frontal import arm_up_from_majority, picture_error_deg
     from pepper_sim.sim.execute import measured_motions, retarget_motions
     from pepper_sim.sim.render import check_video_path, write_replays_video
@@ -93,12 +94,20 @@ def _run(args: argparse.Namespace) -> int:
     trajectories = retarget_motions(motions, majority, args.retarget)  # every sequence checked before any runs
     sim = PepperSimulator()
     results = sim.replay_many(trajectories, fps=motions.fps)
-    errors = [picture_error_deg(motions.sequence(i), r.commanded_rad) for i, r in enumerate(results)]
+    errors = [picture_error_deg(motions.sequence(i), r.commanded_rad, motions.representation)
+              for i, r in enumerate(results)]
     for i, result in enumerate(results):
         print(f"{i:4d} {motions.labels[i]:>10s}: safe={result.safety.safe!s:5s} rms max="
               f"{result.tracking_rms_deg.max():6.2f} deg, picture error max {errors[i].max():6.2f} deg, "
               f"self-collision frames={result.safety.self_collisions}")
     summary = summarize_reports([r.safety for r in results]) | {"picture_error_deg": picture_summary(errors)}
+    if motions.representation == "frontal":  # what the robot showed against the file, per class
+        shown = {c: [picture_error_pct(motions.sequence(i), r.frontal_deg[:int(motions.lengths[i])])
+                     for i, r in enumerate(results) if motions.labels[i] == c] for c in motions.classes}
+        summary["executed_picture"] = {c: picture_summary_pct(e) for c, e in shown.items()}
+        for c, p in summary["executed_picture"].items():
+            print(f"{c}: executed picture error median {p['median_pct']:.1f} % / p95 {p['p95_pct']:.1f} % of the "
+                  f"arm's length, {100 * p['miss_share']:.0f} % of the frames off by more than 10 %")
     print(f"{len(results)} actions ({args.retarget} retargeting), safe fraction {summary['safe_fraction']:.3f}, "
           f"picture error of the commands median {summary['picture_error_deg']['median']:.2f} / p95 "
           f"{summary['picture_error_deg']['p95']:.2f} deg, measured range overshoot max "

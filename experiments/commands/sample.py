@@ -24,21 +24,27 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the checkpoint, sample, write degrees."""
+    from pathlib import Path
+
     import numpy as np
 
-    from experiments.run.state import learner_dir
+    from experiments.export_naoqi import run_context
+    from experiments.run.channels import Channels
     from pepper_sim.files.motion_file import Motions, write_motions
-    from vae.data import denormalize
     from vae.strategies import Strategy
 
     if args.n < 1:
         raise ValueError(f"-n: must be >= 1, got {args.n}")
     if not 0.0 <= args.temperature <= 10.0:
         raise ValueError(f"--temperature: must be in [0, 10], got {args.temperature}")
-    learner = Strategy.load(learner_dir(args.run))
+    checkpoint, _, fps, _, representation = run_context(Path(args.run), None)
+    learner = Strategy.load(checkpoint)
     x, lengths = learner.sample(args.label, args.n, args.seed, temperature=args.temperature)
-    motions = Motions(angles_deg=denormalize(x), lengths=lengths, labels=np.full(args.n, args.label),
-                      source=args.out)
+    deg, flags = Channels(bool(learner.model_cfg.flag_channels), representation).decode(x, lengths)
+    valid = np.arange(deg.shape[1])[None, :, None] < lengths[:, None, None]
+    motions = Motions(angles_deg=np.where(valid, deg, 0.0).astype(np.float32), lengths=lengths,
+                      labels=np.full(args.n, args.label), fps=fps, source=args.out, representation=representation,
+                      hand_open=None if flags is None else flags[..., 2:] & valid)
     write_motions(args.out, motions)
     print(f"wrote {args.n} samples of {args.label!r} to {args.out}")
     return 0

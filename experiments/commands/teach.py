@@ -6,7 +6,7 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
-from experiments.run.config import RunConfig
+from experiments.run.config import FLAG_SETTINGS, RunConfig
 from pepper_sim.retarget.methods import METHODS
 from vae.config import STRATEGIES
 
@@ -25,6 +25,7 @@ _OPTIONS = {
     "seed": "seed",
     "data": "data",
     "retarget": "retarget",
+    "flag_channels": "flag_channels",
 }
 
 
@@ -62,6 +63,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--retarget", choices=METHODS,
                    help=f"retargeting of the performed samples: 3d (joints whose frontal-plane picture shows the "
                    f"planar angles) or planar (arms in the frontal plane) (default {d['retarget']})")
+    p.add_argument("--flag-channels", choices=FLAG_SETTINGS,
+                   help="the learner also learns the forearm's side and the hands per frame: auto (default) for "
+                   "frontal motions (the synthetic demonstrator, demo --out files), not for the dataset's columns "
+                   "(the ICDL data: the paper's learner)")
     p.add_argument("--video-size", type=_pair(int, "x"), metavar="WxH",
                    help=f"size of each video panel (default {d['video_width']}x{d['video_height']})")
     p.add_argument("--no-video", action="store_true", help="skip the videos")

@@ -19,6 +19,7 @@ STREAM_TAG, JUDGE_TAG, VIDEO_TAG, EVAL_TAG = 1, 2, 3, 4
 # The order the paper names the classes in (section V). A train run without `classes` takes its data's own order
 # instead (the ICDL folder's: dance, fly, wave), the order of the paper's learning-curve figures.
 DEFAULT_CLASSES = ("wave", "dance", "fly")
+FLAG_SETTINGS = ("auto", "on", "off")  # RunConfig.flag_channels (`experiments.run.channels`)
 
 
 def _valid_learner(value: Any) -> bool:
@@ -48,7 +49,7 @@ class RunConfig(Validated):
     """Every setting of one run; stored in RUN/run_config.json and used again by `--resume`."""
 
     error = ExperimentError
-    introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0}
+    introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0, "flag_channels": "off"}
 
     # "teach": the feedback loop (a class ends at its target; finished classes are rehearsed; demonstrations in
     # file order). "train": the paper's protocol (every training demonstration, in an order shuffled by the seed;
@@ -102,6 +103,10 @@ class RunConfig(Validated):
     threads: int = checked(1, integer(1, 1024))
     # Retargeting of the performed samples: "3d" (the picture in 3D) or "planar" (arms in the frontal plane).
     retarget: str = checked("3d", choice(*RETARGET_METHODS))
+    # The learner's flag channels (`experiments.run.channels`: the forearm's side and the hand open per frame):
+    # "auto" learns them from frontal motions (the synthetic demonstrator, files `demo --out` writes) and not from
+    # the dataset's columns (the ICDL data: the paper's learner, bit for bit); "on" / "off" force it.
+    flag_channels: str = checked("auto", choice(*FLAG_SETTINGS))
 
     def check(self) -> None:
         """Rules across fields."""

@@ -12,6 +12,13 @@ did), and against ``reachable`` intervals, fit on the pictures of the judge's de
 robot can show them (retargeted by the run's method and clamped into the joint ranges): does the
 robot perform the class as well as its body allows? With the planar method (elbows in the frontal
 plane stop at 89.5 deg, people fold to 180) the two differ; with the 3D method they nearly agree.
+
+With flag channels (`experiments.run.channels`) a sample is accepted only when the share of its frames with each
+flag set (the forearm's side, the hand open) also lies in the class's `ShareIntervals`; the executed motion's
+forearm sides are read from the robot's picture. Frontal runs also compare the robot's frontal picture with the
+sample's, frame by frame (`pepper_sim.files.pose_angles.picture_error_pct`): elbow and wrist with unit limbs, in
+% of the arm's length, so a forearm shown up where the sample's was down is a large error even where the planar
+angles agree.
 """
 
 from __future__ import annotations
@@ -25,31 +32,52 @@ import numpy as np
 from evaluation.coverage import spread
 from evaluation.diversity import diversity
 from evaluation.failures import describe_failures, failure_breakdown
-from evaluation.intervals import LEVELS, Intervals
+from evaluation.intervals import LEVELS, Intervals, ShareIntervals
+from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.state import MotorRange
 from pepper_sim.files.motion_file import Motions
+from pepper_sim.files.pose_angles import forearm_raised, picture_error_pct, picture_summary_pct
 from pepper_sim.retarget.frontal import arm_up_from_majority, picture_deg
-from pepper_sim.robot.joints import limit_arrays
+from pepper_sim.robot.joints import hand_targets, limit_arrays
 from pepper_sim.sim.safety import summarize_reports
 from pepper_sim.sim.simulator import PepperSimulator
 from vae.config import DEFAULT_TEMPERATURE
-from vae.data import denormalize, normalize
 
 HINT_LEVEL = "medium"  # failures are explained at the level of the stop rule
 # Class success (reconstructions of the test demos) is judged at this level; the paper does not say which.
 CLASS_SUCCESS_LEVEL = "medium"
-
-
-def make_accept(intervals: Intervals, level: str = "medium") -> Callable[[str, np.ndarray, np.ndarray], np.ndarray]:
-    """``accept(label, x_norm (N, T, 4), lengths) -> bool (N,)``: samples inside the class's intervals at level."""
-    def accept(label: str, x_norm: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-        return intervals.accepts(label, denormalize(x_norm), np.asarray(lengths), level)
-    return accept
+PICTURE_MISS = 10.0  # % of the arm's length: a frame whose elbow or wrist is farther off is a picture miss
+Drawn = tuple[np.ndarray, np.ndarray, np.ndarray | None]  # degrees (N, T, 4), lengths (N,), flags (N, T, 4) or None
 
 
 def sequences_of(motions: Motions) -> list[np.ndarray]:
-    """The valid frames of every sequence, normalised (degrees / 180)."""
-    return [normalize(motions.sequence(i)) for i in range(len(motions))]
+    """The valid frames of every sequence as the paper's learner sees them (degrees / 180)."""
+    return Channels(False, motions.representation).encode_all(motions)
+
+
+def make_accept(judge: Judge, level: str = "medium") -> Callable[[str, np.ndarray, np.ndarray], np.ndarray]:
+    """``accept(label, x_norm (N, T, F), lengths) -> bool (N,)``: samples inside the class's intervals at level."""
+    def accept(label: str, x_norm: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        deg, flags = judge.channels.decode(x_norm, lengths)
+        return verdicts_of(judge.intervals, judge.shares, judge.channels, label, deg, np.asarray(lengths), flags,
+                           {level: 0})[level]
+    return accept
+
+
+def verdicts_of(intervals: Intervals, shares: ShareIntervals | None, channels: Channels, label: str,
+                deg: np.ndarray, lengths: np.ndarray, flags: np.ndarray | None,
+                levels: dict[str, float] | None = None) -> dict[str, np.ndarray]:
+    """{level: (N,) bool}: the angles' features (`Channels.interval_angles`) inside the intervals and (with ``shares``
+    and ``flags``) every flag's share of frames inside its share interval; ``levels``: names of LEVELS (their values
+    are not used).
+
+    The forearm sides are read from the (frontal) angles themselves (`forearm_raised`), the hands from ``flags``."""
+    names = LEVELS if levels is None else {name: LEVELS[name] for name in levels}
+    verdicts = intervals.verdicts(label, channels.interval_angles(deg), lengths, names)
+    if shares is None or flags is None:
+        return verdicts
+    judged = np.concatenate([forearm_raised(deg), flags[..., 2:]], axis=-1)
+    return {level: v & shares.accepts(label, judged, lengths, level) for level, v in verdicts.items()}
 
 
 class LearnerEvaluator:
@@ -62,14 +90,17 @@ class LearnerEvaluator:
     """
 
     def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = 100,
-                 seed: int = 0, temperature: float = DEFAULT_TEMPERATURE) -> None:
+                 seed: int = 0, temperature: float = DEFAULT_TEMPERATURE, channels: Channels | None = None,
+                 shares: ShareIntervals | None = None) -> None:
         self.intervals = intervals
+        self.channels = channels or Channels(False, reference.representation)
+        self.shares = shares
         self.n_samples = int(n_samples)
         self.seed = int(seed)
         self.temperature = float(temperature)
         self.reference = {c: reference.where(label=c) for c in reference.classes}
         self.test = {} if test is None else {c: test.where(label=c) for c in test.classes}
-        self.test_seqs = {c: sequences_of(m) for c, m in self.test.items()}
+        self.test_seqs = {c: self.channels.encode_all(m) for c, m in self.test.items()}
         self.real = {c: self.real_figures(c) for c in self.test if c in self.reference and len(self.test[c]) > 1}
 
     def real_figures(self, label: str) -> dict[str, float]:
@@ -78,31 +109,37 @@ class LearnerEvaluator:
         figures = spread(test.angles_deg, test.lengths, ref.angles_deg, ref.lengths)
         return {"diversity": diversity(test.angles_deg, test.lengths, ref.angles_deg, ref.lengths),
                 "coverage": figures["coverage"], "top_share": figures["top_share"], "novelty": figures["novelty"],
-                "medium": self.intervals.sample_accuracy(label, test.angles_deg, test.lengths, "medium")}
+                "medium": self.intervals.sample_accuracy(label, self.channels.interval_angles(test.angles_deg),
+                                                         test.lengths, "medium")}
 
-    def judge(self, label: str, deg: np.ndarray, lengths: np.ndarray) -> dict[str, float]:
-        """Sample accuracy of sequences (degrees) at every level."""
-        verdicts = self.intervals.verdicts(label, deg, lengths, LEVELS)
+    def judge(self, label: str, deg: np.ndarray, lengths: np.ndarray,
+              flags: np.ndarray | None = None) -> dict[str, float]:
+        """Sample accuracy of sequences (degrees, and their flags when the run has flag channels) at every level."""
+        verdicts = verdicts_of(self.intervals, self.shares, self.channels, label, deg, lengths, flags)
         return {level: float(v.mean()) for level, v in verdicts.items()}
 
     def robustness(self, strategy: Any) -> dict[str, dict[str, float]]:
         """Only the robustness (3 levels) of every class the strategy has learned, on the same seeded samples."""
-        return {label: self.judge(label, deg, lengths) for label, (deg, lengths) in self.samples(strategy).items()}
+        return {label: self.judge(label, *drawn) for label, drawn in self.samples(strategy).items()}
 
-    def samples(self, strategy: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """The seeded samples of every class the strategy has learned, in degrees: {label: (deg, lengths)}."""
+    def samples(self, strategy: Any) -> dict[str, Drawn]:
+        """The seeded samples of every class the strategy has learned: {label: (degrees, lengths, flags)}."""
         drawn = {label: strategy.sample(label, self.n_samples, self.seed, temperature=self.temperature)
                  for label in strategy.classes}
-        return {label: (denormalize(x), lengths) for label, (x, lengths) in drawn.items()}
+        return {label: self.decoded(x, lengths) for label, (x, lengths) in drawn.items()}
 
-    def __call__(self, strategy: Any, samples: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
-                 ) -> dict[str, dict[str, Any]]:
+    def decoded(self, x: np.ndarray, lengths: np.ndarray) -> Drawn:
+        """Learner units -> (degrees, lengths, flags)."""
+        deg, flags = self.channels.decode(x, lengths)
+        return deg, lengths, flags
+
+    def __call__(self, strategy: Any, samples: dict[str, Drawn] | None = None) -> dict[str, dict[str, Any]]:
         """Metrics of every class the strategy has learned: {robustness, diversity, coverage, top_share, novelty,
         class_success, test_loss}; ``samples``: those of `samples` when already drawn."""
         row: dict[str, dict[str, Any]] = {key: {} for key in ("robustness", "diversity", "coverage", "top_share",
                                                               "novelty", "class_success", "test_loss")}
-        for label, (deg, lengths) in (samples or self.samples(strategy)).items():
-            row["robustness"][label] = self.judge(label, deg, lengths)
+        for label, (deg, lengths, flags) in (samples or self.samples(strategy)).items():
+            row["robustness"][label] = self.judge(label, deg, lengths, flags)
             ref = self.reference[label]
             row["diversity"][label] = diversity(deg, lengths, ref.angles_deg, ref.lengths)
             figures = spread(deg, lengths, ref.angles_deg, ref.lengths)
@@ -110,7 +147,7 @@ class LearnerEvaluator:
                 row[key][label] = figures[key]
             if label in self.test_seqs:
                 rx, rl, terms = strategy.heldout(self.test_seqs[label], label)
-                row["class_success"][label] = self.judge(label, denormalize(rx), rl)[CLASS_SUCCESS_LEVEL]
+                row["class_success"][label] = self.judge(label, *self.decoded(rx, rl))[CLASS_SUCCESS_LEVEL]
                 row["test_loss"][label] = terms["total"]
         return row
 
@@ -125,22 +162,28 @@ class Judge:
     arm_up: dict[str, np.ndarray]  # per class (2,) bool: the robot's arms up or down (training-frame majority)
     source: str  # where the judge's demonstrations come from, in words
     reachable: Intervals  # the same demonstrations as the robot's retargeting can show them
+    channels: Channels  # what the learner's sequences hold (`experiments.run.channels`)
+    shares: ShareIntervals | None  # with flag channels: the share of frames with each flag set, per class
 
     @classmethod
-    def from_motions(cls, motions: Motions, source: str, method: str = "3d") -> Judge:
+    def from_motions(cls, motions: Motions, source: str, method: str = "3d", flag_channels: str = "auto") -> Judge:
         """Fit the intervals on the ``train`` split; hold out the ``test`` split; ``method``: the retargeting
-        whose reach the ``reachable`` intervals describe."""
+        whose reach the ``reachable`` intervals describe; ``flag_channels``: `experiments.run.channels.SETTINGS`."""
         from pepper_sim.sim.execute import retarget_motions
 
         train = motions.where(split="train")
         majority = arm_up_from_majority(train)
         limits = limit_arrays()
-        shown = [picture_deg(np.clip(q, limits["lower"], limits["upper"]))[0]
+        shown = [picture_deg(np.clip(q, limits["lower"], limits["upper"]), train.representation)[0]
                  for q in retarget_motions(train, majority, method)]
         reachable = Motions.from_sequences(shown, train.labels.tolist(), fps=train.fps)
-        return cls(Intervals.fit(train.angles_deg, train.lengths, train.labels), train,
+        channels = Channels.of(flag_channels, train.representation)
+        flags = channels.flags_of(train)
+        shares = None if flags is None else ShareIntervals.fit(flags, train.lengths, train.labels, FLAG_CHANNELS)
+        return cls(Intervals.fit(channels.interval_angles(train.angles_deg), train.lengths, train.labels), train,
                    motions.where(split="test"), majority, source,
-                   Intervals.fit(reachable.angles_deg, reachable.lengths, reachable.labels))
+                   Intervals.fit(channels.interval_angles(reachable.angles_deg), reachable.lengths, reachable.labels),
+                   channels, shares)
 
     @property
     def fps(self) -> float:
@@ -152,37 +195,75 @@ class Judge:
         def counts(m: Motions) -> dict[str, int]:
             return {c: int(np.sum(m.labels == c)) for c in m.classes}
 
-        return {"source": self.source, "train": counts(self.reference), "test": counts(self.heldout),
-                "arm_up": {c: v.tolist() for c, v in self.arm_up.items()}, "intervals": self.intervals.to_dict()}
+        out = {"source": self.source, "train": counts(self.reference), "test": counts(self.heldout),
+               "arm_up": {c: v.tolist() for c, v in self.arm_up.items()}, "intervals": self.intervals.to_dict(),
+               "representation": self.channels.representation, "flag_channels": self.channels.flags}
+        if self.shares is not None:
+            out["share_intervals"] = self.shares.to_dict()
+        return out
+
+    @property
+    def frontal(self) -> bool:
+        """The angles are frontal ones (they name the picture; the robot needs no arm-up flags)."""
+        return self.channels.representation == "frontal"
 
     def evaluator(self, n_samples: int, seed: int, temperature: float = DEFAULT_TEMPERATURE) -> LearnerEvaluator:
         """The learner's evaluation callback on this judge's data."""
         return LearnerEvaluator(self.intervals, self.reference, self.heldout, n_samples=n_samples, seed=seed,
-                                temperature=temperature)
+                                temperature=temperature, channels=self.channels, shares=self.shares)
+
+    def targets(self, label: str, planar: np.ndarray, flags: np.ndarray | None,
+                method: str) -> tuple[np.ndarray, np.ndarray | None]:
+        """(T, 10) arm joint targets of one sample (degrees, flags (T, 4) or None) by ``method``, and (T, 2) hand
+        targets from its hand channels (None without flag channels: the hands hold)."""
+        from pepper_sim.retarget.frontal import planar_to_joints
+
+        joints = planar_to_joints(planar, self.arm_up[label], method=method, fps=self.fps,
+                                  representation=self.channels.representation)
+        return joints, None if flags is None else hand_targets(flags[:, 2:])
 
 
-def execute(judge: Judge, samples: dict[str, tuple[np.ndarray, np.ndarray]], k: int, method: str,
-            sim: PepperSimulator, motors: MotorRange) -> dict[str, dict[str, Any]]:
-    """Replay the first ``k`` samples (degrees) of every class through the safety layer in one rollout; per class:
-    robustness of the measured motion, the same against the reachable intervals, and the safety summary."""
-    from pepper_sim.retarget.frontal import planar_to_joints
+def executed_flags(result: Any, n: int, flags: np.ndarray) -> np.ndarray:
+    """(n, 4) bool flags the robot showed: its forearm sides read from its frontal picture, its hands measured
+    (``ReplayResult.hand_open``; as commanded on a model without hand joints)."""
+    hands = flags[:n, 2:] if result.hand_open is None else result.hand_open[:n]
+    return np.concatenate([forearm_raised(result.frontal_deg[:n]), hands], axis=1)
 
-    jobs = [(label, deg[i, :n]) for label, (deg, lengths) in samples.items()
-            for i, n in enumerate(lengths[:k].tolist())]
-    targets = [planar_to_joints(planar, judge.arm_up[label], method=method, fps=judge.fps) for label, planar in jobs]
-    results = sim.replay_many(targets, fps=judge.fps)
+
+def execute(judge: Judge, samples: dict[str, Drawn], k: int, method: str, sim: PepperSimulator,
+            motors: MotorRange) -> dict[str, dict[str, Any]]:
+    """Replay the first ``k`` samples of every class through the safety layer in one rollout; per class:
+    robustness of the measured motion, the same against the reachable intervals, the safety summary and (frontal
+    runs) the picture error per frame."""
+    jobs = [(label, deg[i, :n], None if flags is None else flags[i, :n])
+            for label, (deg, lengths, flags) in samples.items() for i, n in enumerate(lengths[:k].tolist())]
+    targets = [judge.targets(label, planar, flags, method) for label, planar, flags in jobs]
+    results = sim.replay_many([q for q, _ in targets], fps=judge.fps, hands=[h for _, h in targets])
     out: dict[str, dict[str, Any]] = {}
-    for label, (deg, lengths) in samples.items():
-        mine = [r for (lab, _), r in zip(jobs, results, strict=True) if lab == label]
+    for label, (deg, lengths, flags) in samples.items():
+        mine = [r for (lab, _, _), r in zip(jobs, results, strict=True) if lab == label]
         measured = np.zeros_like(deg[:k], dtype=np.float32)
+        shown = None if flags is None else np.zeros_like(flags[:k])
+        errors = []
         for i, result in enumerate(mine):
             n = int(lengths[i])
-            measured[i, :n] = result.planar_deg[:n]
+            measured[i, :n] = (result.frontal_deg if judge.frontal else result.planar_deg)[:n]
+            if shown is not None:
+                shown[i, :n] = executed_flags(result, n, flags[i])
+            if judge.frontal:
+                errors.append(picture_error_pct(deg[i, :n], result.frontal_deg[:n]))
             motors.add(result.commanded_rad)
         used = lengths[:k]
-        out[label] = {"robustness": _accuracy(judge.intervals.verdicts(label, measured, used, LEVELS)),
-                      "reachable": _accuracy(judge.reachable.verdicts(label, measured, used, LEVELS)),
+        out[label] = {"robustness": _accuracy(verdicts_of(judge.intervals, judge.shares, judge.channels, label,
+                                                          measured, used, shown)),
+                      "reachable": _accuracy(judge.reachable.verdicts(label, judge.channels.interval_angles(measured),
+                                                                      used, LEVELS)),
                       "safety": summarize_reports([r.safety for r in mine])}
+        if errors:
+            out[label]["picture"] = picture_summary_pct(errors, PICTURE_MISS)
+        if shown is not None and judge.shares is not None:
+            out[label]["hands"] = float(judge.shares.accepts(label, shown, used, "medium", "hand").mean())
+            out[label]["forearm"] = float(judge.shares.accepts(label, shown, used, "medium", "forearm").mean())
     return out
 
 
@@ -196,8 +277,8 @@ def judge_step(judge: Judge, evaluator: LearnerEvaluator, learner: Any, n_execut
     and hint, and (``n_executed`` > 0) the first ``n_executed`` executed; the motor range grows by what was sent."""
     deg = evaluator.samples(learner)
     row: dict[str, Any] = evaluator(learner, deg)
-    row["failures"] = {label: failure_breakdown(judge.intervals, label, d, n, HINT_LEVEL)
-                       for label, (d, n) in deg.items()}
+    row["failures"] = {label: failure_breakdown(judge.intervals, label, judge.channels.interval_angles(d), n,
+                                                HINT_LEVEL) for label, (d, n, _) in deg.items()}
     row["hint"] = {label: describe_failures(row["failures"][label], top_share=row["top_share"][label])
                    for label in deg}
     executed = execute(judge, deg, n_executed, method, sim, motors) if n_executed > 0 else {}
@@ -205,6 +286,8 @@ def judge_step(judge: Judge, evaluator: LearnerEvaluator, learner: Any, n_execut
     row["executed_reachable"] = {label: e["reachable"] for label, e in executed.items()}
     row["safety_rate"] = {label: e["safety"]["safe_fraction"] for label, e in executed.items()}
     row["safety"] = {label: e["safety"] for label, e in executed.items()}
+    row["executed_picture"] = {label: e["picture"] for label, e in executed.items() if "picture" in e}
+    row["executed_hands"] = {label: e["hands"] for label, e in executed.items() if "hands" in e}
     return row
 
 
@@ -218,6 +301,8 @@ def progress_line(row: dict[str, Any], target: float | None) -> str:
     if label in row["executed_robustness"]:
         line += (f"  executed m {row['executed_robustness'][label]['medium']:.2f}"
                  f"  safe {row['safety_rate'][label]:.2f}")
+        if label in row.get("executed_picture", {}):
+            line += f"  picture {row['executed_picture'][label]['median_pct']:.1f}%"
     line += f"  diversity {row['diversity'][label]:.2f}"
     if others:
         line += f"  | others m: {others}"

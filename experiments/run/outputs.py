@@ -66,6 +66,8 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
             "test_loss": final["test_loss"].get(label),
             "safety_rate": final["safety_rate"].get(label),
             "forgetting": forgot[label],
+            "executed_picture": final.get("executed_picture", {}).get(label),
+            "executed_hands": final.get("executed_hands", {}).get(label),
         }
     return out
 
@@ -73,8 +75,9 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
 def summary_table(classes: dict[str, dict[str, Any]]) -> str:
     """The per-class summary as a Markdown table (also what `teach` and `train` print)."""
     lines = ["| class | demos | target reached | S5 | S10 | S15 | S20 | robustness d / m / e | executed m | in reach m "
-             "| diversity | coverage (top share) | novelty (real) | class success | safety rate | forgetting |",
-             "|---|---:|:---:|" + "---:|" * 13]
+             "| diversity | coverage (top share) | novelty (real) | class success | safety rate | forgetting "
+             "| picture error | hands |",
+             "|---|---:|:---:|" + "---:|" * 15]
     for label, s in classes.items():
         r = s["robustness"]
         reached = "-" if s["reached_target"] is None else "yes" if s["reached_target"] else "no"
@@ -84,12 +87,17 @@ def summary_table(classes: dict[str, dict[str, Any]]) -> str:
                      f"{_two(_medium(s['executed_robustness']))} | {_two(_medium(s['executed_reachable']))} | "
                      f"{s['diversity']:.2f} | {s['coverage']} ({100 * s['top_share']:.0f} %) | "
                      f"{s['novelty']:.1f} ({_one(s['novelty_real'])}) | {_two(s['class_success'])} | "
-                     f"{_two(s['safety_rate'])} | {s['forgetting']:.2f} |")
+                     f"{_two(s['safety_rate'])} | {s['forgetting']:.2f} | {_picture(s.get('executed_picture'))} | "
+                     f"{_two(s.get('executed_hands'))} |")
     return "\n".join(lines)
 
 
 def _medium(levels: dict[str, float] | None) -> float | None:
     return None if levels is None else levels["medium"]
+
+
+def _picture(picture: dict[str, float] | None) -> str:
+    return "-" if picture is None else f"{picture['median_pct']:.1f} %"
 
 
 def _one(value: float | None) -> str:
@@ -131,7 +139,10 @@ def summary_markdown(report: dict[str, Any]) -> str:
         "demonstrations (medium); coverage: distinct demonstrations of the judge that are some sample's nearest "
         "(top share: the most any one takes); novelty: median distance in degrees from a sample to its nearest "
         "demonstration (copies score 0; in brackets the held-out demonstrations' own); the other columns are after "
-        "the whole curriculum; forgetting: best minus final medium robustness.",
+        "the whole curriculum; forgetting: best minus final medium robustness; picture error (frontal runs): median "
+        "over the executed frames of the larger distance of an elbow or wrist of the robot's frontal picture from the "
+        "sample's, limbs of unit length, in % of the arm's length; hands: share of the executed samples whose hands "
+        "were open in a share of frames inside the class's interval (medium).",
         "",
         f"Judge: {report['judge']['source']}.",
         "",

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.errors import ExperimentError
+from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.config import RunConfig
 from experiments.run.judge import Judge, judge_step, make_accept, progress_line
 from experiments.run.outputs import build_report, write_outputs, write_plots
@@ -48,7 +49,6 @@ from experiments.run.state import (
     sweep_run_folder,
 )
 from pepper_sim.files.atomic_io import write_json
-from vae.data import normalize
 from vae.strategies import Strategy, make_strategy
 
 SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
@@ -66,10 +66,16 @@ def default_run_dir() -> Path:
     return Path("runs") / datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
 
 
-def build_learner(cfg: RunConfig) -> Strategy:
-    """A fresh strategy of the configured kind and learner settings."""
+def build_learner(cfg: RunConfig, channels: Channels | None = None) -> Strategy:
+    """A fresh strategy of the configured kind and learner settings; with ``channels`` that have flags, the model
+    also learns the flag channels (`experiments.run.channels`)."""
+    from dataclasses import replace
+
     configs = cfg.learner_configs()
-    return make_strategy(cfg.strategy, configs["model"], configs["train"], configs["replay"], seed=cfg.seed)
+    model = configs["model"]
+    if channels is not None and channels.flags:
+        model = replace(model, n_features=channels.width, flag_channels=FLAG_CHANNELS)
+    return make_strategy(cfg.strategy, model, configs["train"], configs["replay"], seed=cfg.seed)
 
 
 class Session:
@@ -90,11 +96,11 @@ class Session:
         described = self.source.describe()
         log.info("judge: %s", described)
         with self.timed("judge"):
-            self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget)
+            self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget, cfg.flag_channels)
         self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
-        self.learner = build_learner(cfg) if learner is None else Strategy.load(learner)
+        self.learner = build_learner(cfg, self.judge.channels) if learner is None else Strategy.load(learner)
         # the replay filter: the judge's intervals at the learner's own accept level
-        self.learner.accept = make_accept(self.judge.intervals, self.learner.strategy_cfg.accept_level)
+        self.learner.accept = make_accept(self.judge, self.learner.strategy_cfg.accept_level)
         self.sim = PepperSimulator()
         if cfg.plots:  # matplotlib loads beside the loop (half a second), ready for the plots at the end
             threading.Thread(target=importlib.import_module, args=("evaluation.plots",), daemon=True).start()
@@ -171,7 +177,8 @@ class Session:
         limit = self.limit(label)
         count = min(self.learner.train_cfg.batch_size, limit - state.demos_seen)
         with self.timed("demonstrate"):
-            presented = [normalize(self.source.demo(label, state.demos_seen + i).sequence(0)) for i in range(count)]
+            presented = [self.judge.channels.encode(self.source.demo(label, state.demos_seen + i), 0)
+                         for i in range(count)]
         with self.timed("update"):
             losses = self.learner.observe(presented, label)
         state.step += count
@@ -240,8 +247,8 @@ class Session:
                 from experiments.run.video import write_class_videos
 
                 with self.timed("videos"):
-                    videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge.arm_up,
-                                                self.judge.fps, self.sim, self.state.motors)
+                    videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge, self.sim,
+                                                self.state.motors)
             with self.timed("plots"):
                 if plots is not None:
                     plots.result()

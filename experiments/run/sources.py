@@ -130,7 +130,8 @@ class RecordedDemos:
 
         first = self.demo(label, 0)
         n = int(first.lengths[0])
-        return stick_figure_clip(first.sequence(0), None if first.arm_up is None else first.arm_up[0, :n])
+        return stick_figure_clip(first.sequence(0), None if first.arm_up is None else first.arm_up[0, :n],
+                                 first.representation, None if first.hand_open is None else first.hand_open[0, :n])
 
 
 class SyntheticDemos:

@@ -55,6 +55,7 @@ COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll",
 HAND_TIPS = (4, 8, 12, 16, 20)  # OpenPose hand model: fingertips
 HAND_KNUCKLES = (5, 9, 13, 17)  # and the finger bases (MCP joints); 0 is the wrist
 HAND_OPEN_RATIO = 1.5  # open when fingertips are this much farther from the wrist than the knuckles
+STRAIGHT_DEG = 10.0  # a bend below this has no forearm side worth judging: it counts as turned the raised way
 REPRESENTATIONS = ("dataset", "frontal")  # the ICDL 2022 columns; full-circle shoulders and signed elbows
 SIDE_SIGNS = np.array([1.0, -1.0, -1.0, 1.0])  # frontal columns = SIDE_SIGNS * (theta_R, bend_R, theta_L, bend_L)
 
@@ -177,6 +178,21 @@ def frontal_picture(angles_deg: np.ndarray, upper: float = 1.0, forearm: float =
     return out
 
 
+def picture_error_pct(asked_deg: np.ndarray, shown_deg: np.ndarray) -> np.ndarray:
+    """(T, 4) frontal columns asked for and (T, 4) shown -> (T,) the larger distance of an elbow or a wrist of the two
+    pictures over both arms, limbs of unit length, in % of the arm's length (2): a forearm shown up where it was
+    asked down is off by up to 100 % even where the unsigned planar angles agree."""
+    gap = np.linalg.norm(frontal_picture(asked_deg) - frontal_picture(shown_deg), axis=-1)  # (T, arm, point)
+    return 100.0 * gap.max(axis=(-2, -1)) / 2.0
+
+
+def picture_summary_pct(errors: list[np.ndarray], miss_pct: float = 10.0) -> dict[str, float]:
+    """Median and p95 over all frames of `picture_error_pct` arrays, and the share of frames beyond ``miss_pct``."""
+    frames = np.concatenate(errors)
+    return {"median_pct": float(np.median(frames)), "p95_pct": float(np.percentile(frames, 95)),
+            "miss_share": float(np.mean(frames > miss_pct))}
+
+
 def frontal_to_dataset(angles_deg: np.ndarray) -> np.ndarray:
     """(..., 4) frontal columns -> the dataset's 4 columns of the same picture (shoulders folded, elbows unsigned)."""
     a = np.asarray(angles_deg, dtype=np.float64) * SIDE_SIGNS
@@ -184,6 +200,30 @@ def frontal_to_dataset(angles_deg: np.ndarray) -> np.ndarray:
     out[..., [0, 2]] = np.degrees(np.arcsin(np.sin(np.radians(a[..., [0, 2]]))))
     out[..., [1, 3]] = np.abs(a[..., [1, 3]])
     return out * SIDE_SIGNS
+
+
+def split_forearm(angles_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(..., 4) frontal columns -> the same with unsigned elbows (the dataset's side signs) and (..., 2) bool: the
+    forearm turned the ``raised`` way (signed bend >= 0) per arm; `join_forearm` is the inverse."""
+    a = np.asarray(angles_deg, dtype=np.float64)
+    signs = SIDE_SIGNS[[1, 3]]
+    out = a.copy()
+    out[..., [1, 3]] = signs * np.abs(a[..., [1, 3]])
+    return out, a[..., [1, 3]] * signs >= 0.0
+
+
+def forearm_raised(angles_deg: np.ndarray) -> np.ndarray:
+    """(..., 4) frontal columns -> (..., 2) bool: the forearm turned the ``raised`` way, or (nearly) straight (its
+    bend below `STRAIGHT_DEG`, where the side is noise: a robot's arm never looks perfectly straight)."""
+    signed = np.asarray(angles_deg, dtype=np.float64)[..., [1, 3]] * SIDE_SIGNS[[1, 3]]
+    return (signed >= 0.0) | (np.abs(signed) < STRAIGHT_DEG)
+
+
+def join_forearm(angles_deg: np.ndarray, raised: np.ndarray) -> np.ndarray:
+    """(..., 4) columns (elbow signs ignored) and (..., 2) bool forearm sides -> (..., 4) frontal columns."""
+    out = np.asarray(angles_deg, dtype=np.float64).copy()
+    out[..., [1, 3]] = SIDE_SIGNS[[1, 3]] * np.abs(out[..., [1, 3]]) * np.where(raised, 1.0, -1.0)
+    return out
 
 
 def wrist_above_elbow(angles_deg: np.ndarray) -> np.ndarray:

@@ -190,9 +190,10 @@ def picture_deg(joints_rad: np.ndarray, representation: str = "dataset") -> tupl
     return planar, up.T
 
 
-def picture_error_deg(planar_deg: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
-    """(T, 4) |requested planar degrees - the picture of the (T, 10) joints|."""
-    return np.abs(picture_deg(joints_rad)[0] - _check_planar(planar_deg))
+def picture_error_deg(planar_deg: np.ndarray, joints_rad: np.ndarray, representation: str = "dataset") -> np.ndarray:
+    """(T, 4) |requested planar degrees - the picture of the (T, 10) joints| (frontal: the short way round)."""
+    diff = picture_deg(joints_rad, representation)[0] - _check_planar(planar_deg)
+    return np.abs(diff) if representation == "dataset" else np.abs(180.0 - np.mod(180.0 - diff, 360.0))
 
 
 def planar_range_deg(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -229,7 +230,10 @@ def sites_to_planar(sites: np.ndarray, representation: str = "dataset") -> np.nd
     points[:, 2:, 0] = sites[..., 1]
     np.negative(sites[..., 2], out=points[:, 2:, 1])
     points[:, 1] = 0.5 * (points[:, 2] + points[:, 5])  # neck between the shoulders
-    return arm_columns(points) if check_representation(representation) == "dataset" else frontal_columns(points)
+    if check_representation(representation) == "dataset":
+        return arm_columns(points)
+    points[..., 0] *= -1.0  # seen as the person it mirrors: the robot's left arm is the image's left (outward -x)
+    return frontal_columns(points)
 
 
 @lru_cache(maxsize=1)

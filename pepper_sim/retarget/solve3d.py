@@ -31,9 +31,11 @@ ElbowRoll's 89.5 deg; and the upper arm below the shoulder with the forearm up i
 
 **The frontal representation** (`pepper_sim.files.pose_angles`: the shoulder ``a`` over the full circle from
 hanging, the bend ``b`` signed by the forearm's side) names one 2D arm: ``alpha = a - 90`` and
-``beta = alpha + b``, so there is one candidate branch and no flag; the arm raised overhead (``a`` near 180)
-is ``alpha`` near 90, which the closed form reaches with ShoulderPitch near -90 deg (Pepper raises its arm
-forward and up), inside the pitch range. Picture errors are then those of the frontal angles (wrapped).
+``beta = alpha + b``, so there is one candidate branch and no flag (two, ``alpha +- b``, where the arm is
+nearly straight, ``|b|`` below `STRAIGHT_DEG`: its side is noise, and the other one, at the cost of its picture
+error, may spare a twist of the elbow); the arm raised overhead (``a`` near 180) is ``alpha`` near 90, which the
+closed form reaches with ShoulderPitch near -90 deg (Pepper raises its arm forward and up), inside the pitch range.
+Picture errors are then those of the frontal angles (wrapped).
 
 **Choosing one member per frame.** Candidates are the 2D arms the flag allows (one per fold side; all
 four without flags) times a grid of leans (``PHI_DEG`` x ``CHI_DEG``). Each is clipped into the joint
@@ -60,6 +62,7 @@ from functools import cached_property, lru_cache
 import mujoco
 import numpy as np
 
+from pepper_sim.files.pose_angles import STRAIGHT_DEG
 from pepper_sim.robot.joints import ARM_JOINTS, home_vector, limit_arrays, robot_path
 
 PHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0)  # upper-arm leans towards the viewer
@@ -420,9 +423,10 @@ def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
     """(2, T) targets -> image angles alpha, beta (2, T, B) of the 2D arms: both fold sides, each with the
     elbow side the flag asks for (B = 2; the two elbow sides of a fold are mirror images: sin(beta) changes
     sign), or with both elbow sides without flags (B = 4); frontal targets name one 2D arm (B = 1)."""
-    if frontal:
+    if frontal:  # a (nearly) straight arm may show its forearm on either side: no twist for a noisy sign
         alpha = np.radians(a - 90.0)[..., None]
-        return alpha, alpha + np.radians(b)[..., None]
+        free = np.abs(b) < STRAIGHT_DEG
+        return np.repeat(alpha, 2, axis=-1), alpha + np.radians(np.stack([b, np.where(free, -b, b)], axis=-1))
     up = np.radians(90.0 - a)[..., None]
     bend = np.radians(b)[..., None]
     if flags is None:
@@ -457,6 +461,8 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     cost = cost.reshape((*shape, -1))
     cost *= W_PICTURE
     cost += lean_cost.reshape(-1)
+    if frontal:  # the other side of a nearly straight forearm costs its picture error (the forearm turned by 2 |b|)
+        cost += W_PICTURE * np.degrees(np.abs(beta - beta[..., :1]))[..., None]
     keep = np.argpartition(cost, KEEP - 1, axis=-1)[..., :KEEP].reshape(-1, KEEP)  # (2 * T * B, KEEP)
     n_rows = cost.size // cost.shape[-1]
     rows = np.arange(n_rows)[:, None]  # flat (arm, frame, branch) index, to gather with np.take

@@ -25,6 +25,18 @@ ARM_JOINTS: tuple[str, ...] = (
     "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw",
 )
 HEAD_JOINTS: tuple[str, ...] = ("HeadYaw", "HeadPitch")
+# The hands (left, right): NAOqi's open fraction, 0.02 closed .. 0.98 open; in our model the fingers' angle (rad).
+HAND_JOINTS: tuple[str, ...] = ("LHand", "RHand")
+HAND_OPEN, HAND_CLOSED = 0.98, 0.02  # the targets of an open and a closed hand (the safety layer keeps its margin)
+
+
+# The model's movable joints in its order (the URDF's tree: each arm with its hand, then the head).
+MODEL_JOINTS: tuple[str, ...] = (*ARM_JOINTS[:5], HAND_JOINTS[0], *ARM_JOINTS[5:], HAND_JOINTS[1], *HEAD_JOINTS)
+
+
+def hand_targets(hand_open: np.ndarray) -> np.ndarray:
+    """(T, 2) bool hands open (left, right) -> (T, 2) targets of `HAND_JOINTS`."""
+    return np.where(np.asarray(hand_open, dtype=bool), HAND_OPEN, HAND_CLOSED)
 
 # Arms hanging along the body: ShoulderPitch 90 deg points the upper arm down, the rolls open the arms
 # 5.7 deg away from the torso and bend the elbows 5.7 deg in the frontal plane (ElbowYaw 0, as the
@@ -32,7 +44,7 @@ HEAD_JOINTS: tuple[str, ...] = ("HeadYaw", "HeadPitch")
 HOME: dict[str, float] = {
     "LShoulderPitch": 1.5708, "LShoulderRoll": 0.1, "LElbowYaw": 0.0, "LElbowRoll": -0.1, "LWristYaw": 0.0,
     "RShoulderPitch": 1.5708, "RShoulderRoll": -0.1, "RElbowYaw": 0.0, "RElbowRoll": 0.1, "RWristYaw": 0.0,
-    "HeadYaw": 0.0, "HeadPitch": 0.0,
+    "HeadYaw": 0.0, "HeadPitch": 0.0, "LHand": 0.5, "RHand": 0.5,  # the hands half open
 }
 
 # Site names at the shoulder, elbow and wrist joint centres of each arm, and the links they sit on.

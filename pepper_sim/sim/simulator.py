@@ -16,16 +16,16 @@ that has collision geoms" and "left arm vs right arm" (self-collisions).
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pepper_sim.errors import SimulationError
+from pepper_sim.errors import PepperSimError, SimulationError
 from pepper_sim.retarget.frontal import joint_qpos_addresses, sites_to_planar
-from pepper_sim.robot.joints import ARM_JOINTS, SITES, scene_path
+from pepper_sim.robot.joints import ARM_JOINTS, HAND_JOINTS, SITES, scene_path
 from pepper_sim.sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
 
 HOME_KEY = "home"
@@ -67,6 +67,8 @@ class ReplayResult:
     qpos: np.ndarray  # (S + 1, nq) full state positions at the start and after every physics step
     step_dt: float  # physics timestep (s)
     lead_in_s: float = 0.0  # seconds of the move from the start pose to frame 0 that precede the frames
+    hand_open: np.ndarray | None = None  # (T, 2) bool measured hands open (LHand, RHand > 0.5), where hands were driven
+    hand_commanded: np.ndarray | None = None  # (T, 2) the hand targets that passed the hands' safety filter
 
     @property
     def duration(self) -> float:
@@ -133,6 +135,7 @@ class _Plan:
     ctrl: np.ndarray  # (S, nu) control of every physics step
     skip: int  # lead-in frames
     fps: float  # frame rate of the trajectory proper
+    hands: np.ndarray | None = None  # (T, 2) filtered hand targets of the frames proper, when the hands are driven
 
 
 def _columns(addresses: np.ndarray) -> slice | np.ndarray:
@@ -157,6 +160,11 @@ class PepperSimulator:
         self.data = mujoco.MjData(self.model)
         self.filter = SafetyFilter(limits)
         m = self.model
+        hands = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in HAND_JOINTS]
+        # the hands' actuators, their own safety filter and qpos (None: a model without hand joints)
+        self.hand_actuators = np.array(hands) if min(hands) >= 0 else None
+        self.hand_filter = SafetyFilter(SafetyLimits.from_urdf(joints=HAND_JOINTS)) if min(hands) >= 0 else None
+        self.hand_qpos = joint_qpos_addresses(m, HAND_JOINTS) if min(hands) >= 0 else None
         self.arm_qpos = joint_qpos_addresses(m, ARM_JOINTS)
         self._arm_columns = _columns(self.arm_qpos)
         self.arm_dofs = m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ARM_JOINTS]]
@@ -254,23 +262,29 @@ class PepperSimulator:
         ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
         return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
 
-    def replay(self, targets_rad: np.ndarray, fps: float = 10.0, lead_in: bool = True) -> ReplayResult:
+    def replay(self, targets_rad: np.ndarray, fps: float = 10.0, lead_in: bool = True,
+               hands: np.ndarray | None = None) -> ReplayResult:
         """Reset to ``home``, ease to frame 0 (``lead_in``), then execute the (T, 10) frame targets at ``fps``.
 
         Tracking errors and the frame arrays cover the T frames; forces and contacts of the lead-in
-        count in the safety report too (it is part of executing the action).
+        count in the safety report too (it is part of executing the action). ``hands``: (T, 2) targets of
+        `HAND_JOINTS` (`pepper_sim.robot.joints.hand_targets`) through their own safety filter; None holds them.
         """
-        return self._execute(self._plan_replay(targets_rad, fps, lead_in), self._home[0])
+        return self._execute(self._plan_replay(targets_rad, fps, lead_in, hands), self._home[0])
 
     def replay_many(self, trajectories: list[np.ndarray], fps: float = 10.0, lead_in: bool = True,
-                    threads: int | None = None) -> list[ReplayResult]:
-        """``replay`` each (T_i, 10) trajectory, all in one multi-threaded ``mujoco.rollout`` call.
+                    threads: int | None = None, hands: list[np.ndarray | None] | None = None) -> list[ReplayResult]:
+        """``replay`` each (T_i, 10) trajectory (with its ``hands`` entry), all in one multi-threaded
+        ``mujoco.rollout`` call.
 
         Same numbers as one ``replay`` after another; the simulator is left reset at ``home``.
         """
         if not trajectories:
             raise ValueError("field 'trajectories': empty list")
-        plans = [self._plan_replay(t, fps, lead_in) for t in trajectories]
+        if hands is not None and len(hands) != len(trajectories):
+            raise ValueError(f"field 'hands': {len(hands)} entries for {len(trajectories)} trajectories")
+        plans = [self._plan_replay(t, fps, lead_in, None if hands is None else hands[i])
+                 for i, t in enumerate(trajectories)]
         longest = max(len(p.ctrl) for p in plans)
         ctrl = np.stack([np.vstack([p.ctrl, np.repeat(p.ctrl[-1:], longest - len(p.ctrl), axis=0)]) for p in plans])
         start = self._home[0]
@@ -289,16 +303,35 @@ class PepperSimulator:
         plan = self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps, ctrl0=self.data.ctrl.copy())
         return self._execute(plan, self._state())
 
-    def _plan_replay(self, targets_rad: np.ndarray, fps: float, lead_in: bool) -> _Plan:
+    def _plan_replay(self, targets_rad: np.ndarray, fps: float, lead_in: bool,
+                     hands: np.ndarray | None = None) -> _Plan:
         """The plan of ``replay``: from ``home`` (the lead-in starts at its command)."""
         _check_fps(fps)
         targets = self.filter.check_finite(targets_rad)
         home_ctrl = self._home[1]
         if not lead_in:
-            return self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps, ctrl0=home_ctrl)
-        lead = self.lead_in(targets[0], start=home_ctrl[self.arm_actuators])
-        dts = np.r_[np.full(len(lead), 1.0 / self.lead.rate), np.full(len(targets), 1.0 / fps)]
-        return self._plan(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps, ctrl0=home_ctrl)
+            plan = self._plan(targets, np.full(len(targets), 1.0 / fps), skip=0, fps=fps, ctrl0=home_ctrl)
+        else:
+            lead = self.lead_in(targets[0], start=home_ctrl[self.arm_actuators])
+            dts = np.r_[np.full(len(lead), 1.0 / self.lead.rate), np.full(len(targets), 1.0 / fps)]
+            plan = self._plan(np.vstack([lead, targets]), dts, skip=len(lead), fps=fps, ctrl0=home_ctrl)
+        return plan if hands is None else self._drive_hands(plan, hands, len(targets))
+
+    def _drive_hands(self, plan: _Plan, hands: np.ndarray, frames: int) -> _Plan:
+        """``plan`` with its hand controls following the (frames, 2) ``hands`` targets (the lead-in moves them
+        to the first one), filtered by the hands' safety filter and interpolated linearly between frames."""
+        if self.hand_filter is None:
+            raise PepperSimError("field 'hands': the model has no LHand / RHand actuators")
+        targets = self.hand_filter.check_finite(hands)
+        if len(targets) != frames:
+            raise PepperSimError(f"field 'hands': {len(targets)} frames for {frames} arm frames")
+        values = np.vstack([np.repeat(targets[:1], plan.skip, axis=0), targets])
+        start = self._home[1][self.hand_actuators]
+        commanded = self.hand_filter.filter(values, start=start, dt=np.diff(plan.knots)).commanded
+        t = np.minimum(self.timestep * np.arange(1, len(plan.ctrl) + 1), plan.knots[-1])
+        for k, actuator in enumerate(self.hand_actuators):
+            plan.ctrl[:, actuator] = np.interp(t, plan.knots, np.r_[start[k], commanded[:, k]])
+        return replace(plan, hands=commanded[plan.skip:])
 
     def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float, ctrl0: np.ndarray) -> _Plan:
         """Filter frames ``targets`` (each ``dts`` after the previous) from the command ``ctrl0`` (nu,), and
@@ -361,6 +394,8 @@ class PepperSimulator:
         return ReplayResult(
             fps=plan.fps, commanded_rad=commanded, measured_rad=measured, planar_deg=columns[:, :4],
             arm_up=columns[:, 4:6] > 50, frontal_deg=sites_to_planar(sites, "frontal")[:, :4],
+            hand_open=None if plan.hands is None else qpos[at_frame][:, self.hand_qpos] > 0.5,
+            hand_commanded=plan.hands,
             tracking_rms_deg=np.sqrt(np.add.reduce(error**2, axis=0) / len(error)),
             tracking_max_deg=np.maximum(error.max(axis=0), -error.min(axis=0)),
             safety=self._report(plan.cmd, sensors, plan.fps, arm_qpos),

@@ -21,7 +21,7 @@ import pytest
 
 from experiments.cli import main
 from experiments.run.session import REHEARSAL_BUDGET, SLACK
-from pepper_sim.robot.joints import ARM_JOINTS, limit_arrays
+from pepper_sim.robot.joints import ARM_JOINTS, HAND_JOINTS, limit_arrays
 
 REPO = Path(__file__).resolve().parents[2]
 # Small but complete: two classes, up to 3 demonstrations each, every output on.
@@ -179,11 +179,12 @@ def test_export_writes_angle_interpolation_args_within_limits(runs, tmp_path) ->
     out = tmp_path / "wave.json"
     assert main(["export", str(runs["full"]), "--label", "wave", "-n", "2", "--seed", "1", "--out", str(out)]) == 0
     doc = json.loads(out.read_text())
-    assert doc["names"] == list(ARM_JOINTS) and doc["isAbsolute"] is True
+    # the synthetic run learned the hands too (flag channels): the file drives them, NAOqi's open fraction
+    assert doc["names"] == [*ARM_JOINTS, *HAND_JOINTS] and doc["isAbsolute"] is True
     q = np.asarray(doc["angleLists"])
     times = np.asarray(doc["timeLists"])
-    assert q.shape == times.shape and q.shape[0] == 10 and q.shape[1] >= 2 * 27
-    limits = limit_arrays()
+    assert q.shape == times.shape and q.shape[0] == 12 and q.shape[1] >= 2 * 27
+    limits = limit_arrays((*ARM_JOINTS, *HAND_JOINTS))
     assert np.all(q >= limits["lower"][:, None]) and np.all(q <= limits["upper"][:, None])
     assert np.all(np.diff(times, axis=1) > 0)
     assert doc["lead_in_s"] > 0 and times[0, 0] == pytest.approx(doc["lead_in_s"])
@@ -253,7 +254,7 @@ def _as_almotion_plays_it(doc: dict, lead_in_s: float, rate: float = 100.0) -> n
     """The file's motion at ``rate``: a cosine ease from home to the first key frame, then linear between frames."""
     from pepper_sim.robot.joints import home_vector
 
-    q = np.asarray(doc["angleLists"]).T
+    q = np.asarray(doc["angleLists"]).T[:, : len(ARM_JOINTS)]  # the arms (the hands follow)
     times = np.asarray(doc["timeLists"][0]) - doc["timeLists"][0][0] + lead_in_s
     n = max(1, round(lead_in_s * rate))
     ease = (1.0 - np.cos(np.pi * np.arange(1, n + 1) / n)) / 2.0

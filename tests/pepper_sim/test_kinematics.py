@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from pepper_sim.robot.joints import ARM_JOINTS, HEAD_JOINTS, robot_path, urdf_path
+from pepper_sim.robot.joints import ARM_JOINTS, HEAD_JOINTS, MODEL_JOINTS, robot_path, urdf_path
 
 TOL_M = 1e-6
 # Our link -> the official URDF's link at the same frame.
@@ -48,7 +48,7 @@ def test_mjcf_forward_kinematics_equals_urdf_at_random_configurations():
     model = mujoco.MjModel.from_xml_path(str(robot_path()))
     data = mujoco.MjData(model)
     names = [model.joint(i).name for i in range(model.njnt)]
-    assert sorted(names) == sorted(ARM_JOINTS + HEAD_JOINTS)
+    assert names == list(MODEL_JOINTS)
     links = [model.body(i).name for i in range(1, model.nbody)]
     assert sorted(links) == sorted(urdf.link_map)
     configs = _random_configs(urdf, names, 60, seed=1)

@@ -9,9 +9,9 @@ import yourdfpy
 
 from pepper_sim.robot.joints import (
     ARM_JOINTS,
-    HEAD_JOINTS,
     HOME,
     LIMITS,
+    MODEL_JOINTS,
     SITE_LINKS,
     SITES,
     home_vector,
@@ -24,7 +24,7 @@ from pepper_sim.robot.joints import (
 )
 from pepper_sim.robot.urdf_to_mjcf import TIMESTEP
 
-ALL = ARM_JOINTS + HEAD_JOINTS
+ALL = MODEL_JOINTS  # the arms with their hands, then the head
 
 
 @pytest.fixture(scope="module")

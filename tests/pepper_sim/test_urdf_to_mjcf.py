@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from experiments.cli import main
 from pepper_sim.errors import PepperSimError
-from pepper_sim.robot.joints import ARM_JOINTS, HEAD_JOINTS, robot_path, urdf_path
+from pepper_sim.robot.joints import ARM_JOINTS, MODEL_JOINTS, robot_path, urdf_path
 from pepper_sim.robot.mjcf_servo import ServoGains, ServoTuning
 from pepper_sim.robot.urdf_to_mjcf import convert_urdf
 
@@ -112,9 +112,9 @@ def test_output_follows_menagerie_style():
     classes = {d.get("class") for d in root.iter("default") if d.get("class")}
     assert {"visual", "collision", "large", "medium", "small"} <= classes
     actuators = list(root.find("actuator"))
-    assert [a.tag for a in actuators] == ["position"] * len(ARM_JOINTS + HEAD_JOINTS)
+    assert [a.tag for a in actuators] == ["position"] * len(MODEL_JOINTS)
     assert all(a.get("name") == a.get("joint") and a.get("class") for a in actuators)
-    assert [a.get("name") for a in actuators] == list(ARM_JOINTS + HEAD_JOINTS)
+    assert [a.get("name") for a in actuators] == list(MODEL_JOINTS)
     assert root.find("keyframe/key").get("name") == "home"
     visual = [g for g in root.iter("geom") if g.get("class") == "visual"]
     collision = [g for g in root.iter("geom") if g.get("class") == "collision"]
