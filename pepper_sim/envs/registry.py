@@ -23,6 +23,7 @@ from pepper_sim.envs.gym_adapter import PepperImitationEnv
 from pepper_sim.envs.imitation import make_environment, planar_reference
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.motion_file import read_motions
+from pepper_sim.files.pose_angles import frontal_to_dataset
 from pepper_sim.sim.execute import motion_flags
 
 DOMAIN = "pepper"
@@ -49,7 +50,8 @@ def reference_motion(label: str | None = None, motion: str | os.PathLike[str] | 
     if label not in specs:
         raise PepperSimError(f"field 'label': {label!r} is not a built-in class (known: {', '.join(specs)})")
     performance = generate(specs[label], seed, 0)
-    return performance.planar_deg.astype(np.float64), performance.columns[:, 4:6] >= 50, float(FPS)
+    # the dataset's columns of the (frontal) ground truth, with its arm-up flags: the environments' reference
+    return frontal_to_dataset(performance.planar_deg), performance.columns[:, 4:6] >= 50, float(FPS)
 
 
 def load(domain: str, task: str, *, seed: int | None = None, camera: tuple[int, int] | None = None,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -71,3 +73,46 @@ def test_picture_error_counts_a_forearm_on_the_wrong_side() -> None:
     folded_down = np.array([[90.0, 60.0, -90.0, -60.0]])  # the same unsigned angles, forearms lowered
     assert picture_error_pct(asked, asked)[0] == pytest.approx(0.0)
     assert picture_error_pct(asked, folded_down)[0] == pytest.approx(100.0 * np.sqrt(3) / 2, rel=1e-6)
+
+
+def test_arms_over_the_head_are_judged_and_performed_with_the_hands(tmp_path) -> None:
+    """A spec with the arms raised to 170 deg: the demonstrator draws it, the judge fits it, the robot shows it."""
+    from experiments.run.judge import Judge, execute
+    from experiments.run.state import MotorRange
+    from pepper_sim.demonstrator import Demonstrator
+    from pepper_sim.demonstrator.spec import SPECS_DIR
+    from pepper_sim.sim.simulator import PepperSimulator
+
+    text = (SPECS_DIR / "fly.yaml").read_text().replace("label: fly", "label: arms_up")
+    text = text.replace("[[0, 11], [0.1, 14], [0.4, 76], [0.75, 12], [1, 10]]", "[[0, 15], [0.5, 170], [1, 170]]")
+    text = text.replace("[[0, -13], [0.1, -16], [0.4, -82], [0.75, -16], [1, -14]]",
+                        "[[0, -15], [0.5, -170], [1, -170]]")
+    text = text.replace("offset: [-4, 10]", "offset: [-4, 4]").replace("offset: [-8, 2]", "offset: [-4, 4]")
+    (tmp_path / "arms_up.yaml").write_text(text)
+    demonstrator = Demonstrator(seed=0, specs=tmp_path)
+    try:
+        motions = demonstrator.perform("arms_up", 4)
+    finally:
+        demonstrator.close()
+    motions = replace(motions, split=np.array(["train"] * 3 + ["test"]))
+    judge = Judge.from_motions(motions, "test")
+    assert judge.channels.flags and judge.shares is not None
+    train = motions.where(split="train")
+    samples = {"arms_up": (train.angles_deg, train.lengths, judge.channels.flags_of(train))}
+    out = execute(judge, samples, 3, "3d", PepperSimulator(), MotorRange())["arms_up"]
+    assert out["safety"]["safe_fraction"] == 1.0
+    assert out["picture"]["median_pct"] < 5.0  # the robot shows the person's picture, arms overhead included
+    assert out["hands"] == 1.0 and out["forearm"] == 1.0
+
+
+def test_the_icdl_data_keeps_the_papers_learner(icdl_dir) -> None:
+    from experiments.run.config import RunConfig
+    from experiments.run.judge import Judge
+    from experiments.run.session import build_learner
+    from pepper_sim.files.importers import load_icdl2022
+
+    judge = Judge.from_motions(load_icdl2022(icdl_dir), "icdl")
+    assert judge.channels == Channels(False, "dataset") and judge.shares is None
+    cfg = RunConfig(data=str(icdl_dir))
+    assert build_learner(cfg, judge.channels).model_cfg == build_learner(cfg).model_cfg
+    assert build_learner(cfg, Channels.of("on", "dataset")).model_cfg.flag_channels == FLAG_CHANNELS
