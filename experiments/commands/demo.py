@@ -56,7 +56,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="let the synthetic demonstrator perform classes and write the motion file (angles from pixels)",
         description="Generate seeded demonstrations from the class specs (pepper_sim/specs/*.yaml), render the "
         "stick figure from Pepper's head camera (CameraTop, 320x240), detect its joint markers with OpenCV and "
-        "write the dataset's angles, arm-up and hand-open flags as a motion file. Prints the extraction error "
+        "write the frontal angles (the dataset's continued past horizontal, signed elbows: pepper_sim/files/"
+        "pose_angles.py), arm-up and hand-open flags as a motion file. Prints the extraction error "
         "against the generator's ground truth.",
     )
     p.add_argument("--label", required=True, help="class label, several separated by commas, 'all' (the classes of "

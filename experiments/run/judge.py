@@ -76,8 +76,14 @@ def verdicts_of(intervals: Intervals, shares: ShareIntervals | None, channels: C
     verdicts = intervals.verdicts(label, channels.interval_angles(deg), lengths, names)
     if shares is None or flags is None:
         return verdicts
-    judged = np.concatenate([forearm_raised(deg), flags[..., 2:]], axis=-1)
+    judged = judged_flags(deg, flags)
     return {level: v & shares.accepts(label, judged, lengths, level) for level, v in verdicts.items()}
+
+
+def judged_flags(deg: np.ndarray, flags: np.ndarray) -> np.ndarray:
+    """(..., 4) bool flags as the share intervals judge them: the forearm sides read from the frontal angles
+    (`forearm_raised`), the hands from ``flags``."""
+    return np.concatenate([forearm_raised(deg), flags[..., 2:]], axis=-1)
 
 
 class LearnerEvaluator:
@@ -280,7 +286,7 @@ def judge_step(judge: Judge, evaluator: LearnerEvaluator, learner: Any, n_execut
     row["failures"] = {label: failure_breakdown(judge.intervals, label, judge.channels.interval_angles(d), n,
                                                 HINT_LEVEL) for label, (d, n, _) in deg.items()}
     row["hint"] = {label: describe_failures(row["failures"][label], top_share=row["top_share"][label])
-                   for label in deg}
+                   + share_hint(judge, label, *drawn) for label, drawn in deg.items()}
     executed = execute(judge, deg, n_executed, method, sim, motors) if n_executed > 0 else {}
     row["executed_robustness"] = {label: e["robustness"] for label, e in executed.items()}
     row["executed_reachable"] = {label: e["reachable"] for label, e in executed.items()}
@@ -289,6 +295,19 @@ def judge_step(judge: Judge, evaluator: LearnerEvaluator, learner: Any, n_execut
     row["executed_picture"] = {label: e["picture"] for label, e in executed.items() if "picture" in e}
     row["executed_hands"] = {label: e["hands"] for label, e in executed.items() if "hands" in e}
     return row
+
+
+def share_hint(judge: Judge, label: str, deg: np.ndarray, lengths: np.ndarray, flags: np.ndarray | None) -> str:
+    """``; forearm share outside in 12 %`` for each flag name whose share interval rejects samples (at HINT_LEVEL),
+    or nothing (without flag channels too)."""
+    if judge.shares is None or flags is None:
+        return ""
+    judged = judged_flags(deg, flags)
+    out = ""
+    for name in dict.fromkeys(judge.shares.names):
+        missed = 1.0 - float(judge.shares.accepts(label, judged, lengths, HINT_LEVEL, name).mean())
+        out += f"; {name} share outside in {100 * missed:.0f} %" if missed > 0 else ""
+    return out
 
 
 def progress_line(row: dict[str, Any], target: float | None) -> str:
