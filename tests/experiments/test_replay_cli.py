@@ -103,3 +103,22 @@ def test_bad_input_exits_2_naming_the_file(tmp_path, capsys) -> None:
     good = write_motions(tmp_path / "g.npz", Motions.from_sequences([np.zeros((3, 4), np.float32)], ["x"]))
     assert main(["replay", str(good), "--video", str(tmp_path / "v.avi")]) == 2
     assert "suffix" in capsys.readouterr().err
+
+
+def test_replay_of_frontal_motions_reports_the_picture_error_per_class(tmp_path) -> None:
+    """Arms raised over the head and a forearm folding in a frontal motion file: the robot shows the picture."""
+    t = np.linspace(0.0, 1.0, 30)[:, None]
+    up = np.hstack([20 + 150 * t, -10 + 0 * t, -20 - 150 * t, 10 + 0 * t])
+    fold = np.hstack([80 + 0 * t, -20 - 80 * t, -15 + 0 * t, 8 + 0 * t])
+    motions = Motions.from_sequences([up.astype(np.float32), fold.astype(np.float32)], ["up", "fold"],
+                                     representation="frontal")
+    path = write_motions(tmp_path / "frontal.npz", motions)
+    report, measured = tmp_path / "r.json", tmp_path / "m.npz"
+    assert main(["replay", str(path), "--report", str(report), "--measured", str(measured)]) == 0
+    summary = json.loads(report.read_text())["summary"]
+    assert set(summary["executed_picture"]) == {"up", "fold"}
+    assert all(p["median_pct"] < 5.0 for p in summary["executed_picture"].values())
+    from pepper_sim.files.motion_file import read_motions
+
+    shown = read_motions(measured)
+    assert shown.representation == "frontal" and shown.angles_deg[0, -1, 0] > 150  # the arm overhead, read back
