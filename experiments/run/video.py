@@ -18,7 +18,7 @@ PANELS = ("demonstration (mirrored)", "robot: its reconstruction", "robot: a new
 
 # Stick figure of a recorded demonstration (pixels on a 320 x 240 canvas, image y down).
 _CANVAS = (240, 320)
-_NECK, _SHOULDER_DX, _UPPER, _FORE = (160, 112), 40, 50, 45  # room for the arms straight up
+_NECK, _SHOULDER_DX, _UPPER, _FORE = (160, 122), 40, 50, 45  # room for the arms straight up
 _LIMB_COLOR, _BODY_COLOR = (200, 60, 40), (60, 60, 60)
 
 

@@ -132,10 +132,10 @@ def test_stick_figure_follows_the_angles() -> None:
     assert len(frames) == 2 and frames[0].shape == (240, 320, 3)
     red = np.all(frames[0] == (200, 60, 40), axis=2)
     ys, xs = np.nonzero(red[:, :160])
-    assert xs.min() < 30 and abs(ys[xs.argmin()] - 112) <= 3  # far left, at shoulder height
+    assert xs.min() < 30 and abs(ys[xs.argmin()] - 122) <= 3  # far left, at shoulder height
     red = np.all(frames[1] == (200, 60, 40), axis=2)
     ys, _ = np.nonzero(red[:, 160:])
-    assert ys.min() < 100  # the right-hand arm, flagged up, reaches above the shoulders
+    assert ys.min() < 110  # the right-hand arm, flagged up, reaches above the shoulders
 
 
 def test_stick_figure_draws_frontal_arms_over_the_head_and_the_hands() -> None:
@@ -143,7 +143,7 @@ def test_stick_figure_draws_frontal_arms_over_the_head_and_the_hands() -> None:
     frames = stick_figure_clip(up, None, "frontal", np.array([[True, False]]))
     red = np.all(frames[0] == (200, 60, 40), axis=2)
     ys, _ = np.nonzero(red)
-    assert ys.min() < 30  # both wrists far above the shoulders (y 112) and the head (y 62 to 102)
+    assert ys.min() < 40  # both wrists far above the shoulders (y 122) and the head (y 72 to 112)
     left, right = red[:, :160], red[:, 160:]
     # the open hand is a filled disc, the closed one a ring: more red pixels on the open side near the top
-    assert left[:40].sum() > right[:40].sum()
+    assert left[:50].sum() > right[:50].sum()
