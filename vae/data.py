@@ -35,44 +35,48 @@ def denormalize(x: np.ndarray | torch.Tensor) -> np.ndarray:
     return (np.asarray(x, dtype=np.float64) * SCALE_DEG).astype(np.float32)
 
 
-def as_sequence(s: np.ndarray | torch.Tensor, i: int, max_len: int | None = None) -> np.ndarray:
-    """Sequence ``i`` of a list as float32 (T, 4): numeric, finite, 1 <= T (<= ``max_len`` if given)."""
+def as_sequence(s: np.ndarray | torch.Tensor, i: int, max_len: int | None = None, width: int = N_ANGLES) -> np.ndarray:
+    """Sequence ``i`` of a list as float32 (T, ``width``): numeric, finite, 1 <= T (<= ``max_len`` if given)."""
     if isinstance(s, torch.Tensor):
         s = s.detach().cpu().numpy()
     a = np.asarray(s)
     if a.dtype.kind not in "fiu":
         raise VaeError(f"field 'sequences[{i}]': non-numeric dtype {a.dtype}")
-    if a.ndim != 2 or a.shape[1] != N_ANGLES or a.shape[0] == 0 or (max_len is not None and a.shape[0] > max_len):
+    if a.ndim != 2 or a.shape[1] != width or a.shape[0] == 0 or (max_len is not None and a.shape[0] > max_len):
         most = "" if max_len is None else f" <= {max_len}"
-        raise VaeError(f"field 'sequences[{i}]': shape must be (T, {N_ANGLES}) with 1 <= T{most}, got {a.shape}")
+        raise VaeError(f"field 'sequences[{i}]': shape must be (T, {width}) with 1 <= T{most}, got {a.shape}")
     if not np.isfinite(a).all():
         raise VaeError(f"field 'sequences[{i}]': non-finite value at frame {int(np.argwhere(~np.isfinite(a))[0, 0])}")
     return a.astype(np.float32)
 
 
-def check_sequences(sequences: Sequence[np.ndarray | torch.Tensor], max_len: int) -> list[np.ndarray]:
+def check_sequences(sequences: Sequence[np.ndarray | torch.Tensor], max_len: int,
+                    width: int = N_ANGLES) -> list[np.ndarray]:
     """A non-empty list of normalised sequences, each checked by `as_sequence` (at most ``max_len`` frames)."""
     if not isinstance(sequences, list | tuple) or len(sequences) == 0:
-        raise VaeError(f"field 'sequences': expected a non-empty list of (T, {N_ANGLES}) arrays, got "
+        raise VaeError(f"field 'sequences': expected a non-empty list of (T, {width}) arrays, got "
                        f"{type(sequences).__name__}")
-    return [as_sequence(s, i, max_len) for i, s in enumerate(sequences)]
+    return [as_sequence(s, i, max_len, width) for i, s in enumerate(sequences)]
 
 
-def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[int]) -> dict[str, torch.Tensor]:
-    """Pad normalised (T_i, 4) sequences to the longest: {x (B,T,4) float32, y (B,) long, mask (B,T) bool, lengths}.
 
-    ``mask`` is True on valid frames; padding is zero.
+def make_batch(sequences: Sequence[np.ndarray | torch.Tensor], labels: Sequence[int],
+               width: int = N_ANGLES) -> dict[str, torch.Tensor]:
+    """Pad normalised (T_i, F) sequences to the longest: {x (B,T,F) float32, y (B,) long, mask (B,T) bool, lengths}.
+
+    ``mask`` is True on valid frames; padding is zero. F = ``width``: the 4 angles, or the angles and the flag
+    channels (`vae.config.ModelConfig.flag_channels`).
     """
     if len(sequences) == 0:
         raise VaeError("field 'sequences': empty batch")
     if len(labels) != len(sequences):
         raise VaeError(f"field 'labels': {len(labels)} labels for {len(sequences)} sequences")
-    arrays = [as_sequence(s, i) for i, s in enumerate(sequences)]
+    arrays = [as_sequence(s, i, width=width) for i, s in enumerate(sequences)]
     y = np.asarray(labels)
     if y.dtype.kind not in "iu" or (y < 0).any():
         raise VaeError(f"field 'labels': must be non-negative integers, got {y.tolist()}")
     lengths = np.array([len(a) for a in arrays], dtype=np.int64)
-    x = np.zeros((len(arrays), int(lengths.max()), N_ANGLES), dtype=np.float32)
+    x = np.zeros((len(arrays), int(lengths.max()), width), dtype=np.float32)
     for i, a in enumerate(arrays):
         x[i, : len(a)] = a
     mask = np.arange(x.shape[1])[None, :] < lengths[:, None]

@@ -73,6 +73,8 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
             "test_loss": final["test_loss"].get(label),
             "safety_rate": final["safety_rate"].get(label),
             "forgetting": forgot[label],
+            "executed_picture": final.get("executed_picture", {}).get(label),
+            "executed_hands": final.get("executed_hands", {}).get(label),
         }
     return out
 
@@ -80,8 +82,9 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
 def summary_table(classes: dict[str, dict[str, Any]]) -> str:
     """The per-class summary as a Markdown table (also what `teach` and `train` print)."""
     lines = ["| class | demos | target reached | S5 | S10 | S15 | S20 | robustness d / m / e | executed m | in reach m "
-             "| diversity | coverage (top share) | novelty (held-out) | class success | safety rate | forgetting |",
-             "|---|---:|:---:|" + "---:|" * 13]
+             "| diversity | coverage (top share) | novelty (held-out) | class success | safety rate | forgetting "
+             "| picture error | hands |",
+             "|---|---:|:---:|" + "---:|" * 15]
     for label, s in classes.items():
         r = s["robustness"]
         reached = "-" if s["reached_target"] is None else "yes" if s["reached_target"] else "no"
@@ -91,7 +94,8 @@ def summary_table(classes: dict[str, dict[str, Any]]) -> str:
                      f"{_two(_medium(s['executed_robustness']))} | {_two(_medium(s['executed_reachable']))} | "
                      f"{s['diversity']:.2f} | {s['coverage']} ({100 * s['top_share']:.0f} %) | "
                      f"{s['novelty']:.1f} ({_one(s['novelty_real'])}) | {_two(s['class_success'])} | "
-                     f"{_two(s['safety_rate'])} | {s['forgetting']:.2f} |")
+                     f"{_two(s['safety_rate'])} | {s['forgetting']:.2f} | {_picture(s.get('executed_picture'))} | "
+                     f"{_two(s.get('executed_hands'))} |")
     return "\n".join(lines)
 
 
@@ -121,6 +125,11 @@ def column_legend(cfg: dict[str, Any]) -> dict[str, str]:
         "class success": "medium pass rate of the reconstructions of the held-out demonstrations",
         "safety rate": "fraction of the replays that the safety layer passed unchanged and without self-collision",
         "forgetting": "best minus final medium robustness of the class",
+        "picture error": "frontal runs: median over the executed frames of the larger distance of an elbow or wrist "
+                         "of the robot's frontal picture from the sample's (limbs of unit length), in % of the arm's "
+                         "length",
+        "hands": "frontal runs: share of the executed samples whose hands were open in a share of frames inside the "
+                 "class's interval (medium)",
     }
 
 
@@ -133,6 +142,10 @@ def failed_classes(report: dict[str, Any]) -> list[str]:
 
 def _medium(levels: dict[str, float] | None) -> float | None:
     return None if levels is None else levels["medium"]
+
+
+def _picture(picture: dict[str, float] | None) -> str:
+    return "-" if picture is None else f"{picture['median_pct']:.1f} %"
 
 
 def _one(value: float | None) -> str:

@@ -30,12 +30,12 @@ class Performance:
     label: str
     hinge_deg: np.ndarray  # (T, 4) figure joints: R shoulder, R elbow, L shoulder, L elbow (person's sides)
     hand_open: np.ndarray  # (T, 2) bool, (left, right) in the robot's naming (= person's right, left)
-    columns: np.ndarray  # (T, 8) the dataset's columns computed from the exact frontal-plane keypoints
+    columns: np.ndarray  # (T, 8) frontal columns computed from the exact frontal-plane keypoints
     image_index: np.ndarray  # (T,) int: frame i shows the image of frame image_index[i] (camera repeats)
 
     @property
     def planar_deg(self) -> np.ndarray:
-        """(T, 4) ground-truth planar angles (dataset columns 0-3)."""
+        """(T, 4) ground-truth frontal angles (columns 0-3)."""
         return self.columns[:, :4]
 
 
@@ -137,6 +137,6 @@ def perform(spec: ClassSpec, u: dict[str, float], rng: np.random.Generator) -> P
             image_index[i] = i - 1
     hand = np.repeat(_hand_chain(spec, n, rng)[:, None], 2, axis=1)
     hinge, hand = hinge[image_index], hand[image_index]
-    columns = keypoints_to_columns(planar_keypoints(hinge))
+    columns = keypoints_to_columns(planar_keypoints(hinge), representation="frontal")
     columns[:, 6:8] = np.where(hand, 100.0, 0.0)
     return Performance(spec.label, hinge, hand, columns, image_index)

@@ -137,10 +137,10 @@ def test_stick_figure_follows_the_angles() -> None:
     assert len(frames) == 2 and frames[0].shape == (240, 320, 3)
     red = np.all(frames[0] == (200, 60, 40), axis=2)
     ys, xs = np.nonzero(red[:, :160])
-    assert xs.min() < 30 and abs(ys[xs.argmin()] - 80) <= 3  # far left, at shoulder height
+    assert xs.min() < 30 and abs(ys[xs.argmin()] - 122) <= 3  # far left, at shoulder height
     red = np.all(frames[1] == (200, 60, 40), axis=2)
     ys, _ = np.nonzero(red[:, 160:])
-    assert ys.min() < 70  # the right-hand arm, flagged up, reaches above the shoulders
+    assert ys.min() < 110  # the right-hand arm, flagged up, reaches above the shoulders
 
 
 def test_sample_counts_and_model_sizes_beyond_the_budget_are_refused_before_the_folder_is_claimed(tmp_path,
@@ -193,3 +193,14 @@ def test_a_judge_file_of_other_settings_is_refused(tmp_path) -> None:
     source = SyntheticDemos(0, ("wave",), reference_demos=20, heldout_demos=10, run_dir=tmp_path)
     with pytest.raises(ExperimentError, match=r"judge_demos\.npz: field 'labels': \['wave'\] with \[2, 1\] train"):
         source.judge_motions()
+
+
+def test_stick_figure_draws_frontal_arms_over_the_head_and_the_hands() -> None:
+    up = np.array([[175.0, -5.0, -175.0, 5.0]])
+    frames = stick_figure_clip(up, None, "frontal", np.array([[True, False]]))
+    red = np.all(frames[0] == (200, 60, 40), axis=2)
+    ys, _ = np.nonzero(red)
+    assert ys.min() < 40  # both wrists far above the shoulders (y 122) and the head (y 72 to 112)
+    left, right = red[:, :160], red[:, 160:]
+    # the open hand is a filled disc, the closed one a ring: more red pixels on the open side near the top
+    assert left[:50].sum() > right[:50].sum()
