@@ -28,7 +28,8 @@ be ..."; ``convert`` normalises an accepted value, e.g. ``tuple`` or an array). 
 trip ruff's RUF009: annotate them ``tuple`` and convert with ``tuple``.
 
 `shaped(template)` checks the structure of plain JSON data: a type or tuple of types (``float`` accepts finite ints
-and floats, never bools), ``{"key": template, ...}`` (exactly these keys), ``{str: template}`` (any string keys),
+and floats, never bools), ``{"key": template, ...}`` (exactly these keys; a key ending in ``?`` may be absent),
+``{str: template}`` (any string keys),
 ``[template]`` (a list of), ``Any`` (anything). `parse_json` reads untrusted JSON text with a nesting bound and
 finite numbers only; `excerpt` cuts a value for an error line.
 
@@ -128,7 +129,10 @@ def conforms(value: Any, template: Any) -> bool:
             return False
         if set(template) == {str}:
             return all(isinstance(k, str) and conforms(v, template[str]) for k, v in value.items())
-        return set(value) == set(template) and all(conforms(value[k], t) for k, t in template.items())
+        fields = {k.removesuffix("?"): t for k, t in template.items()}
+        required = {k for k in template if not k.endswith("?")}
+        return (required <= set(value) <= set(fields)
+                and all(conforms(v, fields[k]) for k, v in value.items()))
     raise TypeError(f"not a structure template: {template!r}")
 
 

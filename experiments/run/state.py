@@ -117,6 +117,9 @@ CURVE_ROW = {
     "executed_reachable": {str: _LEVELS}, "safety_rate": _PER_CLASS_NUMBER, "safety": {str: Any},
     "train_rc": float, "train_kl": float, "train_total": float,
     "rehearsed": {str: {"updates": int, "medium_before": float}}, "class_done": bool, "retrained": Any,
+    # teaching runs: the stop conditions still missing; frontal runs: the executed picture error and hands
+    "missing?": [str], "executed_picture?": {str: {"median_pct": float, "p95_pct": float, "miss_share": float}},
+    "executed_hands?": {str: float},
 }
 FINISHED_ROW = {"class": str, "demos": int, "reached_target": (bool, type(None))}
 

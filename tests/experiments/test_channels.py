@@ -75,21 +75,14 @@ def test_picture_error_counts_a_forearm_on_the_wrong_side() -> None:
     assert picture_error_pct(asked, folded_down)[0] == pytest.approx(100.0 * np.sqrt(3) / 2, rel=1e-6)
 
 
-def test_arms_over_the_head_are_judged_and_performed_with_the_hands(tmp_path) -> None:
-    """A spec with the arms raised to 170 deg: the demonstrator draws it, the judge fits it, the robot shows it."""
+def test_arms_over_the_head_are_judged_and_performed_with_the_hands() -> None:
+    """Arms raised to about 170 deg: the demonstrator draws them, the judge fits them, the robot shows them."""
     from experiments.run.judge import Judge, execute
     from experiments.run.state import MotorRange
     from pepper_sim.demonstrator import Demonstrator
-    from pepper_sim.demonstrator.spec import SPECS_DIR
     from pepper_sim.sim.simulator import PepperSimulator
 
-    text = (SPECS_DIR / "fly.yaml").read_text().replace("label: fly", "label: arms_up")
-    text = text.replace("[[0, 11], [0.1, 14], [0.4, 76], [0.75, 12], [1, 10]]", "[[0, 15], [0.5, 170], [1, 170]]")
-    text = text.replace("[[0, -13], [0.1, -16], [0.4, -82], [0.75, -16], [1, -14]]",
-                        "[[0, -15], [0.5, -170], [1, -170]]")
-    text = text.replace("offset: [-4, 10]", "offset: [-4, 4]").replace("offset: [-8, 2]", "offset: [-4, 4]")
-    (tmp_path / "arms_up.yaml").write_text(text)
-    demonstrator = Demonstrator(seed=0, specs=tmp_path)
+    demonstrator = Demonstrator(seed=0)  # the shipped arms_up: both arms raised to about 170 deg and held
     try:
         motions = demonstrator.perform("arms_up", 4)
     finally:
@@ -98,6 +91,7 @@ def test_arms_over_the_head_are_judged_and_performed_with_the_hands(tmp_path) ->
     judge = Judge.from_motions(motions, "test")
     assert judge.channels.flags and judge.shares is not None
     train = motions.where(split="train")
+    assert np.abs(train.angles_deg[..., [0, 2]]).max() > 160  # both shoulders well past horizontal
     samples = {"arms_up": (train.angles_deg, train.lengths, judge.channels.flags_of(train))}
     out = execute(judge, samples, 3, "3d", PepperSimulator(), MotorRange())["arms_up"]
     assert out["safety"]["safe_fraction"] == 1.0

@@ -88,17 +88,17 @@ def test_raised_arms_retarget_with_shoulder_pitch_inside_the_limits():
 
 
 def test_demonstrator_draws_and_reads_arms_over_the_head(tmp_path):
-    text = (SPECS_DIR / "fly.yaml").read_text().replace("label: fly", "label: arms_up")
+    text = (SPECS_DIR / "fly.yaml").read_text().replace("label: fly", "label: raised_high")
     text = text.replace("[[0, 11], [0.1, 14], [0.4, 76], [0.75, 12], [1, 10]]", "[[0, 170], [1, 170]]")
     text = text.replace("[[0, -13], [0.1, -16], [0.4, -82], [0.75, -16], [1, -14]]", "[[0, -170], [1, -170]]")
-    (tmp_path / "arms_up.yaml").write_text(text)
-    spec = load_specs(tmp_path)["arms_up"]
+    (tmp_path / "raised_high.yaml").write_text(text)
+    spec = load_specs(tmp_path)["raised_high"]
     truth = generate(spec, 0, 0)
     assert (np.abs(truth.planar_deg[:, [0, 2]]) > 150).all()
     demonstrator = Demonstrator(seed=0, specs=tmp_path)
     try:
-        take = demonstrator.record("arms_up", 1)[0]
-        motions = demonstrator.perform("arms_up", 1)
+        take = demonstrator.record("raised_high", 1)[0]
+        motions = demonstrator.perform("raised_high", 1)
     finally:
         demonstrator.close()
     assert motions.representation == "frontal"

@@ -25,10 +25,11 @@ ARMS_UP = {
         "RElbowRoll": {"keyframes": [[0, 5], [1, 5]]},
     },
 }
-# Digest of the generator's ground truth (hinge angles, columns, hands, camera repeats) of the four classes that
+# Digest of the person's performance (the figure's hinge angles, hands, camera repeats) of the four classes that
 # shipped before the spec format grew, seeds 0-1, demonstrations 0-29, as measured on the code before the change:
-# a spec written for that format performs exactly the demonstrations it performed then.
-PRE_FORMAT_DIGEST = "6e34340707e17b186811bd76b47428c636abb8c9fed68f5a7e6d5cdf67725ddb"
+# a spec written for that format performs exactly the demonstrations it performed then. (The columns read from it
+# are now the frontal representation, `pepper_sim.files.pose_angles`, so they are not part of the digest.)
+PRE_FORMAT_DIGEST = "7820ab5f01a33d5154b9a3528dcc350ea1d68eb546791d6be2fd6f36bd7c184b"
 
 
 def _folder(tmp_path, *docs, name="specs"):
@@ -47,7 +48,7 @@ def test_specs_of_the_former_format_perform_the_same_demonstrations():
         for seed in (0, 1):
             for i in range(30):
                 p = generate(specs[label], seed, i)
-                for a in (p.hinge_deg, p.columns, p.hand_open, p.image_index):
+                for a in (p.hinge_deg, p.hand_open, p.image_index):
                     h.update(np.ascontiguousarray(a).tobytes())
     assert h.hexdigest() == PRE_FORMAT_DIGEST
 

@@ -95,6 +95,10 @@ def test_structure_templates_and_excerpts() -> None:
     assert conforms(row, template)
     for bad in ({**row, "n": True}, {**row, "x": [True]}, {**row, "by": {"a": 1}}, {"n": 1, "x": []}, [row]):
         assert not conforms(bad, template), bad
+    optional = {"n": int, "m?": str}  # a key ending in "?" may be absent, but is typed when present
+    assert conforms({"n": 1}, optional) and conforms({"n": 1, "m": "x"}, optional)
+    for bad in ({"n": 1, "m": 2}, {"m": "x"}, {"n": 1, "m?": "x"}, {"n": 1, "k": "x"}):
+        assert not conforms(bad, optional), bad
     assert excerpt("x" * 10_000) == repr("x" * 56)[:57] + "..."
     assert excerpt(list(range(1000))) == "<list of 1000 items>"
     with pytest.raises(ConfigError) as info:
