@@ -162,3 +162,25 @@ def feature_histograms_figure(motions: Motions, bins: int = 10) -> Figure:
     axes[0, -1].legend(fontsize="small")
     fig.suptitle("Per-sequence joint features by class (mean and SD of each planar angle)")
     return fig
+
+
+def plot_average_accuracy(curves: Mapping[str, Sequence[float]], path: str | os.PathLike[str],
+                          spread: Mapping[str, Sequence[float]] | None = None) -> Path:
+    """Average accuracy (`evaluation.continual.average_accuracy`) against experiences, one line per name (a
+    strategy), with a +- band from ``spread`` (e.g. the SD over runs) where given."""
+    if not curves or any(len(c) == 0 for c in curves.values()):
+        raise EvaluationError("field 'curves': expected one non-empty curve per name")
+    fig = Figure(figsize=(6.5, 4.0), layout="constrained")
+    ax = fig.subplots()
+    for name, curve in curves.items():
+        x = np.arange(1, len(curve) + 1)
+        ax.plot(x, curve, marker="o", label=name)
+        if spread is not None and name in spread:
+            mean, sd = np.asarray(curve, float), np.asarray(spread[name], float)
+            ax.fill_between(x, mean - sd, mean + sd, alpha=0.15)
+    ax.set_xlabel("experience (classes taught)")
+    ax.set_ylabel("average medium robustness")
+    ax.set_ylim(0.0, 1.02)
+    ax.set_xticks(range(1, max(len(c) for c in curves.values()) + 1))
+    ax.legend()
+    return _save(fig, path)

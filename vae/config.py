@@ -17,7 +17,10 @@ from validation import Validated, boolean, checked, choice, integer, number, num
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
-STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+PAPER_STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+# Baselines to stand the paper's strategies against (not in the paper): stored-demonstration rehearsal, joint training.
+BASELINES = ("exemplar-replay", "joint")
+STRATEGIES = PAPER_STRATEGIES + BASELINES
 # Latent (and phase) spread of the samples: 1 = the fitted distributions. 1.0, not the more diverse 1.15 or 1.25:
 # with them the default teaching run misses its wave target in some seeds (measured in vae/README.md).
 DEFAULT_TEMPERATURE = 1.0
@@ -139,10 +142,11 @@ class TrainConfig(Validated):
 
 @dataclass(frozen=True)
 class StrategyConfig(Validated):
-    """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
+    """Replay settings of the incremental strategies (unused by class-specific and naive): generative replay, and
+    the exemplar-replay baseline's memory."""
 
     error = ConfigError
-    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0}
+    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0, "exemplars_per_class": 5}
 
     # Replayed samples per old class for each new demonstration in an update's batch.
     replay_ratio: float = checked(1.0, number(0.0, 100.0))
@@ -155,6 +159,8 @@ class StrategyConfig(Validated):
     accept_level: str = checked("medium", choice("difficult", "medium", "easy"))
     # Updates per stored demonstration in the replay-after retraining; None: the training repetitions.
     retrain_repetitions: int | None = checked(None, optional(integer(1, 10_000)))
+    # exemplar-replay: demonstrations stored per class (the first ones shown), replayed in place of snapshot samples.
+    exemplars_per_class: int = checked(5, integer(1, 10_000))
 
 
 # The values of the fields left None, per kind of strategy: (class-specific, multi-class: every other strategy).

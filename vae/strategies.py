@@ -8,6 +8,14 @@
 - ``replay-after``: the new class trains alone; at ``end_class`` the model is retrained on its stored
   demonstrations mixed with filtered replay of the earlier classes.
 
+Baselines (not in the paper), to stand the four against:
+
+- ``exemplar-replay``: stores the first ``exemplars_per_class`` demonstrations of each class and replays them (drawn
+  with replacement, ``replay_ratio`` per old class and new demonstration, weighing ``replay_weight``) in place of
+  replay-continuous's snapshot samples; ``memory_bytes`` is the memory they take.
+- ``joint``: the upper bound; stores every demonstration, and every update's batch holds the presented ones plus
+  every stored demonstration of every class seen so far (the current one's earlier demos included), evenly weighed.
+
 Sequences cross this interface as normalised numpy arrays (angles / 180), never as objects of other
 modules; ``accept(label, x_norm (N, T, 4), lengths (N,)) -> bool (N,)`` is injected by the caller.
 """
@@ -291,7 +299,7 @@ class Replay(Strategy):
         """Accepted snapshot samples of each earlier class (ratio * n_new wanted per class, on average), their labels
         and phase shifts (the snapshot's own draws, so the replay is as varied as the snapshot's samples)."""
         expected = self.strategy_cfg.replay_ratio * n_new
-        if self.snapshot is None or expected == 0:
+        if not self.snapshot_labels or expected == 0:
             return [], [], []
         whole, part = int(expected), expected - int(expected)
         seqs: list[np.ndarray] = []
@@ -325,8 +333,9 @@ class Replay(Strategy):
         of the class ``current`` being taught (so that it keeps learning) plus ``per_update`` fresh accepted snapshot
         samples of ``label``, at the learning rate of ``label``'s next demonstration; stops early when the snapshot
         yields none.
-        Returns the updates made (0 when the snapshot does not hold ``label``)."""
-        if self.snapshot is None or label not in self.snapshot_labels:
+        Returns the updates made (0 when the snapshot does not hold ``label``; the baselines draw from their stored
+        demonstrations instead of a snapshot)."""
+        if label not in self.snapshot_labels:
             return 0
         learner = self.learner_of(label)
         row, snap_row, now = learner.row(label), self.snapshot_labels.index(label), learner.row(current)
@@ -431,8 +440,93 @@ class ReplayAfter(Replay):
         self.stored = [[next(flat) for _ in range(size)] for size in meta["stored_sizes"]]
 
 
+class ExemplarReplay(ReplayContinuous):
+    """Baseline: replay-continuous with stored demonstrations (the first ``exemplars_per_class`` of each class) in
+    place of the snapshot's samples; no snapshot is kept and the accept filter is not applied (they are real)."""
+
+    name = "exemplar-replay"
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.memory: dict[str, list[np.ndarray]] = {}
+
+    @property
+    def capacity(self) -> int | None:
+        """Demonstrations stored per class (None: all)."""
+        return self.strategy_cfg.exemplars_per_class
+
+    @property
+    def memory_bytes(self) -> int:
+        """Bytes the stored demonstrations take."""
+        return sum(s.nbytes for stored in self.memory.values() for s in stored)
+
+    def start_class(self, label: str) -> Learner:
+        learner = Strategy.start_class(self, label)  # no snapshot: the earlier classes replay from the memory
+        self.snapshot_labels = learner.labels[:-1]
+        self.memory[label] = []
+        return learner
+
+    def store(self, label: str, seqs: list[np.ndarray]) -> None:
+        """Keep the demonstrations of ``label`` while its memory has room."""
+        room = len(seqs) if self.capacity is None else max(self.capacity - len(self.memory[label]), 0)
+        self.memory[label].extend(np.array(s, dtype=np.float32) for s in seqs[:room])
+
+    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
+                shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
+        build = super().builder(learner, seqs, row, shifts)
+        self.store(learner.labels[row], seqs)
+        return build
+
+    def drawn(self, row: int, want: int) -> tuple[list[np.ndarray], list[float]]:
+        """``want`` stored demonstrations of the earlier class ``row`` (with replacement, global RNG) and their phase
+        shifts against the class's current template."""
+        label = self.snapshot_labels[row]
+        stored = self.memory[label]
+        seqs = [stored[i] for i in torch.randint(len(stored), (want,)).tolist()]
+        return seqs, self.shifts_of(label, seqs)
+
+    def shifts_of(self, label: str, seqs: list[np.ndarray]) -> list[float]:
+        """The phase shifts of stored demonstrations of ``label`` (zeros without an inferred phase)."""
+        learner = self.learner_of(label)
+        shifts = self.align(learner, seqs, learner.row(label)) if seqs else None
+        return [0.0] * len(seqs) if shifts is None else shifts.tolist()
+
+    def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
+        flat = [s for stored in self.memory.values() for s in stored]
+        meta = {"memory_labels": list(self.memory), "memory_sizes": [len(s) for s in self.memory.values()]}
+        return meta, {f"exemplar.{i}": torch.from_numpy(np.ascontiguousarray(s)) for i, s in enumerate(flat)}
+
+    def load_extra_state(self, meta: dict, tensors: dict[str, torch.Tensor]) -> None:
+        flat = iter(tensors[f"exemplar.{i}"].numpy() for i in range(sum(meta["memory_sizes"])))
+        self.memory = {label: [next(flat) for _ in range(size)]
+                       for label, size in zip(meta["memory_labels"], meta["memory_sizes"], strict=True)}
+        self.snapshot_labels = self.classes[:-1]
+
+
+class Joint(ExemplarReplay):
+    """Baseline, the upper bound: every update trains on the presented demonstrations and on every stored
+    demonstration of every class seen so far, evenly weighed (no sampling, no snapshot)."""
+
+    name = "joint"
+
+    @property
+    def capacity(self) -> int | None:
+        return None
+
+    def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
+                shifts: torch.Tensor | None) -> Callable[[int], dict[str, torch.Tensor]]:
+        old, old_rows, old_shifts = [], [], []
+        for label, stored in self.memory.items():
+            old.extend(stored)
+            old_rows.extend([learner.row(label)] * len(stored))
+            old_shifts.extend(self.shifts_of(label, stored))
+        self.store(learner.labels[row], seqs)
+        batch = self.joined(seqs, [row] * len(seqs), shifts, old, old_rows, old_shifts)
+        return lambda r: batch
+
+
 _STRATEGIES: dict[str, type[Strategy]] = {
-    cls.name: cls for cls in (ClassSpecific, Naive, ReplayContinuous, ReplayAfter)
+    cls.name: cls for cls in (ClassSpecific, Naive, ReplayContinuous, ReplayAfter, ExemplarReplay, Joint)
 }
 
 

@@ -1,8 +1,9 @@
 """Where grid trials run: `local` (a process pool over the cores) or `ray` (Ray Tune, local or a cluster).
 
-Both take JSON-ready trial payloads, run `experiments.grid.trial.run_trial` on each with one torch
-thread per worker, and hand every finished result to `on_done` in the driver as soon as it arrives (so
-an interrupted grid keeps what finished). They return the failures as (trial_id, message) pairs.
+Both take JSON-ready trial payloads, run `experiments.grid.trial.run_trial` (or another module-level ``work``
+function of a payload, e.g. a benchmark run) on each with one torch thread per worker, and hand every finished
+result to `on_done` in the driver as soon as it arrives (so an interrupted grid keeps what finished).
+They return the failures as (trial_id, message) pairs.
 """
 
 from __future__ import annotations
@@ -21,17 +22,20 @@ from experiments.grid.trial import run_trial
 # A Ray trial whose worker or node dies is restarted this many times (from scratch: a trial is deterministic).
 RAY_TRIAL_RETRIES = 3
 OnDone = Callable[[dict[str, Any]], None]
+Work = Callable[[dict[str, Any]], dict[str, Any]]  # payload -> JSON-ready result holding its "trial_id"
 
 
-def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone) -> list[tuple[str, str]]:
-    """Run the payloads on a pool of `workers` spawned processes; results reach `on_done` as they finish."""
+def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone,
+              work: Work = run_trial) -> list[tuple[str, str]]:
+    """Run `work` on the payloads on a pool of `workers` spawned processes; results reach `on_done` as they
+    finish."""
     failures: list[tuple[str, str]] = []
     if not payloads:
         return failures
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=ctx)
     try:
-        futures = {pool.submit(run_trial, p): p["trial_id"] for p in payloads}
+        futures = {pool.submit(work, p): p["trial_id"] for p in payloads}
         for future in as_completed(futures):
             try:
                 result = future.result()
@@ -44,11 +48,11 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone) -> 
     return failures
 
 
-def _ray_trainable(config: dict[str, Any]) -> None:
-    """Ray Tune function trainable: one grid trial, its result reported as JSON (it crosses machines)."""
+def _ray_trainable(config: dict[str, Any], work: Work = run_trial) -> None:
+    """Ray Tune function trainable: one trial, its result reported as JSON (it crosses machines)."""
     from ray import tune
 
-    tune.report({"result_json": json.dumps(run_trial(config["trial"]))})
+    tune.report({"result_json": json.dumps(work(config["trial"]))})
 
 
 def run_ray(
@@ -58,6 +62,7 @@ def run_ray(
     *,
     storage: Path,
     address: str | None = None,
+    work: Work = run_trial,
 ) -> list[tuple[str, str]]:
     """Run the payloads as one Ray Tune grid (`tune.Tuner`, a grid_search over the payloads).
 
@@ -87,7 +92,7 @@ def run_ray(
             ray.init(num_cpus=workers or os.cpu_count(), include_dashboard=False, log_to_driver=False)
     try:
         tuner = tune.Tuner(
-            tune.with_resources(_ray_trainable, {"cpu": 1}),
+            tune.with_resources(tune.with_parameters(_ray_trainable, work=work), {"cpu": 1}),
             param_space={"trial": tune.grid_search(payloads)},
             tune_config=tune.TuneConfig(max_concurrent_trials=workers),
             run_config=tune.RunConfig(storage_path=str(storage.resolve()), name="grid", verbose=0,

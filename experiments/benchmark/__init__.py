@@ -1,0 +1,1 @@
+"""`pepper-imitate benchmark`: strategies x seeds x class orders, one teaching run each, tabulated."""
