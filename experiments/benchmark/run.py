@@ -26,12 +26,34 @@ from experiments.grid.table import load_finished, write_result
 SYNTHETIC = "synthetic demonstrator"  # the `data` a result of a synthetic benchmark names
 
 
+def run_config(params: dict[str, Any]) -> Any:
+    """The teaching run (`experiments.run.config.RunConfig`) of a benchmark trial's parameters."""
+    from experiments.run.config import RunConfig
+
+    return RunConfig(classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
+                     max_demos=params["max_demos"], consecutive=params["consecutive"], n_samples=params["n_samples"],
+                     n_executed=params["n_executed"], reference_demos=params["reference_demos"],
+                     heldout_demos=params["heldout_demos"], data=params["data"], learner=params["learner"],
+                     videos=False, plots=False)
+
+
+def check_plan(plan: BenchmarkPlan) -> None:
+    """Refuse, before anything runs, a class the demonstrations lack and settings no teaching run accepts."""
+    from experiments.benchmark.plan import data_classes, shipped_classes
+
+    known = data_classes(plan.data) if plan.data else shipped_classes()
+    missing = [c for c in plan.classes if c not in known]
+    if missing:
+        source = plan.data or "the shipped class specs (pepper_sim/specs)"
+        raise ExperimentError(f"field 'classes': {missing[0]!r} is not a class of {source} (known: {list(known)})")
+    run_config(plan.trials()[0].params)
+
+
 def run_one(payload: dict[str, Any]) -> dict[str, Any]:
     """One benchmark run (a worker process or a Ray trial): teach, or resume a cut-off attempt; its figures."""
     import torch
 
     from evaluation.continual import continual_figures
-    from experiments.run.config import RunConfig
     from experiments.run.session import resume_run, start_run
     from experiments.run.state import CONFIG_FILE, LEARNER_DIR, latest_step_dir
     from vae.strategies import Strategy
@@ -43,12 +65,7 @@ def run_one(payload: dict[str, Any]) -> dict[str, Any]:
     if (run_dir / CONFIG_FILE).is_file():
         report = resume_run(run_dir, progress=False)
     else:
-        cfg = RunConfig(classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
-                        max_demos=params["max_demos"], consecutive=params["consecutive"],
-                        n_samples=params["n_samples"], n_executed=params["n_executed"],
-                        reference_demos=params["reference_demos"], heldout_demos=params["heldout_demos"],
-                        data=params["data"], learner=params["learner"], videos=False, plots=False)
-        report = start_run(cfg, run_dir, progress=False)
+        report = start_run(run_config(params), run_dir, progress=False)
     learner = Strategy.load(latest_step_dir(run_dir) / LEARNER_DIR)
     matrix = [[float("nan") if v is None else v for v in row] for row in report["accuracy_matrix"]["robustness"]]
     classes = report["summary"]["classes"]
@@ -81,6 +98,7 @@ def run_benchmark(plan: BenchmarkPlan, out: str | os.PathLike[str], *, backend: 
         raise ExperimentError(f"backend {backend!r} is not one of {BACKENDS}")
     if workers is not None and workers < 1:
         raise ExperimentError(f"workers: {workers} must be >= 1")
+    check_plan(plan)
     say = log or logging.getLogger(__name__).info
     out = Path(out).resolve()
     data = Path(plan.data).resolve() if plan.data else Path(SYNTHETIC)

@@ -1,0 +1,135 @@
+"""`pepper-imitate benchmark` end to end: a tiny curriculum of real teaching runs, tables, resume, kill, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from evaluation.continual import continual_figures
+from experiments.benchmark.plan import BenchmarkPlan
+from experiments.benchmark.run import run_benchmark
+from experiments.cli import main
+from experiments.run.state import LEARNER_DIR, latest_step_dir
+from vae.strategies import Strategy
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = ["--classes", "wave,fly", "--strategies", "naive,joint", "--seeds", "0", "--orders", "2", "--max-demos", "2",
+        "--consecutive", "1", "--judge-demos", "4,2", "--samples", "8", "-k", "2"]
+PLAN = BenchmarkPlan(classes=("wave", "fly"), strategies=("naive", "joint"), seeds=(0,), orders=2, max_demos=2,
+                     consecutive=1, reference_demos=4, heldout_demos=2, n_samples=8, n_executed=2)
+TIMED = ("wall_s", "peak_rss_mib", "run_dir")  # what differs between two runs of the same benchmark
+
+
+def _untimed(doc: dict) -> tuple[dict, dict]:
+    """Per run its figures, per strategy its table figures, without the timed ones."""
+    runs = {r["trial_id"]: {k: v for k, v in r.items() if k not in TIMED} for r in doc["results"]}
+    table = {s: {k: v for k, v in f.items() if k not in ("wall_s", "peak_rss_mib")}
+             for s, f in doc["strategies"].items()}
+    return runs, table
+
+
+def _cut_runs(out: Path) -> list[Path]:
+    """The trial folders of runs part way: a checkpoint and no result."""
+    return [p.parents[2] for p in out.glob("trials/*/run/checkpoint/latest.json")
+            if not (p.parents[2] / "result.json").exists()]
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tiny benchmark run once through the CLI on a 2-worker local pool."""
+    out = tmp_path_factory.mktemp("bench") / "out"
+    assert main(["benchmark", *TINY, "--workers", "2", "--out", str(out)]) == 0
+    return out
+
+
+def test_every_run_is_tabulated_from_its_own_teaching_run(tiny: Path) -> None:
+    doc = json.loads((tiny / "benchmark.json").read_text())
+    assert doc["runs"] == 4 and doc["ran"] == 4 and doc["backend"] == "local"
+    orders = {tuple(r["params"]["classes"]) for r in doc["results"]}
+    assert orders == {("wave", "fly"), ("fly", "wave")}
+    for result in doc["results"]:
+        run = Path(result["run_dir"])
+        report = json.loads((run / "report.json").read_text())
+        assert result["accuracy_matrix"] == report["accuracy_matrix"]["robustness"]
+        assert report["config"]["classes"] == result["params"]["classes"]
+        matrix = [[float("nan") if v is None else v for v in row] for row in result["accuracy_matrix"]]
+        assert {k: result[k] for k in ("average_accuracy", "forgetting", "backward_transfer")} == {
+            k: v for k, v in continual_figures(matrix).items() if k != "final_average_accuracy"}
+        for label, s in report["summary"]["classes"].items():
+            assert result["per_class"][label]["demos"] == s["demos"] <= 2
+            assert result["per_class"][label]["final_medium"] == s["robustness"]["medium"]
+        learner = Strategy.load(latest_step_dir(run) / LEARNER_DIR)
+        frames = sum(sum(lengths) for lengths in learner.learners[0].lengths)
+        # joint stores every presented demonstration (float32, 4 angles a frame); naive stores none
+        assert result["memory_bytes"] == (frames * 4 * 4 if result["params"]["strategy"] == "joint" else 0)
+        assert result["wall_s"] > 0 and result["peak_rss_mib"] > 0
+    for strategy, f in doc["strategies"].items():
+        mine = [r for r in doc["results"] if r["params"]["strategy"] == strategy]
+        assert f["runs"] == 2
+        assert f["final_average_accuracy"]["mean"] == pytest.approx(
+            sum(r["final_average_accuracy"] for r in mine) / 2)
+    md = (tiny / "benchmark.md").read_text()
+    assert "| naive | 2 |" in md and "| joint | 2 |" in md and " ± " in md
+    page = (tiny / "benchmark.html").read_text()
+    assert "<table>" in page and "plots/average_accuracy.png" in page
+    for rel in doc["plots"].values():
+        assert (tiny / rel).read_bytes()[:4] == b"\x89PNG"
+    assert set(doc["plots"].values()) == {"plots/average_accuracy.png", "plots/accuracy_matrix_naive.png",
+                                          "plots/accuracy_matrix_joint.png"}
+
+
+def test_a_rerun_runs_nothing_and_writes_the_same_tables(tiny: Path) -> None:
+    before = json.loads((tiny / "benchmark.json").read_text())
+    doc = run_benchmark(PLAN, tiny, workers=1, log=lambda _: None)
+    assert doc["ran"] == 0 and doc["runs"] == 4
+    assert doc["table"] == before["table"] and doc["results"] == before["results"]
+
+
+def test_a_killed_benchmark_resumes_to_the_same_table(tiny: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "experiments.cli", "benchmark", *TINY, "--workers", "1", "--out", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen(cmd, cwd=REPO, env=env, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 300
+    # kill once a run is part way: it has a checkpoint and no result
+    while time.monotonic() < deadline and proc.poll() is None and not _cut_runs(out):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (out / "benchmark.json").exists()
+    cut = _cut_runs(out)
+    assert len(cut) == 1
+    finished = len(list(out.glob("trials/*/result.json")))
+    doc = run_benchmark(PLAN, out, workers=1, log=lambda _: None)
+    assert doc["ran"] == 4 - finished
+    assert _untimed(doc) == _untimed(json.loads((tiny / "benchmark.json").read_text()))
+    resumed = json.loads((cut[0] / "run" / "report.json").read_text())
+    assert resumed["timing"]["resumed_at_step"] is not None  # the cut-off run continued from its checkpoint
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--strategies", "naive,ewc"], "BenchmarkPlan.strategies: ('naive', 'ewc') is invalid"),
+    (["--classes", "wave,nope"], "field 'classes': 'nope' is not a class of the shipped class specs"),
+    (["--classes", "wave,fly", "--orders", "3"], "BenchmarkPlan.orders: 3 is invalid (exceeds the 2 orders"),
+    (["--classes", "wave", "--orders", "1", "--max-demos", "1", "--consecutive", "2"],
+     "RunConfig.consecutive: 2 is invalid"),
+])
+def test_bad_input_is_one_line_and_exit_2(args: list[str], message: str, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["benchmark", *args, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_default_curriculum_is_every_shipped_class_spec() -> None:
+    from experiments.benchmark.plan import shipped_classes
+
+    assert set(shipped_classes()) == {p.stem for p in (REPO / "pepper_sim" / "specs").glob("*.yaml")}
