@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -133,3 +134,12 @@ def test_the_default_curriculum_is_every_shipped_class_spec() -> None:
     from experiments.benchmark.plan import shipped_classes
 
     assert set(shipped_classes()) == {p.stem for p in (REPO / "pepper_sim" / "specs").glob("*.yaml")}
+
+
+def test_the_ray_backend_gives_the_local_numbers(tiny: Path, tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    naive = dataclasses.replace(PLAN, strategies=("naive",))
+    doc = run_benchmark(naive, tmp_path / "ray_out", backend="ray", workers=2, log=lambda _: None)
+    assert doc["ran"] == 2 and doc["backend"] == "ray"
+    local = _untimed(json.loads((tiny / "benchmark.json").read_text()))[0]
+    assert _untimed(doc)[0] == {tid: run for tid, run in local.items() if run["params"]["strategy"] == "naive"}
