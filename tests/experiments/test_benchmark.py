@@ -21,10 +21,12 @@ from experiments.run.state import LEARNER_DIR, latest_step_dir
 from vae.strategies import Strategy
 
 REPO = Path(__file__).resolve().parents[2]
-TINY = ["--classes", "wave,fly", "--strategies", "naive,joint", "--seeds", "0", "--orders", "2", "--max-demos", "2",
-        "--consecutive", "1", "--judge-demos", "4,2", "--samples", "8", "-k", "2"]
-PLAN = BenchmarkPlan(classes=("wave", "fly"), strategies=("naive", "joint"), seeds=(0,), orders=2, max_demos=2,
-                     consecutive=1, reference_demos=4, heldout_demos=2, n_samples=8, n_executed=2)
+TINY = ["--classes", "wave,fly", "--strategies", "exemplar-replay,joint", "--seeds", "0", "--orders", "2",
+        "--max-demos", "2", "--consecutive", "1", "--judge-demos", "4,2", "--samples", "8", "-k", "2",
+        "--exemplars", "1"]
+PLAN = BenchmarkPlan(classes=("wave", "fly"), strategies=("exemplar-replay", "joint"), seeds=(0,), orders=2,
+                     max_demos=2, consecutive=1, reference_demos=4, heldout_demos=2, n_samples=8, n_executed=2,
+                     exemplars_per_class=1)
 TIMED = ("wall_s", "peak_rss_mib", "run_dir")  # what differs between two runs of the same benchmark
 
 
@@ -66,10 +68,10 @@ def test_every_run_is_tabulated_from_its_own_teaching_run(tiny: Path) -> None:
         for label, s in report["summary"]["classes"].items():
             assert result["per_class"][label]["demos"] == s["demos"] <= 2
             assert result["per_class"][label]["final_medium"] == s["robustness"]["medium"]
-        learner = Strategy.load(latest_step_dir(run) / LEARNER_DIR)
-        frames = sum(sum(lengths) for lengths in learner.learners[0].lengths)
-        # joint stores every presented demonstration (float32, 4 angles a frame); naive stores none
-        assert result["memory_bytes"] == (frames * 4 * 4 if result["params"]["strategy"] == "joint" else 0)
+        lengths = Strategy.load(latest_step_dir(run) / LEARNER_DIR).learners[0].lengths
+        # joint stores every presented demonstration, exemplar-replay the first of each class (float32, 4 angles)
+        frames = sum(sum(n) if result["params"]["strategy"] == "joint" else n[0] for n in lengths)
+        assert result["memory_bytes"] == frames * 4 * 4
         assert result["wall_s"] > 0 and result["peak_rss_mib"] > 0
     for strategy, f in doc["strategies"].items():
         mine = [r for r in doc["results"] if r["params"]["strategy"] == strategy]
@@ -77,12 +79,12 @@ def test_every_run_is_tabulated_from_its_own_teaching_run(tiny: Path) -> None:
         assert f["final_average_accuracy"]["mean"] == pytest.approx(
             sum(r["final_average_accuracy"] for r in mine) / 2)
     md = (tiny / "benchmark.md").read_text()
-    assert "| naive | 2 |" in md and "| joint | 2 |" in md and " ± " in md
+    assert "| exemplar-replay | 2 |" in md and "| joint | 2 |" in md and " ± " in md
     page = (tiny / "benchmark.html").read_text()
     assert "<table>" in page and "plots/average_accuracy.png" in page
     for rel in doc["plots"].values():
         assert (tiny / rel).read_bytes()[:4] == b"\x89PNG"
-    assert set(doc["plots"].values()) == {"plots/average_accuracy.png", "plots/accuracy_matrix_naive.png",
+    assert set(doc["plots"].values()) == {"plots/average_accuracy.png", "plots/accuracy_matrix_exemplar-replay.png",
                                           "plots/accuracy_matrix_joint.png"}
 
 
@@ -138,8 +140,8 @@ def test_the_default_curriculum_is_every_shipped_class_spec() -> None:
 
 def test_the_ray_backend_gives_the_local_numbers(tiny: Path, tmp_path: Path) -> None:
     pytest.importorskip("ray")
-    naive = dataclasses.replace(PLAN, strategies=("naive",))
-    doc = run_benchmark(naive, tmp_path / "ray_out", backend="ray", workers=2, log=lambda _: None)
+    one = dataclasses.replace(PLAN, strategies=("exemplar-replay",))
+    doc = run_benchmark(one, tmp_path / "ray_out", backend="ray", workers=2, log=lambda _: None)
     assert doc["ran"] == 2 and doc["backend"] == "ray"
     local = _untimed(json.loads((tiny / "benchmark.json").read_text()))[0]
-    assert _untimed(doc)[0] == {tid: run for tid, run in local.items() if run["params"]["strategy"] == "naive"}
+    assert _untimed(doc)[0] == {tid: r for tid, r in local.items() if r["params"]["strategy"] == "exemplar-replay"}
