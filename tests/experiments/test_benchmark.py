@@ -145,3 +145,18 @@ def test_the_ray_backend_gives_the_local_numbers(tiny: Path, tmp_path: Path) -> 
     assert doc["ran"] == 2 and doc["backend"] == "ray"
     local = _untimed(json.loads((tiny / "benchmark.json").read_text()))[0]
     assert _untimed(doc)[0] == {tid: r for tid, r in local.items() if r["params"]["strategy"] == "exemplar-replay"}
+
+
+def test_a_recorded_curriculum_defaults_to_the_files_classes(icdl_dir: Path, tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["benchmark", "--data", str(icdl_dir), "--strategies", "naive", "--orders", "1", "--max-demos", "2",
+                 "--consecutive", "1", "--samples", "8", "-k", "0", "--workers", "1", "--out", str(out)]) == 0
+    doc = json.loads((out / "benchmark.json").read_text())
+    assert doc["plan"]["classes"] == ["dance", "fly", "wave"] and doc["plan"]["data"] == str(icdl_dir.resolve())
+    (result,) = doc["results"]
+    assert result["data"] == str(icdl_dir.resolve()) and list(result["per_class"]) == ["dance", "fly", "wave"]
+    assert all(c["executed_medium"] is None and 1 <= c["demos"] <= 2 for c in result["per_class"].values())
+    capsys.readouterr()
+    assert main(["benchmark", "--data", str(icdl_dir), "--classes", "dance,clap", "--out", str(tmp_path / "x")]) == 2
+    assert f"'clap' is not a class of {icdl_dir.resolve()}" in capsys.readouterr().err
