@@ -17,7 +17,10 @@ from validation import Rule, Validated, boolean, checked, choice, integer, numbe
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
-STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+PAPER_STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
+# Baselines to stand the paper's strategies against (not in the paper): stored-demonstration rehearsal, joint training.
+BASELINES = ("exemplar-replay", "joint")
+STRATEGIES = PAPER_STRATEGIES + BASELINES
 # The memory budget of one learner: parameters per VAE (80 MB of float32; a run holds about five copies: weights,
 # two optimiser moments, the moving average, the replay snapshot), and the floats of one forward pass of
 # ``rows`` sequences, counted at ``max_len`` frames and the wider of d_model and ff_size per layer (4 GiB).
@@ -181,10 +184,11 @@ class TrainConfig(Validated):
 
 @dataclass(frozen=True)
 class StrategyConfig(Validated):
-    """Generative-replay settings of the incremental strategies (unused by class-specific and naive)."""
+    """Replay settings of the incremental strategies (unused by class-specific and naive): generative replay, and
+    the exemplar-replay baseline's memory."""
 
     error = ConfigError
-    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0}
+    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0, "exemplars_per_class": 5}
 
     # Replayed samples per old class for each new demonstration in an update's batch.
     replay_ratio: float = checked(1.0, number(0.0, 100.0))
@@ -197,6 +201,8 @@ class StrategyConfig(Validated):
     accept_level: str = checked("medium", choice("difficult", "medium", "easy"))
     # Updates per stored demonstration in the replay-after retraining; None: the training repetitions.
     retrain_repetitions: int | None = checked(None, optional(integer(1, 10_000)))
+    # exemplar-replay: demonstrations stored per class (the first ones shown), replayed in place of snapshot samples.
+    exemplars_per_class: int = checked(5, integer(1, 10_000))
 
 
 # The values of the fields left None, per kind of strategy: (class-specific, multi-class: every other strategy).
