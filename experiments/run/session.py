@@ -87,16 +87,19 @@ def default_run_dir() -> Path:
     return Path("runs") / datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
 
 
-def build_learner(cfg: RunConfig, channels: Channels | None = None) -> Strategy:
-    """A fresh strategy of the configured kind and learner settings; with ``channels`` that have flags, the model
-    also learns the flag channels (`experiments.run.channels`)."""
-    from dataclasses import replace
-
+def learner_configs(cfg: RunConfig, channels: Channels | None = None) -> dict[str, Any]:
+    """The run's learner sections; with ``channels`` that have flags, the model also learns the flag channels
+    (`experiments.run.channels`)."""
     configs = cfg.learner_configs()
-    model = configs["model"]
     if channels is not None and channels.flags:
-        model = replace(model, n_features=channels.width, flag_channels=FLAG_CHANNELS)
-    return make_strategy(cfg.strategy, model, configs["train"], configs["replay"], seed=cfg.seed)
+        configs["model"] = replace(configs["model"], n_features=channels.width, flag_channels=FLAG_CHANNELS)
+    return configs
+
+
+def build_learner(cfg: RunConfig, channels: Channels | None = None) -> Strategy:
+    """A fresh strategy of the configured kind and learner settings (`learner_configs`)."""
+    configs = learner_configs(cfg, channels)
+    return make_strategy(cfg.strategy, configs["model"], configs["train"], configs["replay"], seed=cfg.seed)
 
 
 class Session:
@@ -121,7 +124,7 @@ class Session:
         self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
         self.learner = build_learner(cfg, self.judge.channels) if learner is None else Strategy.load(learner)
         if learner is not None:
-            check_agreement(cfg, state, self.learner, run_dir / CONFIG_FILE, learner)
+            check_agreement(cfg, state, self.learner, run_dir / CONFIG_FILE, learner, self.judge.channels)
         # the replay filter: the judge's intervals at the learner's own accept level
         self.learner.accept = make_accept(self.judge, self.learner.strategy_cfg.accept_level)
         settings = {"run": cfg.to_dict(), "learner": learner_settings(self.learner)}
@@ -298,12 +301,14 @@ class Session:
         return report
 
 
-def check_agreement(cfg: RunConfig, state: RunState, learner: Strategy, config_path: Path, learner_path: Path) -> None:
-    """run_config.json is the source of truth: a checkpoint whose learner or state disagrees with it is refused.
+def check_agreement(cfg: RunConfig, state: RunState, learner: Strategy, config_path: Path, learner_path: Path,
+                    channels: Channels | None = None) -> None:
+    """run_config.json is the source of truth: a checkpoint whose learner or state disagrees with it (with the
+    judge's ``channels``, as `build_learner` built it) is refused.
 
     A learner field added after the run was started (its class's ``introduced``) keeps the checkpoint's value
     unless run_config.json sets it."""
-    configs = cfg.learner_configs()
+    configs = learner_configs(cfg, channels)
     saved = {"model": learner.model_cfg, "train": learner.train_cfg, "replay": learner.strategy_cfg}
     for name, config in configs.items():
         given = cfg.learner.get(name) or {}

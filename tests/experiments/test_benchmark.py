@@ -68,10 +68,11 @@ def test_every_run_is_tabulated_from_its_own_teaching_run(tiny: Path) -> None:
         for label, s in report["summary"]["classes"].items():
             assert result["per_class"][label]["demos"] == s["demos"] <= 2
             assert result["per_class"][label]["final_medium"] == s["robustness"]["medium"]
-        lengths = Strategy.load(latest_step_dir(run) / LEARNER_DIR).learners[0].lengths
-        # joint stores every presented demonstration, exemplar-replay the first of each class (float32, 4 angles)
+        learner = Strategy.load(latest_step_dir(run) / LEARNER_DIR)
+        lengths = learner.learners[0].lengths
+        # joint stores every presented demonstration, exemplar-replay the first of each class (float32 channels)
         frames = sum(sum(n) if result["params"]["strategy"] == "joint" else n[0] for n in lengths)
-        assert result["memory_bytes"] == frames * 4 * 4
+        assert result["memory_bytes"] == frames * learner.model_cfg.n_features * 4
         assert result["wall_s"] > 0 and result["peak_rss_mib"] > 0
     for strategy, f in doc["strategies"].items():
         mine = [r for r in doc["results"] if r["params"]["strategy"] == strategy]
