@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import argparse
-from dataclasses import fields
 from pathlib import Path
 
 from experiments.errors import ExperimentError
-from experiments.run.config import FLAG_SETTINGS, RunConfig
+from experiments.run.config import FIELD_DEFAULTS, FLAG_SETTINGS, RunConfig
 from pepper_sim.retarget.methods import METHODS
 from vae.config import STRATEGIES
 
-_DEFAULTS = {f.name: f.default for f in fields(RunConfig)}
+_DEFAULTS = FIELD_DEFAULTS
 # CLI option -> RunConfig field (options left out keep the config's default).
 _OPTIONS = {
     "classes": "classes",

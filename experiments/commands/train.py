@@ -4,15 +4,14 @@ learning-curve protocol in the session loop (every training demonstration, judge
 from __future__ import annotations
 
 import argparse
-from dataclasses import fields
 from pathlib import Path
 
 from experiments.errors import ExperimentError
-from experiments.run.config import TRAIN_DEFAULTS, RunConfig
+from experiments.run.config import FIELD_DEFAULTS, TRAIN_DEFAULTS, RunConfig
 from vae.config import STRATEGIES
 
 # RunConfig's defaults, a training run's where they differ (the options' defaults).
-_DEFAULTS = {**{f.name: f.default for f in fields(RunConfig)}, **TRAIN_DEFAULTS}
+_DEFAULTS = {**FIELD_DEFAULTS, **TRAIN_DEFAULTS}
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, ClassVar
 
 from experiments.config_io import learner_configs
@@ -141,6 +141,8 @@ class RunConfig(Validated):
         return {**super().to_dict(), "classes": list(self.classes)}
 
 
+# Every field's default (the options of `teach`, and of `train` with TRAIN_DEFAULTS over them).
+FIELD_DEFAULTS: dict[str, Any] = {f.name: f.default for f in fields(RunConfig)}
 # A training run's settings where they differ from RunConfig's (a teaching run's): the paper's protocol scores the
 # samples as commands only, writes no videos and checkpoints when a class ends (`train`, grid trials).
 TRAIN_DEFAULTS: dict[str, Any] = {"protocol": "train", "n_executed": 0, "videos": False, "checkpoints": "class"}
