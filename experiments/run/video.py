@@ -11,7 +11,7 @@ import numpy as np
 from experiments.errors import ExperimentError
 from experiments.run.config import VIDEO_TAG, RunConfig, derive_seed
 from experiments.run.state import MotorRange
-from pepper_sim.files.pose_angles import frontal_picture
+from pepper_sim.files.pose_angles import DEFAULT_REPRESENTATION, frontal_picture
 from pepper_sim.sim.render import draw_caption
 from pepper_sim.sim.simulator import PepperSimulator
 
@@ -40,7 +40,7 @@ def _arm(shoulder_deg: float, elbow_deg: float, up: bool, mirror: float) -> tupl
     return elbow * [mirror, 1.0], wrist * [mirror, 1.0]
 
 
-def stick_figure_clip(planar_deg: np.ndarray, arm_up: np.ndarray | None, representation: str = "dataset",
+def stick_figure_clip(planar_deg: np.ndarray, arm_up: np.ndarray | None, representation: str = DEFAULT_REPRESENTATION,
                       hand_open: np.ndarray | None = None) -> list[np.ndarray]:
     """Frames of a person performing recorded planar angles, as the camera saw them (for videos of real data).
 

@@ -17,7 +17,7 @@ from pepper_sim.errors import PepperSimError
 from pepper_sim.files.bounded_read import read_bounded_text
 from pepper_sim.files.labels import LABEL_RULE, check_label
 from pepper_sim.files.motion_file import FPS, MAX_FRAMES, SPLITS, Motions, read_motions
-from pepper_sim.files.pose_angles import COLUMNS, LAYOUTS, KeypointError, keypoints_to_columns
+from pepper_sim.files.pose_angles import COLUMNS, DEFAULT_REPRESENTATION, LAYOUTS, KeypointError, keypoints_to_columns
 from pepper_sim.files.safe_pickle import load_array_pickle
 
 SPLIT_FOLDERS = {"train": "traindata", "test": "testdata"}
@@ -66,7 +66,7 @@ def validate_columns(array: np.ndarray, source: str) -> np.ndarray:
 
 def motions_from_columns(columns: list[np.ndarray], labels: list[str], *, fps: float = FPS,
                          split: list[str] | None = None, source: str = "<memory>",
-                         with_hands: bool = True, representation: str = "dataset") -> Motions:
+                         with_hands: bool = True, representation: str = DEFAULT_REPRESENTATION) -> Motions:
     """Turn validated (T_i, 8) arrays of ``representation`` into Motions (angles, arm_up, hand_open)."""
     return Motions.from_sequences(
         [c[:, :4].astype(np.float32) for c in columns],
@@ -176,7 +176,7 @@ def _openpose_sequence(folder: Path, representation: str) -> tuple[np.ndarray, b
 
 
 def load_openpose(folder: str | os.PathLike[str], label: str | None = None, *, fps: float = FPS,
-                  representation: str = "dataset") -> Motions:
+                  representation: str = DEFAULT_REPRESENTATION) -> Motions:
     """Read an OpenPose ``--write_json`` folder (one JSON per frame) as one sequence, or a folder of such folders.
 
     Without ``label`` each sequence folder's name must be ``<label>_<index>``. Missing keypoints

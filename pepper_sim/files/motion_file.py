@@ -33,7 +33,7 @@ import numpy as np
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.atomic_io import atomic_write
 from pepper_sim.files.labels import LABEL_RULE, is_label
-from pepper_sim.files.pose_angles import REPRESENTATIONS
+from pepper_sim.files.pose_angles import DEFAULT_REPRESENTATION, REPRESENTATIONS
 
 PLANAR_COLUMNS = ("LShoulderRoll", "LElbowRoll", "RShoulderRoll", "RElbowRoll")
 SPLITS = ("train", "test")
@@ -62,7 +62,7 @@ class Motions:
     hand_open: np.ndarray | None = None
     split: np.ndarray | None = None
     source: str = field(default="<memory>", compare=False)
-    representation: str = "dataset"  # what angles_deg holds: one of REPRESENTATIONS
+    representation: str = DEFAULT_REPRESENTATION  # what angles_deg holds: one of REPRESENTATIONS
 
     def __post_init__(self) -> None:
         validate(self)
@@ -123,7 +123,7 @@ class Motions:
         hand_open: list[np.ndarray] | None = None,
         split: list[str] | None = None,
         source: str = "<memory>",
-        representation: str = "dataset",
+        representation: str = DEFAULT_REPRESENTATION,
     ) -> Motions:
         """Pad variable-length (T_i, 4) sequences (and optional (T_i, 2) flags) into Motions."""
         if not sequences:

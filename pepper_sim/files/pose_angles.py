@@ -57,6 +57,7 @@ HAND_KNUCKLES = (5, 9, 13, 17)  # and the finger bases (MCP joints); 0 is the wr
 HAND_OPEN_RATIO = 1.5  # open when fingertips are this much farther from the wrist than the knuckles
 STRAIGHT_DEG = 10.0  # a bend below this has no forearm side worth judging: it counts as turned the raised way
 REPRESENTATIONS = ("dataset", "frontal")  # the ICDL 2022 columns; full-circle shoulders and signed elbows
+DEFAULT_REPRESENTATION = REPRESENTATIONS[0]  # what a motion file without the field holds: the paper's columns
 SIDE_SIGNS = np.array([1.0, -1.0, -1.0, 1.0])  # frontal columns = SIDE_SIGNS * (theta_R, bend_R, theta_L, bend_L)
 
 
@@ -233,7 +234,7 @@ def wrist_above_elbow(angles_deg: np.ndarray) -> np.ndarray:
 
 
 def keypoints_to_columns(keypoints: np.ndarray, layout: str = "coco18",
-                         hands: np.ndarray | None = None, representation: str = "dataset") -> np.ndarray:
+                         hands: np.ndarray | None = None, representation: str = DEFAULT_REPRESENTATION) -> np.ndarray:
     """(T, K, 3) keypoints (x, y, confidence) -> (T, 8) columns of ``representation`` (module docstring).
 
     ``hands`` (T, 2, 21, 3) are the person's (right, left) hand keypoints; without them the hand

@@ -68,6 +68,7 @@ import numpy as np
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.motion_file import FPS, MotionFileError, Motions
 from pepper_sim.files.pose_angles import (
+    DEFAULT_REPRESENTATION,
     REPRESENTATIONS,
     arm_columns,
     frontal_columns,
@@ -135,7 +136,7 @@ def check_representation(representation: str) -> str:
 
 
 def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = FPS,
-             representation: str = "dataset") -> Solution:
+             representation: str = DEFAULT_REPRESENTATION) -> Solution:
     """The 3D method with its diagnostics: (T, 4) planar degrees, flags (T, 2) or (2,) bool (None: free) ->
     ``Solution`` (joints, picture error, frames out of reach or shortened to the velocity limits).
     Frontal angles name the picture: their flags are not used."""
@@ -148,7 +149,7 @@ def retarget(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: floa
 
 
 def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, method: str = DEFAULT_METHOD,
-                     fps: float = FPS, representation: str = "dataset") -> np.ndarray:
+                     fps: float = FPS, representation: str = DEFAULT_REPRESENTATION) -> np.ndarray:
     """(T, 4) planar degrees and (T, 2) or (2,) bool arm-up flags -> (T, 10) rad, by ``method``.
 
     ``"3d"``: inside the joint ranges less the safety margin, steps within the velocity limits at
@@ -174,7 +175,7 @@ def planar_to_joints(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, m
     return out
 
 
-def picture_deg(joints_rad: np.ndarray, representation: str = "dataset") -> tuple[np.ndarray, np.ndarray]:
+def picture_deg(joints_rad: np.ndarray, representation: str = DEFAULT_REPRESENTATION) -> tuple[np.ndarray, np.ndarray]:
     """(T, 10) arm joints -> (T, 4) planar degrees (of ``representation``) and (T, 2) wrist-above-elbow flags the
     camera sees.
 
@@ -190,7 +191,8 @@ def picture_deg(joints_rad: np.ndarray, representation: str = "dataset") -> tupl
     return planar, up.T
 
 
-def picture_error_deg(planar_deg: np.ndarray, joints_rad: np.ndarray, representation: str = "dataset") -> np.ndarray:
+def picture_error_deg(planar_deg: np.ndarray, joints_rad: np.ndarray,
+                      representation: str = DEFAULT_REPRESENTATION) -> np.ndarray:
     """(T, 4) |requested planar degrees - the picture of the (T, 10) joints| (frontal: the short way round)."""
     diff = picture_deg(joints_rad, representation)[0] - _check_planar(planar_deg)
     return np.abs(diff) if representation == "dataset" else np.abs(180.0 - np.mod(180.0 - diff, 360.0))
@@ -214,7 +216,7 @@ def planar_range_deg(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     return box
 
 
-def sites_to_planar(sites: np.ndarray, representation: str = "dataset") -> np.ndarray:
+def sites_to_planar(sites: np.ndarray, representation: str = DEFAULT_REPRESENTATION) -> np.ndarray:
     """(T, 6, 3) world positions of L shoulder, elbow, wrist, R shoulder, elbow, wrist -> (T, 8) columns.
 
     Columns as in the dataset, or the frontal ones (4 degrees, arm direction 0/100, hand columns 0).

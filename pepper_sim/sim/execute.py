@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pepper_sim.files.motion_file import FPS, Motions
+from pepper_sim.files.pose_angles import DEFAULT_REPRESENTATION
 from pepper_sim.retarget.frontal import planar_to_joints
 from pepper_sim.retarget.methods import DEFAULT_METHOD
 from pepper_sim.sim.simulator import PepperSimulator, ReplayResult
@@ -14,7 +15,7 @@ from pepper_sim.sim.simulator import PepperSimulator, ReplayResult
 
 def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps: float = FPS,
                    sim: PepperSimulator | None = None, method: str = DEFAULT_METHOD,
-                   representation: str = "dataset") -> ReplayResult:
+                   representation: str = DEFAULT_REPRESENTATION) -> ReplayResult:
     """Retarget (T, 4) planar degrees (arm-up flags (T, 2) or (2,)) by ``method`` and replay them.
 
     Flags None: the 3D method leaves each arm free, the planar one puts both down. A new simulator is
@@ -27,7 +28,7 @@ def execute_planar(planar_deg: np.ndarray, arm_up: np.ndarray | None = None, fps
 
 
 def retarget_all(planar_deg: Sequence[np.ndarray], arm_up: Sequence[np.ndarray | None], fps: float = FPS,
-                 method: str = DEFAULT_METHOD, representation: str = "dataset") -> list[np.ndarray]:
+                 method: str = DEFAULT_METHOD, representation: str = DEFAULT_REPRESENTATION) -> list[np.ndarray]:
     """(T_i, 10) joint targets of every (T_i, 4) planar sequence with its arm-up flags (or None)."""
     return [planar_to_joints(planar, flags, method=method, fps=fps, representation=representation)
             for planar, flags in zip(planar_deg, arm_up, strict=True)]
@@ -35,7 +36,7 @@ def retarget_all(planar_deg: Sequence[np.ndarray], arm_up: Sequence[np.ndarray |
 
 def execute_all(planar_deg: Sequence[np.ndarray], arm_up: Sequence[np.ndarray | None], fps: float = FPS,
                 sim: PepperSimulator | None = None, method: str = DEFAULT_METHOD,
-                representation: str = "dataset") -> list[ReplayResult]:
+                representation: str = DEFAULT_REPRESENTATION) -> list[ReplayResult]:
     """Retarget every sequence first (a bad one raises before any is sent), then replay them all in one
     multi-threaded rollout (``PepperSimulator.replay_many``; a new simulator when ``sim`` is None)."""
     trajectories = retarget_all(planar_deg, arm_up, fps, method, representation)
