@@ -1,11 +1,14 @@
 """Benchmark of one teaching step's cost against the number of classes learned; prints JSON.
 
 A step is what the loop does after a demonstration (`experiments.run.session`): the learner update (10 updates of
-replay-continuous, each with replayed samples of every earlier class drawn from the snapshot and passed through the
-judge's filter) and the judgement of every learned class (100 samples scored, 10 replayed in MuJoCo). It is measured
-at 3, 6 and 12 learned classes; the 3-class cost, measured in the same run, is the baseline (goal: the 12-class step
-<= 2x it). The classes are the ICDL 2022 data's three, copied with the angles shifted by 4 degrees per copy, so that
-12 distinct classes exist without rendering (the cost does not depend on what a class looks like).
+replay-continuous, each with replayed samples of at most ``StrategyConfig.replay_classes`` earlier classes, in
+rotation, drawn from the snapshot and passed through the judge's filter) and the judgement of every learned class
+(100 samples each scored as commands; 10 of the taught class and of one finished class in turn replayed in MuJoCo,
+`experiments.run.judge.executed_turn`). It is measured at 3, 6 and 12 learned classes; the 3-class cost, measured in
+the same run, is the baseline (goal: the 12-class step <= 2x it). ``class_end_s`` is what a class's last step adds
+once: every other class executed (`experiments.run.judge.execute_rest`). The classes are the ICDL 2022 data's three,
+copied with the angles shifted by 4 degrees per copy, so that 12 distinct classes exist without rendering (the cost
+does not depend on what a class looks like).
 
     PYTHONPATH=$PWD python benchmarks/bench_step_cost.py [--steps 3]
 """
@@ -46,7 +49,7 @@ def curriculum(n: int):
 
 def step_cost(n: int, steps: int) -> dict:
     """Teach n - 1 classes (2 demonstrations each, untimed), then time ``steps`` steps of the n-th class."""
-    from experiments.run.judge import Judge, judge_step, make_accept
+    from experiments.run.judge import Judge, execute_rest, executed_figures, executed_turn, judge_step, make_accept
     from experiments.run.state import MotorRange
     from pepper_sim.sim.simulator import PepperSimulator
     from vae.data import normalize
@@ -56,7 +59,7 @@ def step_cost(n: int, steps: int) -> dict:
     judge = Judge.from_motions(motions, "bench")
     train = motions.where(split="train")
     learner = make_strategy("replay-continuous", seed=0)
-    learner.accept = make_accept(judge.intervals, learner.strategy_cfg.accept_level)
+    learner.accept = make_accept(judge, learner.strategy_cfg.accept_level)
     evaluator = judge.evaluator(100, 0)
     sim, motors = PepperSimulator(), MotorRange()
     classes = train.classes
@@ -66,23 +69,36 @@ def step_cost(n: int, steps: int) -> dict:
             learner.observe([normalize(demos.sequence(i))], label)
         learner.end_class(label)
     last = train.where(label=classes[-1])
-    times: dict[str, list[float]] = {"update": [], "replay": [], "judge": []}
+    times: dict[str, list[float]] = {"update": [], "replay": [], "judge": [], "execute": []}
     for i in range(steps):
         t0 = time.perf_counter()
         learner.observe([normalize(last.sequence(i))], classes[-1])
         t1 = time.perf_counter()
-        judge_step(judge, evaluator, learner, 10, "3d", sim, motors)
+        executed = executed_turn(classes[-1], classes[:-1], i)
+        row = judge_step(judge, evaluator, learner, 10, "3d", sim, motors, executed)
         t2 = time.perf_counter()
-        with learner.learners[0].trainer.rng.active():  # the replay share of the update: its 10 batches' replay
+        turn = learner.replay_turn  # the replay share of the update: its 10 batches' replay, the rotation restored
+        with learner.learners[0].trainer.rng.active():
             for _ in range(learner.train_cfg.repetitions):
                 learner.replayed(1)
+        learner.replay_turn = turn
         t3 = time.perf_counter()
+        drawn = evaluator.samples(learner, executed)
+        t4 = time.perf_counter()
+        executed_figures(judge, drawn, 10, "3d", sim, motors)
+        t5 = time.perf_counter()
         times["update"].append(t1 - t0)
         times["judge"].append(t2 - t1)
         times["replay"].append(t3 - t2)
+        times["execute"].append(t5 - t4)
+    row.update(step=1, executed_at=dict.fromkeys(row["executed_robustness"], 1))  # the last step's two classes
+    t6 = time.perf_counter()
+    execute_rest(judge, evaluator, learner, row, 10, "3d", sim, motors)
+    class_end = time.perf_counter() - t6
     median = {k: statistics.median(v) for k, v in times.items()}
     return {"classes": n, "update_s": round(median["update"], 4), "of_which_replay_s": round(median["replay"], 4),
-            "judge_s": round(median["judge"], 4), "step_s": round(median["update"] + median["judge"], 4)}
+            "judge_s": round(median["judge"], 4), "of_which_execute_s": round(median["execute"], 4),
+            "step_s": round(median["update"] + median["judge"], 4), "class_end_s": round(class_end, 4)}
 
 
 def main() -> None:

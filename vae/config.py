@@ -188,13 +188,17 @@ class StrategyConfig(Validated):
     the exemplar-replay baseline's memory."""
 
     error = ConfigError
-    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0, "exemplars_per_class": 5}
+    introduced: ClassVar[dict[str, Any]] = {"replay_weight": 1.0, "exemplars_per_class": 5, "replay_classes": None}
 
     # Replayed samples per old class for each new demonstration in an update's batch.
     replay_ratio: float = checked(1.0, number(0.0, 100.0))
     # Loss weight of each replayed sample relative to a presented demonstration (1 = an even mean over the batch).
     # Deviation: 0.5 - at 1 the replayed classes hold back the new one (measured in vae/README.md).
     replay_weight: float = checked(0.5, number(0.0, 100.0, low_open=True))
+    # Most old classes one update replays, taken in rotation when more were learned (each still gets replay_ratio
+    # samples), so an update costs the same at 12 classes as at replay_classes + 1; None: every old class (the
+    # paper's). Deviation: 3 - measured in vae/README.md; with at most 3 old classes nothing changes.
+    replay_classes: int | None = checked(3, optional(integer(1, 10_000)))
     # Candidates drawn from the snapshot per replayed sample wanted; the accept filter keeps the valid ones.
     candidates_per_sample: int = checked(4, integer(1, 1000))
     # Level of the intervals the injected accept filter applies (the paper: medium).

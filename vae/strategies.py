@@ -287,6 +287,7 @@ class Replay(Strategy):
         self.snapshot: SequenceVAE | None = None
         self.snapshot_labels: list[str] = []
         self.snapshot_lengths: list[list[int]] = []
+        self.replay_turn = 0  # updates that replayed so far: the rotation over the old classes (`replay_rows`)
 
     def start_class(self, label: str) -> Learner:
         if self.learners:
@@ -306,7 +307,8 @@ class Replay(Strategy):
         seqs: list[np.ndarray] = []
         labels: list[str] = []
         shifts: list[float] = []
-        for row, label in enumerate(self.snapshot_labels):
+        for row in self.replay_rows():
+            label = self.snapshot_labels[row]
             # a fractional ratio replays a class in that fraction of the updates (global RNG; none drawn if whole)
             want = whole + int(part > 0 and float(torch.rand(())) < part)
             if want == 0:
@@ -316,6 +318,18 @@ class Replay(Strategy):
             labels.extend([label] * len(drawn))
             shifts.extend(drawn_shifts)
         return seqs, labels, shifts
+
+    def replay_rows(self) -> list[int]:
+        """The snapshot rows one update replays: every one while there are at most ``replay_classes`` (None: no
+        cap), else ``replay_classes`` of them in rotation (update u replays rows u*cap .. u*cap+cap-1 modulo the
+        old classes), so that every old class is replayed within ceil(old / cap) updates and an update's replay
+        costs the same however many classes were learned."""
+        old, cap = len(self.snapshot_labels), self.strategy_cfg.replay_classes
+        if cap is None or old <= cap:
+            return list(range(old))
+        first = self.replay_turn * cap
+        self.replay_turn += 1
+        return sorted((first + j) % old for j in range(cap))
 
     def drawn(self, row: int, want: int) -> tuple[list[np.ndarray], list[float]]:
         """Up to ``want`` accepted snapshot samples of snapshot row ``row`` and their phase shifts (global RNG)."""
@@ -374,13 +388,15 @@ class Replay(Strategy):
         return batch
 
     def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
-        meta = {"snapshot_labels": self.snapshot_labels, "snapshot_lengths": self.snapshot_lengths}
+        meta = {"snapshot_labels": self.snapshot_labels, "snapshot_lengths": self.snapshot_lengths,
+                "replay_turn": self.replay_turn}
         tensors = {} if self.snapshot is None else {f"snapshot.{k}": v for k, v in self.snapshot.state_dict().items()}
         return meta, tensors
 
     def load_extra_state(self, meta: dict, tensors: dict[str, torch.Tensor]) -> None:
         self.snapshot_labels = list(meta["snapshot_labels"])
         self.snapshot_lengths = [list(x) for x in meta["snapshot_lengths"]]
+        self.replay_turn = int(meta.get("replay_turn", 0))  # checkpoints written before the cap lack it
         if self.snapshot_labels:
             snap = SequenceVAE(self.model_cfg, n_classes=len(self.snapshot_labels))
             snap.load_state_dict({k[len("snapshot."):]: v for k, v in tensors.items() if k.startswith("snapshot.")})
@@ -494,7 +510,8 @@ class ExemplarReplay(ReplayContinuous):
 
     def extra_state(self) -> tuple[dict, dict[str, torch.Tensor]]:
         flat = [s for stored in self.memory.values() for s in stored]
-        meta = {"memory_labels": list(self.memory), "memory_sizes": [len(s) for s in self.memory.values()]}
+        meta = {"memory_labels": list(self.memory), "memory_sizes": [len(s) for s in self.memory.values()],
+                "replay_turn": self.replay_turn}
         return meta, {f"exemplar.{i}": torch.from_numpy(np.ascontiguousarray(s)) for i, s in enumerate(flat)}
 
     def load_extra_state(self, meta: dict, tensors: dict[str, torch.Tensor]) -> None:
@@ -502,6 +519,7 @@ class ExemplarReplay(ReplayContinuous):
         self.memory = {label: [next(flat) for _ in range(size)]
                        for label, size in zip(meta["memory_labels"], meta["memory_sizes"], strict=True)}
         self.snapshot_labels = self.classes[:-1]
+        self.replay_turn = int(meta.get("replay_turn", 0))
 
 
 class Joint(ExemplarReplay):

@@ -50,6 +50,8 @@ class BenchmarkPlan(Validated):
     order_seed: int = checked(0, integer(0, 2**32 - 1))
     # A recorded motion file or ICDL folder with a split instead of the synthetic demonstrator.
     data: str | None = checked(None, optional(Rule(lambda v: isinstance(v, str) and v != "", "must be a path")))
+    # Synthetic only: a folder of the user's class specs, added to the shipped ones (as `teach --specs`).
+    specs: str | None = checked(None, optional(Rule(lambda v: isinstance(v, str) and v != "", "must be a path")))
     # Teaching settings of every run (`experiments.run.config.RunConfig`'s fields; the others keep its defaults).
     max_demos: int = checked(20, integer(1))
     consecutive: int = checked(2, integer(1))
@@ -61,6 +63,8 @@ class BenchmarkPlan(Validated):
     exemplars_per_class: int | None = checked(None, optional(integer(1, 10_000)))
 
     def check(self) -> None:
+        self.require(self.data is None or self.specs is None, "specs",
+                     "class specs are for the synthetic demonstrator; recorded data (data) brings its own classes")
         possible = math.factorial(len(self.classes))
         self.require(self.orders <= possible, "orders", f"exceeds the {possible} orders of {len(self.classes)} classes")
 
@@ -77,12 +81,20 @@ class BenchmarkPlan(Validated):
         return orders
 
     def run_settings(self) -> dict[str, Any]:
-        """The RunConfig fields every run shares."""
+        """The RunConfig fields every run shares; with ``specs``, also the digests of the user's specs the
+        curriculum uses, so that an edited spec is a new run (without, the ids of earlier benchmarks stay)."""
         learner = {} if self.exemplars_per_class is None else {"replay": {
             "exemplars_per_class": self.exemplars_per_class}}
-        return {"max_demos": self.max_demos, "consecutive": self.consecutive, "n_samples": self.n_samples,
-                "n_executed": self.n_executed, "reference_demos": self.reference_demos,
-                "heldout_demos": self.heldout_demos, "data": self.data, "learner": learner}
+        shared = {"max_demos": self.max_demos, "consecutive": self.consecutive, "n_samples": self.n_samples,
+                  "n_executed": self.n_executed, "reference_demos": self.reference_demos,
+                  "heldout_demos": self.heldout_demos, "data": self.data, "learner": learner}
+        if self.specs is not None:
+            from pepper_sim.demonstrator.spec import load_specs
+
+            shipped, mine = load_specs(), load_specs(self.specs)
+            shared.update(specs=self.specs, spec_digests={c: mine[c].digest() for c in self.classes
+                                                          if c in mine and c not in shipped})
+        return shared
 
     def trials(self) -> list[Trial]:
         """One trial per strategy x seed x order."""
@@ -99,11 +111,12 @@ class BenchmarkPlan(Validated):
                 "seeds": list(self.seeds)}
 
 
-def shipped_classes() -> tuple[str, ...]:
-    """Every class of the shipped spec library (`pepper_sim/specs/*.yaml`), in file-name order."""
+def shipped_classes(specs: str | Path | None = None) -> tuple[str, ...]:
+    """Every class of the shipped spec library (`pepper_sim/specs/*.yaml`), in file-name order, then those of the
+    user's spec folder ``specs`` when given."""
     from pepper_sim.demonstrator.spec import load_specs
 
-    return tuple(load_specs())
+    return tuple(load_specs(specs))
 
 
 def data_classes(path: str | Path) -> tuple[str, ...]:

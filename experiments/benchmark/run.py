@@ -33,18 +33,19 @@ def run_config(params: dict[str, Any]) -> Any:
     return RunConfig(classes=tuple(params["classes"]), strategy=params["strategy"], seed=params["seed"],
                      max_demos=params["max_demos"], consecutive=params["consecutive"], n_samples=params["n_samples"],
                      n_executed=params["n_executed"], reference_demos=params["reference_demos"],
-                     heldout_demos=params["heldout_demos"], data=params["data"], learner=params["learner"],
-                     videos=False, plots=False)
+                     heldout_demos=params["heldout_demos"], data=params["data"], specs=params.get("specs"),
+                     learner=params["learner"], videos=False, plots=False)
 
 
 def check_plan(plan: BenchmarkPlan) -> None:
     """Refuse, before anything runs, a class the demonstrations lack and settings no teaching run accepts."""
     from experiments.benchmark.plan import data_classes, shipped_classes
 
-    known = data_classes(plan.data) if plan.data else shipped_classes()
+    known = data_classes(plan.data) if plan.data else shipped_classes(plan.specs)
     missing = [c for c in plan.classes if c not in known]
     if missing:
-        source = plan.data or "the shipped class specs (pepper_sim/specs)"
+        mine = f" and {plan.specs}" if plan.specs else ""
+        source = plan.data or f"the shipped class specs (pepper_sim/specs){mine}"
         raise ExperimentError(f"field 'classes': {missing[0]!r} is not a class of {source} (known: {list(known)})")
     run_config(plan.trials()[0].params)
 

@@ -30,7 +30,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "plots/). An interrupted benchmark resumes: rerun the same command.",
     )
     p.add_argument("--classes", type=_names, help="comma-separated curriculum (default: every class of "
-                   "pepper_sim/specs/*.yaml, or of --data)")
+                   "pepper_sim/specs/*.yaml and --specs, or of --data)")
     p.add_argument("--strategies", type=_names, help="comma-separated strategies (default replay-continuous,"
                    "exemplar-replay,joint,naive)")
     p.add_argument("--seeds", type=_ints, help="comma-separated seeds (default 0)")
@@ -38,6 +38,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--order-seed", type=int, help="seed of the permutations (default 0)")
     p.add_argument("--data", metavar="DIR|motions.npz", help="recorded demonstrations with a split instead of the "
                    "synthetic demonstrator")
+    p.add_argument("--specs", metavar="DIR", help="synthetic only: a folder of your own class specs (*.yaml), added "
+                   "to the shipped ones (pepper_sim/specs/README.md)")
     p.add_argument("--max-demos", type=int, help="most demonstrations per class (default 20)")
     p.add_argument("--consecutive", type=int, help="demonstrations in a row at the target (default 2)")
     p.add_argument("--samples", type=int, help="samples judged per class (default 100)")
@@ -63,14 +65,15 @@ def _run(args: argparse.Namespace) -> int:
 
     options = backend_options(args)
     given = {field: getattr(args, opt) for opt, field in _OPTIONS.items() if getattr(args, opt) is not None}
-    if args.data is not None:
-        given["data"] = str(Path(args.data).resolve())
+    for path in ("data", "specs"):  # resolved: a rerun finds them from any folder
+        if getattr(args, path) is not None:
+            given[path] = str(Path(getattr(args, path)).resolve())
     if args.judge_demos is not None:
         if len(args.judge_demos) != 2:
             raise ExperimentError(f"--judge-demos {args.judge_demos}: expected FIT,HELD")
         given["reference_demos"], given["heldout_demos"] = args.judge_demos
     if "classes" not in given:
-        given["classes"] = data_classes(given["data"]) if "data" in given else shipped_classes()
+        given["classes"] = data_classes(given["data"]) if "data" in given else shipped_classes(given.get("specs"))
     plan = BenchmarkPlan(**given)
     doc = run_benchmark(plan, args.out, **options)
     print(doc["table"])

@@ -145,10 +145,11 @@ class LearnerEvaluator:
         """Only the robustness (3 levels) of every class the strategy has learned, on the same seeded samples."""
         return {label: self.judge(label, *drawn) for label, drawn in self.samples(strategy).items()}
 
-    def samples(self, strategy: Any) -> dict[str, Drawn]:
-        """The seeded samples of every class the strategy has learned: {label: (degrees, lengths, flags)}."""
+    def samples(self, strategy: Any, labels: list[str] | None = None) -> dict[str, Drawn]:
+        """The seeded samples of every class the strategy has learned (or of ``labels``; a class's draw does not
+        depend on the others): {label: (degrees, lengths, flags)}."""
         drawn = {label: strategy.sample(label, self.n_samples, self.seed, temperature=self.temperature)
-                 for label in strategy.classes}
+                 for label in (strategy.classes if labels is None else labels)}
         return {label: self.decoded(x, lengths) for label, (x, lengths) in drawn.items()}
 
     def decoded(self, x: np.ndarray, lengths: np.ndarray) -> Drawn:
@@ -296,24 +297,77 @@ def _accuracy(verdicts: dict[str, np.ndarray]) -> dict[str, float]:
     return {level: float(v.mean()) for level, v in verdicts.items()}
 
 
+# The curve row's figures of the executed samples, {label: ...} each (`executed_figures`).
+EXECUTED_KEYS = ("executed_robustness", "executed_reachable", "safety_rate", "safety", "executed_picture",
+                 "executed_hands")
+
+
 def judge_step(judge: Judge, evaluator: LearnerEvaluator, learner: Any, n_executed: int, method: str,
-               sim: PepperSimulator, motors: MotorRange) -> dict[str, Any]:
+               sim: PepperSimulator, motors: MotorRange, executed: list[str] | None = None) -> dict[str, Any]:
     """Every learned class judged on one draw of its seeded samples: the command metrics, the failure breakdown
-    and hint, and (``n_executed`` > 0) the first ``n_executed`` executed; the motor range grows by what was sent."""
+    and hint, and (``n_executed`` > 0) the first ``n_executed`` of the classes ``executed`` (None: all) executed;
+    the motor range grows by what was sent."""
     deg = evaluator.samples(learner)
     row: dict[str, Any] = evaluator(learner, deg)
     row["failures"] = {label: failure_breakdown(judge.intervals, label, judge.channels.interval_angles(d), n,
                                                 HINT_LEVEL) for label, (d, n, _) in deg.items()}
     row["hint"] = {label: describe_failures(row["failures"][label], top_share=row["top_share"][label])
                    + share_hint(judge, label, *drawn) for label, drawn in deg.items()}
-    executed = execute(judge, deg, n_executed, method, sim, motors) if n_executed > 0 else {}
-    row["executed_robustness"] = {label: e["robustness"] for label, e in executed.items()}
-    row["executed_reachable"] = {label: e["reachable"] for label, e in executed.items()}
-    row["safety_rate"] = {label: e["safety"]["safe_fraction"] for label, e in executed.items()}
-    row["safety"] = {label: e["safety"] for label, e in executed.items()}
-    row["executed_picture"] = {label: e["picture"] for label, e in executed.items() if "picture" in e}
-    row["executed_hands"] = {label: e["hands"] for label, e in executed.items() if "hands" in e}
+    chosen = deg if executed is None else {label: deg[label] for label in deg if label in executed}
+    row.update(executed_figures(judge, chosen, n_executed, method, sim, motors))
     return row
+
+
+def executed_figures(judge: Judge, samples: dict[str, Drawn], k: int, method: str, sim: PepperSimulator,
+                     motors: MotorRange) -> dict[str, dict[str, Any]]:
+    """{key of EXECUTED_KEYS: {label: figure}} of the first ``k`` of each class's ``samples`` replayed in MuJoCo
+    (`execute`; all empty when ``k`` is 0)."""
+    executed = execute(judge, samples, k, method, sim, motors) if k > 0 and samples else {}
+    return {"executed_robustness": {label: e["robustness"] for label, e in executed.items()},
+            "executed_reachable": {label: e["reachable"] for label, e in executed.items()},
+            "safety_rate": {label: e["safety"]["safe_fraction"] for label, e in executed.items()},
+            "safety": {label: e["safety"] for label, e in executed.items()},
+            "executed_picture": {label: e["picture"] for label, e in executed.items() if "picture" in e},
+            "executed_hands": {label: e["hands"] for label, e in executed.items() if "hands" in e}}
+
+
+def executed_turn(taught: str, finished: list[str], turn: int) -> list[str]:
+    """The classes a step replays in MuJoCo: the one being taught and finished class ``turn`` modulo their number
+    (a rotation, so that every finished class is executed once in ``len(finished)`` steps)."""
+    return [taught] + ([finished[turn % len(finished)]] if finished else [])
+
+
+def carry_executed(row: dict[str, Any], previous: dict[str, Any] | None) -> None:
+    """Complete a curve row whose executed figures cover only some classes: every other class's figures are
+    carried from ``previous`` (the curve's last row), and ``row["executed_at"]`` names, per class, the step its
+    executed figures were measured at (a row without it measured every class it holds at its own step)."""
+    measured = list(row["executed_robustness"])
+    if previous is None or not previous["executed_robustness"]:
+        before: dict[str, int] = {}
+    else:
+        before = previous.get("executed_at", dict.fromkeys(previous["executed_robustness"], previous["step"]))
+        _merge(row, {key: {**previous.get(key, {}), **row[key]} for key in EXECUTED_KEYS})
+    if row["executed_robustness"]:  # (nothing at all when the run executes nothing, n_executed = 0)
+        row["executed_at"] = {label: row["step"] if label in measured else before[label]
+                              for label in row["executed_robustness"]}
+
+
+def execute_rest(judge: Judge, evaluator: LearnerEvaluator, learner: Any, row: dict[str, Any], n_executed: int,
+                 method: str, sim: PepperSimulator, motors: MotorRange) -> None:
+    """Execute every class of ``row`` whose executed figures were not measured at its step (`carry_executed`),
+    on the same seeded samples: the row's executed figures are then all of the current model."""
+    rest = [label for label in row["robustness"] if row.get("executed_at", {}).get(label) != row["step"]]
+    if n_executed == 0 or not rest:
+        return
+    figures = executed_figures(judge, evaluator.samples(learner, rest), n_executed, method, sim, motors)
+    _merge(row, {key: {**row[key], **figures[key]} for key in EXECUTED_KEYS})
+    row["executed_at"] = dict.fromkeys(row["executed_robustness"], row["step"])
+
+
+def _merge(row: dict[str, Any], figures: dict[str, dict[str, Any]]) -> None:
+    """Set the row's executed figures to ``figures``, in the order of its classes."""
+    for key, values in figures.items():
+        row[key] = {label: values[label] for label in row["robustness"] if label in values}
 
 
 def share_hint(judge: Judge, label: str, deg: np.ndarray, lengths: np.ndarray, flags: np.ndarray | None) -> str:

@@ -2,8 +2,10 @@
 
 For each class of the curriculum: ask the source for the next demonstrations (the learner's batch
 size), update the learner, judge every class learned so far on one draw of seeded samples (all scored
-as commands, the first K replayed in MuJoCo through the safety layer and scored as executed), and end
-the class by the run's protocol:
+as commands; the first K of the taught class and of one finished class in turn replayed in MuJoCo
+through the safety layer and scored as executed, the other classes' executed figures carried from the
+step they were measured at, ``executed_at``; a class's last step executes every class), and end the
+class by the run's protocol:
 
 - ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
   row, its samples' diversity is at least ``min_diversity`` and it is near its best (a best reached at a
@@ -34,7 +36,15 @@ from typing import Any
 from experiments.errors import ExperimentError
 from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.config import RunConfig
-from experiments.run.judge import Judge, judge_step, make_accept, progress_line
+from experiments.run.judge import (
+    Judge,
+    carry_executed,
+    execute_rest,
+    executed_turn,
+    judge_step,
+    make_accept,
+    progress_line,
+)
 from experiments.run.outputs import build_report, learner_settings, write_outputs, write_plots
 from experiments.run.progress import BAR_FORMAT, ProgressLog, likely_left
 from experiments.run.sources import JUDGE_FILE, DemoSource, make_source
@@ -198,13 +208,17 @@ class Session:
         return (f"target {cfg.target:.2f} medium for {cfg.consecutive} in a row at diversity >= "
                 f"{cfg.min_diversity:.2f}, at most {cfg.max_demos} demos per class")
 
-    def _judge(self, label: str, losses: dict[str, float], presented: int) -> dict[str, Any]:
+    def _judge(self, label: str, losses: dict[str, float], presented: int, every: bool = False) -> dict[str, Any]:
+        """The step's curve row: every class judged as commands; executed in MuJoCo: every class (``every``) or
+        the taught one and one finished class in turn (`executed_turn`), the others' executed figures carried."""
         state = self.state
         row: dict[str, Any] = {"step": state.step, "class": label, "demos_seen": state.demos_seen,
                                "presented": presented}
+        chosen = None if every else executed_turn(label, [f["class"] for f in state.finished], len(state.curve))
         with self.timed("evaluate"):
             row.update(judge_step(self.judge, self.evaluator, self.learner, self.cfg.n_executed, self.cfg.retarget,
-                                  self.sim, state.motors))
+                                  self.sim, state.motors, chosen))
+        carry_executed(row, state.curve[-1] if state.curve else None)
         row.update(train_rc=losses["rc"], train_kl=losses["kl"], train_total=losses["total"])
         return row
 
@@ -243,7 +257,11 @@ class Session:
             with self.timed("update"):
                 retrain = self.learner.end_class(label)
             if retrain:
-                row.update(self._judge(label, losses, count), class_done=True, retrained=retrain)
+                row.update(self._judge(label, losses, count, every=True), class_done=True, retrained=retrain)
+            else:  # a class's last row holds the executed figures of every class as the model now is
+                with self.timed("evaluate"):
+                    execute_rest(self.judge, self.evaluator, self.learner, row, cfg.n_executed, cfg.retarget,
+                                 self.sim, state.motors)
             state.finished.append({"class": label, "demos": state.demos_seen, "reached_target": reached})
             state.class_index += 1
             state.demos_seen = 0

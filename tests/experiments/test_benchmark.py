@@ -18,6 +18,7 @@ from experiments.benchmark.plan import BenchmarkPlan
 from experiments.benchmark.run import run_benchmark
 from experiments.cli import main
 from experiments.run.state import LEARNER_DIR, latest_step_dir
+from tests.helpers.user_specs import MINE, spec_folder
 from vae.strategies import Strategy
 
 REPO = Path(__file__).resolve().parents[2]
@@ -161,3 +162,35 @@ def test_a_recorded_curriculum_defaults_to_the_files_classes(icdl_dir: Path, tmp
     capsys.readouterr()
     assert main(["benchmark", "--data", str(icdl_dir), "--classes", "dance,clap", "--out", str(tmp_path / "x")]) == 2
     assert f"'clap' is not a class of {icdl_dir.resolve()}" in capsys.readouterr().err
+
+
+def test_a_benchmark_of_your_own_specs_stores_them_and_reruns_only_what_changed(tmp_path: Path,
+                                                                                 capsys: pytest.CaptureFixture[str]
+                                                                                 ) -> None:
+    folder, out = spec_folder(tmp_path), tmp_path / "out"
+    args = ["benchmark", "--specs", str(folder), "--classes", "mine,wave", "--strategies", "naive", "--orders", "1",
+            "--max-demos", "2", "--consecutive", "1", "--judge-demos", "4,2", "--samples", "8", "-k", "2",
+            "--workers", "1", "--out", str(out)]
+    assert main(args) == 0
+    doc = json.loads((out / "benchmark.json").read_text())
+    assert doc["plan"]["specs"] == str(folder.resolve()) and doc["ran"] == 1
+    (result,) = doc["results"]
+    assert list(result["per_class"]) == ["mine", "wave"] and set(result["params"]["spec_digests"]) == {"mine"}
+    run_cfg = json.loads((Path(result["run_dir"]) / "run_config.json").read_text())
+    assert run_cfg["specs"] == str(folder.resolve()) and run_cfg["classes"] == ["mine", "wave"]
+    assert main(args) == 0 and json.loads((out / "benchmark.json").read_text())["ran"] == 0  # resumed: nothing left
+    spec_folder(tmp_path, MINE | {"description": "both arms up, edited"})
+    assert main(args) == 0 and json.loads((out / "benchmark.json").read_text())["ran"] == 1  # an edited spec reruns
+    capsys.readouterr()
+    assert main(["benchmark", "--specs", str(folder), "--data", str(tmp_path), "--classes", "wave", "--out",
+                 str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "BenchmarkPlan.specs" in err[0]
+    assert main(["benchmark", "--specs", str(tmp_path / "none"), "--out", str(tmp_path / "y")]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_the_default_curriculum_with_specs_adds_yours_after_the_shipped_ones(tmp_path: Path) -> None:
+    from experiments.benchmark.plan import shipped_classes
+
+    assert shipped_classes(spec_folder(tmp_path)) == (*shipped_classes(), "mine")

@@ -13,25 +13,12 @@ import pepper_sim.envs
 from experiments.cli import main
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.motion_file import read_motions
-
-MINE = {
-    "label": "mine",
-    "description": "both arms raised straight up and held",
-    "joints": {
-        "LShoulderRoll": {"keyframes": [[0, 10], [0.3, 170], [1, 170]], "offset": [-5, 5]},
-        "LElbowRoll": {"keyframes": [[0, -5], [1, -5]], "sine": {"amplitude": [0.5, 5], "periods": 1.5}},
-        "RShoulderRoll": {"keyframes": [[0, -10], [0.3, -170], [1, -170]], "offset": [-5, 5]},
-        "RElbowRoll": {"keyframes": [[0, 5], [1, 5]], "sine": {"amplitude": [0.5, 5], "periods": 1.5}},
-    },
-}
+from tests.helpers.user_specs import MINE, spec_folder
 
 
 @pytest.fixture
 def specs(tmp_path):
-    folder = tmp_path / "my_specs"
-    folder.mkdir()
-    (folder / "mine.yaml").write_text(yaml.safe_dump(MINE))
-    return folder
+    return spec_folder(tmp_path)
 
 
 def _bad(tmp_path, name: str, doc) -> str:
