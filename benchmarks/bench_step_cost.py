@@ -3,12 +3,13 @@
 A step is what the loop does after a demonstration (`experiments.run.session`): the learner update (10 updates of
 replay-continuous, each with replayed samples of at most ``StrategyConfig.replay_classes`` earlier classes, in
 rotation, drawn from the snapshot and passed through the judge's filter) and the judgement of every learned class
-(100 samples each scored as commands; 10 of the taught class and of one finished class in turn replayed in MuJoCo,
-`experiments.run.judge.executed_turn`). It is measured at 3, 6 and 12 learned classes; the 3-class cost, measured in
-the same run, is the baseline (goal: the 12-class step <= 2x it). ``class_end_s`` is what a class's last step adds
-once: every other class executed (`experiments.run.judge.execute_rest`). The classes are the ICDL 2022 data's three,
-copied with the angles shifted by 4 degrees per copy, so that 12 distinct classes exist without rendering (the cost
-does not depend on what a class looks like).
+(100 samples each scored as commands; 10 of the taught class and of one finished class in turn replayed in MuJoCo
+and their held-out demos reconstructed, `experiments.run.judge.executed_turn`). It is measured at 3, 6 and 12
+learned classes; the 3-class cost, measured in the same run, is the baseline (goal: the 12-class step <= 2x it).
+``class_end_s`` is what a class's last step adds once: every other class executed and reconstructed
+(`experiments.run.judge.measure_rest`). The classes are the ICDL 2022 data's three, copied with the angles shifted
+by 4 degrees per copy, so that 12 distinct classes exist without rendering (the cost does not depend on what a
+class looks like).
 
     PYTHONPATH=$PWD python benchmarks/bench_step_cost.py [--steps 3]
 """
@@ -49,7 +50,7 @@ def curriculum(n: int):
 
 def step_cost(n: int, steps: int) -> dict:
     """Teach n - 1 classes (2 demonstrations each, untimed), then time ``steps`` steps of the n-th class."""
-    from experiments.run.judge import Judge, execute_rest, executed_figures, executed_turn, judge_step, make_accept
+    from experiments.run.judge import Judge, executed_figures, executed_turn, judge_step, make_accept, measure_rest
     from experiments.run.state import MotorRange
     from pepper_sim.sim.simulator import PepperSimulator
     from vae.data import normalize
@@ -91,9 +92,9 @@ def step_cost(n: int, steps: int) -> dict:
         times["judge"].append(t2 - t1)
         times["replay"].append(t3 - t2)
         times["execute"].append(t5 - t4)
-    row.update(step=1, executed_at=dict.fromkeys(row["executed_robustness"], 1))  # the last step's two classes
+    row.update(step=1, measured_at={label: int(label in executed) for label in row["robustness"]})
     t6 = time.perf_counter()
-    execute_rest(judge, evaluator, learner, row, 10, "3d", sim, motors)
+    measure_rest(judge, evaluator, learner, row, 10, "3d", sim, motors)
     class_end = time.perf_counter() - t6
     median = {k: statistics.median(v) for k, v in times.items()}
     return {"classes": n, "update_s": round(median["update"], 4), "of_which_replay_s": round(median["replay"], 4),

@@ -157,23 +157,33 @@ class LearnerEvaluator:
         deg, flags = self.channels.decode(x, lengths)
         return deg, lengths, flags
 
-    def __call__(self, strategy: Any, samples: dict[str, Drawn] | None = None) -> dict[str, dict[str, Any]]:
+    def __call__(self, strategy: Any, samples: dict[str, Drawn] | None = None,
+                 heldout: list[str] | None = None) -> dict[str, dict[str, Any]]:
         """Metrics of every class the strategy has learned: {robustness, diversity, coverage, top_share, novelty,
-        class_success, test_loss}; ``samples``: those of `samples` when already drawn."""
+        class_success, test_loss}; ``samples``: those of `samples` when already drawn; ``heldout``: the classes whose
+        held-out figures (class success, test loss) are measured (None: all)."""
         row: dict[str, dict[str, Any]] = {key: {} for key in ("robustness", "diversity", "coverage", "top_share",
-                                                              "novelty", "class_success", "test_loss")}
-        for label, (deg, lengths, flags) in (samples or self.samples(strategy)).items():
+                                                              "novelty")}
+        drawn = samples or self.samples(strategy)
+        for label, (deg, lengths, flags) in drawn.items():
             row["robustness"][label] = self.judge(label, deg, lengths, flags)
             ref = self.reference[label]
             row["diversity"][label] = diversity(deg, lengths, ref.angles_deg, ref.lengths)
             figures = spread(deg, lengths, ref.angles_deg, ref.lengths)
             for key in ("coverage", "top_share", "novelty"):
                 row[key][label] = figures[key]
+        return {**row, **self.heldout_figures(strategy, list(drawn) if heldout is None else heldout)}
+
+    def heldout_figures(self, strategy: Any, labels: list[str]) -> dict[str, dict[str, float]]:
+        """{class_success, test_loss} of ``labels`` (those with held-out demonstrations): the reconstructions of the
+        held-out demos judged at CLASS_SUCCESS_LEVEL, and the ELBO on them."""
+        out: dict[str, dict[str, float]] = {"class_success": {}, "test_loss": {}}
+        for label in labels:
             if label in self.test_seqs:
                 rx, rl, terms = strategy.heldout(self.test_seqs[label], label)
-                row["class_success"][label] = self.judge(label, *self.decoded(rx, rl))[CLASS_SUCCESS_LEVEL]
-                row["test_loss"][label] = terms["total"]
-        return row
+                out["class_success"][label] = self.judge(label, *self.decoded(rx, rl))[CLASS_SUCCESS_LEVEL]
+                out["test_loss"][label] = terms["total"]
+        return out
 
 
 @dataclass
@@ -300,20 +310,22 @@ def _accuracy(verdicts: dict[str, np.ndarray]) -> dict[str, float]:
 # The curve row's figures of the executed samples, {label: ...} each (`executed_figures`).
 EXECUTED_KEYS = ("executed_robustness", "executed_reachable", "safety_rate", "safety", "executed_picture",
                  "executed_hands")
+# What a teaching step measures for some classes only (`executed_turn`), the others carried (`carry_measured`).
+ROTATED_KEYS = (*EXECUTED_KEYS, "class_success", "test_loss")
 
 
 def judge_step(judge: Judge, evaluator: LearnerEvaluator, learner: Any, n_executed: int, method: str,
-               sim: PepperSimulator, motors: MotorRange, executed: list[str] | None = None) -> dict[str, Any]:
+               sim: PepperSimulator, motors: MotorRange, measured: list[str] | None = None) -> dict[str, Any]:
     """Every learned class judged on one draw of its seeded samples: the command metrics, the failure breakdown
-    and hint, and (``n_executed`` > 0) the first ``n_executed`` of the classes ``executed`` (None: all) executed;
-    the motor range grows by what was sent."""
+    and hint; the held-out figures and (``n_executed`` > 0) the first ``n_executed`` executed, of the classes
+    ``measured`` (None: all); the motor range grows by what was sent."""
     deg = evaluator.samples(learner)
-    row: dict[str, Any] = evaluator(learner, deg)
+    row: dict[str, Any] = evaluator(learner, deg, measured)
     row["failures"] = {label: failure_breakdown(judge.intervals, label, judge.channels.interval_angles(d), n,
                                                 HINT_LEVEL) for label, (d, n, _) in deg.items()}
     row["hint"] = {label: describe_failures(row["failures"][label], top_share=row["top_share"][label])
                    + share_hint(judge, label, *drawn) for label, drawn in deg.items()}
-    chosen = deg if executed is None else {label: deg[label] for label in deg if label in executed}
+    chosen = deg if measured is None else {label: deg[label] for label in deg if label in measured}
     row.update(executed_figures(judge, chosen, n_executed, method, sim, motors))
     return row
 
@@ -332,40 +344,38 @@ def executed_figures(judge: Judge, samples: dict[str, Drawn], k: int, method: st
 
 
 def executed_turn(taught: str, finished: list[str], turn: int) -> list[str]:
-    """The classes a step replays in MuJoCo: the one being taught and finished class ``turn`` modulo their number
-    (a rotation, so that every finished class is executed once in ``len(finished)`` steps)."""
+    """The classes a teaching step executes in MuJoCo and reconstructs the held-out demos of: the one being taught
+    and finished class ``turn`` modulo their number (a rotation: every finished class once in ``len(finished)``
+    steps)."""
     return [taught] + ([finished[turn % len(finished)]] if finished else [])
 
 
-def carry_executed(row: dict[str, Any], previous: dict[str, Any] | None) -> None:
-    """Complete a curve row whose executed figures cover only some classes: every other class's figures are
-    carried from ``previous`` (the curve's last row), and ``row["executed_at"]`` names, per class, the step its
-    executed figures were measured at (a row without it measured every class it holds at its own step)."""
-    measured = list(row["executed_robustness"])
-    if previous is None or not previous["executed_robustness"]:
-        before: dict[str, int] = {}
-    else:
-        before = previous.get("executed_at", dict.fromkeys(previous["executed_robustness"], previous["step"]))
-        _merge(row, {key: {**previous.get(key, {}), **row[key]} for key in EXECUTED_KEYS})
-    if row["executed_robustness"]:  # (nothing at all when the run executes nothing, n_executed = 0)
-        row["executed_at"] = {label: row["step"] if label in measured else before[label]
-                              for label in row["executed_robustness"]}
+def carry_measured(row: dict[str, Any], previous: dict[str, Any] | None, measured: list[str]) -> None:
+    """Complete a curve row whose ROTATED_KEYS figures cover only the classes ``measured``: every other class's are
+    carried from ``previous`` (the curve's last row), and ``row["measured_at"]`` names, per class, the step whose
+    model measured them (a row without it measured every class it holds at its own step)."""
+    before: dict[str, int] = {}
+    if previous is not None:
+        before = previous.get("measured_at", dict.fromkeys(previous["robustness"], previous["step"]))
+        _merge(row, {key: {**previous.get(key, {}), **row[key]} for key in ROTATED_KEYS})
+    row["measured_at"] = {label: row["step"] if label in measured else before[label] for label in row["robustness"]}
 
 
-def execute_rest(judge: Judge, evaluator: LearnerEvaluator, learner: Any, row: dict[str, Any], n_executed: int,
+def measure_rest(judge: Judge, evaluator: LearnerEvaluator, learner: Any, row: dict[str, Any], n_executed: int,
                  method: str, sim: PepperSimulator, motors: MotorRange) -> None:
-    """Execute every class of ``row`` whose executed figures were not measured at its step (`carry_executed`),
-    on the same seeded samples: the row's executed figures are then all of the current model."""
-    rest = [label for label in row["robustness"] if row.get("executed_at", {}).get(label) != row["step"]]
-    if n_executed == 0 or not rest:
+    """Measure the ROTATED_KEYS figures of every class of ``row`` that were carried (`carry_measured`), on the same
+    seeded samples: the row's figures are then all of the current model."""
+    rest = [label for label, step in row.get("measured_at", {}).items() if step != row["step"]]
+    if not rest:
         return
     figures = executed_figures(judge, evaluator.samples(learner, rest), n_executed, method, sim, motors)
-    _merge(row, {key: {**row[key], **figures[key]} for key in EXECUTED_KEYS})
-    row["executed_at"] = dict.fromkeys(row["executed_robustness"], row["step"])
+    figures.update(evaluator.heldout_figures(learner, rest))
+    _merge(row, {key: {**row[key], **figures[key]} for key in ROTATED_KEYS})
+    row["measured_at"] = dict.fromkeys(row["robustness"], row["step"])
 
 
 def _merge(row: dict[str, Any], figures: dict[str, dict[str, Any]]) -> None:
-    """Set the row's executed figures to ``figures``, in the order of its classes."""
+    """Set the row's figures to ``figures``, each in the order of the row's classes."""
     for key, values in figures.items():
         row[key] = {label: values[label] for label in row["robustness"] if label in values}
 

@@ -64,7 +64,7 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
             "robustness": final["robustness"][label],
             "executed_robustness": final["executed_robustness"].get(label),
             "executed_reachable": final["executed_reachable"].get(label),
-            "executed_at_step": final.get("executed_at", {}).get(label),  # the step that measured them
+            "measured_at_step": final.get("measured_at", {}).get(label),  # whose model the executed figures are
             "diversity": final["diversity"][label],
             "coverage": final["coverage"][label],
             "top_share": final["top_share"][label],

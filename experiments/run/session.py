@@ -2,10 +2,11 @@
 
 For each class of the curriculum: ask the source for the next demonstrations (the learner's batch
 size), update the learner, judge every class learned so far on one draw of seeded samples (all scored
-as commands; the first K of the taught class and of one finished class in turn replayed in MuJoCo
-through the safety layer and scored as executed, the other classes' executed figures carried from the
-step they were measured at, ``executed_at``; a class's last step executes every class), and end the
-class by the run's protocol:
+as commands; in a teaching run the first K samples of the taught class and of one finished class in
+turn replayed in MuJoCo through the safety layer and scored as executed, and their held-out demos
+reconstructed, the other classes' figures carried from the step that measured them, ``measured_at``;
+a class's last step measures every class; a training run measures every class every step), and end
+the class by the run's protocol:
 
 - ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
   row, its samples' diversity is at least ``min_diversity`` and it is near its best (a best reached at a
@@ -38,11 +39,11 @@ from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.config import RunConfig
 from experiments.run.judge import (
     Judge,
-    carry_executed,
-    execute_rest,
+    carry_measured,
     executed_turn,
     judge_step,
     make_accept,
+    measure_rest,
     progress_line,
 )
 from experiments.run.outputs import build_report, learner_settings, write_outputs, write_plots
@@ -209,16 +210,21 @@ class Session:
                 f"{cfg.min_diversity:.2f}, at most {cfg.max_demos} demos per class")
 
     def _judge(self, label: str, losses: dict[str, float], presented: int, every: bool = False) -> dict[str, Any]:
-        """The step's curve row: every class judged as commands; executed in MuJoCo: every class (``every``) or
-        the taught one and one finished class in turn (`executed_turn`), the others' executed figures carried."""
+        """The step's curve row: every class judged as commands. Executed in MuJoCo and reconstructed from its
+        held-out demos: in a teaching run the taught class and one finished class in turn (`executed_turn`; the
+        others' figures carried, ``measured_at``), else (or ``every``) every class."""
         state = self.state
         row: dict[str, Any] = {"step": state.step, "class": label, "demos_seen": state.demos_seen,
                                "presented": presented}
-        chosen = None if every else executed_turn(label, [f["class"] for f in state.finished], len(state.curve))
+        finished = [f["class"] for f in state.finished]
+        chosen = None  # a training run: every class
+        if self.cfg.protocol == "teach":
+            chosen = list(self.learner.classes) if every else executed_turn(label, finished, len(state.curve))
         with self.timed("evaluate"):
             row.update(judge_step(self.judge, self.evaluator, self.learner, self.cfg.n_executed, self.cfg.retarget,
                                   self.sim, state.motors, chosen))
-        carry_executed(row, state.curve[-1] if state.curve else None)
+        if chosen is not None:
+            carry_measured(row, state.curve[-1] if state.curve else None, chosen)
         row.update(train_rc=losses["rc"], train_kl=losses["kl"], train_total=losses["total"])
         return row
 
@@ -258,9 +264,9 @@ class Session:
                 retrain = self.learner.end_class(label)
             if retrain:
                 row.update(self._judge(label, losses, count, every=True), class_done=True, retrained=retrain)
-            else:  # a class's last row holds the executed figures of every class as the model now is
+            else:  # a class's last row holds the figures of every class as the model now is
                 with self.timed("evaluate"):
-                    execute_rest(self.judge, self.evaluator, self.learner, row, cfg.n_executed, cfg.retarget,
+                    measure_rest(self.judge, self.evaluator, self.learner, row, cfg.n_executed, cfg.retarget,
                                  self.sim, state.motors)
             state.finished.append({"class": label, "demos": state.demos_seen, "reached_target": reached})
             state.class_index += 1

@@ -120,8 +120,8 @@ CURVE_ROW = {
     # teaching runs: the stop conditions still missing; frontal runs: the executed picture error and hands
     "missing?": [str], "executed_picture?": {str: {"median_pct": float, "p95_pct": float, "miss_share": float}},
     "executed_hands?": {str: float},
-    # runs that execute: per class, the step its executed figures were measured at (others are carried)
-    "executed_at?": {str: int},
+    # teaching runs: per class, the step whose model measured its executed and held-out figures (carried since)
+    "measured_at?": {str: int},
 }
 FINISHED_ROW = {"class": str, "demos": int, "reached_target": (bool, type(None))}
 

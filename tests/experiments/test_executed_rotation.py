@@ -1,4 +1,5 @@
-"""A step executes in MuJoCo the taught class and one finished class in turn; a class's last step executes all."""
+"""A teaching step executes in MuJoCo (and reconstructs the held-out demos of) the taught class and one finished class
+in turn; a class's last step measures all."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from experiments.run.config import RunConfig
-from experiments.run.judge import EXECUTED_KEYS, executed_figures, executed_turn
+from experiments.run.judge import ROTATED_KEYS, executed_figures, executed_turn
 from experiments.run.session import Session
 from experiments.run.state import MotorRange, RunState
 
@@ -33,8 +34,9 @@ def session(icdl_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Session
 def test_each_step_measures_the_taught_class_and_one_finished_class_and_carries_the_rest(session: Session) -> None:
     curve = session.state.curve
     for i, row in enumerate(curve):
-        assert list(row["executed_at"]) == list(row["robustness"])  # every learned class has executed figures
-        measured = [label for label, step in row["executed_at"].items() if step == row["step"]]
+        assert list(row["measured_at"]) == list(row["robustness"]) == list(row["executed_robustness"])
+        assert list(row["class_success"]) == list(row["robustness"])  # every class has its figures, some carried
+        measured = [label for label, step in row["measured_at"].items() if step == row["step"]]
         if row["class_done"]:
             assert measured == list(row["robustness"])
             continue
@@ -43,17 +45,19 @@ def test_each_step_measures_the_taught_class_and_one_finished_class_and_carries_
         if finished:
             assert measured[0] == finished[i % len(finished)]
         for label in set(finished) - set(measured):  # carried, unchanged, from the step named
-            assert row["executed_at"][label] == curve[i - 1]["executed_at"][label]
-            for key in EXECUTED_KEYS:
+            assert row["measured_at"][label] == curve[i - 1]["measured_at"][label]
+            for key in ROTATED_KEYS:
                 assert row[key].get(label) == curve[i - 1][key].get(label)
 
 
-def test_the_report_holds_every_class_executed_by_the_final_model(session: Session) -> None:
+def test_the_report_holds_every_class_measured_by_the_final_model(session: Session) -> None:
     final = session.state.curve[-1]
-    assert set(final["executed_at"].values()) == {final["step"]}
+    assert set(final["measured_at"].values()) == {final["step"]}
     again = executed_figures(session.judge, session.evaluator.samples(session.learner), session.cfg.n_executed,
                              session.cfg.retarget, session.sim, MotorRange())
+    held = session.evaluator.heldout_figures(session.learner, list(final["robustness"]))
     for label, s in session.report["summary"]["classes"].items():
+        assert s["class_success"] == held["class_success"][label] and s["test_loss"] == held["test_loss"][label]
         assert s["executed_robustness"] == again["executed_robustness"][label]
         assert s["safety_rate"] == again["safety_rate"][label]
-        assert s["executed_at_step"] == final["step"]
+        assert s["measured_at_step"] == final["step"]
