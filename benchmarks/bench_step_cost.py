@@ -48,35 +48,45 @@ def curriculum(n: int):
     return Motions.from_sequences(seqs, labels, fps=base.fps, arm_up=arm_up, split=split)
 
 
-def step_cost(n: int, steps: int) -> dict:
-    """Teach n - 1 classes (2 demonstrations each, untimed), then time ``steps`` steps of the n-th class."""
-    from experiments.run.judge import Judge, executed_figures, executed_turn, judge_step, make_accept, measure_rest
-    from experiments.run.state import MotorRange
-    from pepper_sim.sim.simulator import PepperSimulator
-    from vae.data import normalize
-    from vae.strategies import make_strategy
+class StepCost:
+    """One class count's setting: n - 1 classes taught (2 demonstrations each, untimed), the n-th being taught."""
 
-    motions = curriculum(n)
-    judge = Judge.from_motions(motions, "bench")
-    train = motions.where(split="train")
-    learner = make_strategy("replay-continuous", seed=0)
-    learner.accept = make_accept(judge, learner.strategy_cfg.accept_level)
-    evaluator = judge.evaluator(100, 0)
-    sim, motors = PepperSimulator(), MotorRange()
-    classes = train.classes
-    for label in classes[:-1]:
-        demos = train.where(label=label)
-        for i in range(2):
-            learner.observe([normalize(demos.sequence(i))], label)
-        learner.end_class(label)
-    last = train.where(label=classes[-1])
-    times: dict[str, list[float]] = {"update": [], "replay": [], "judge": [], "execute": []}
-    for i in range(steps):
+    def __init__(self, n: int) -> None:
+        from experiments.run.judge import Judge, make_accept
+        from experiments.run.state import MotorRange
+        from pepper_sim.sim.simulator import PepperSimulator
+        from vae.data import normalize
+        from vae.strategies import make_strategy
+
+        self.n = n
+        motions = curriculum(n)
+        self.judge = Judge.from_motions(motions, "bench")
+        train = motions.where(split="train")
+        self.learner = make_strategy("replay-continuous", seed=0)
+        self.learner.accept = make_accept(self.judge, self.learner.strategy_cfg.accept_level)
+        self.evaluator = self.judge.evaluator(100, 0)
+        self.sim, self.motors = PepperSimulator(), MotorRange()
+        self.classes = train.classes
+        for label in self.classes[:-1]:
+            demos = train.where(label=label)
+            for i in range(2):
+                self.learner.observe([normalize(demos.sequence(i))], label)
+            self.learner.end_class(label)
+        self.last = train.where(label=self.classes[-1])
+        self.times: dict[str, list[float]] = {"update": [], "replay": [], "judge": [], "execute": []}
+        self.row: dict = {}
+
+    def step(self, i: int) -> None:
+        """Time step ``i`` of the n-th class: the update, its replay share, the judgement, its MuJoCo share."""
+        from experiments.run.judge import executed_figures, executed_turn, judge_step
+        from vae.data import normalize
+
+        learner, judge, sim, motors = self.learner, self.judge, self.sim, self.motors
         t0 = time.perf_counter()
-        learner.observe([normalize(last.sequence(i))], classes[-1])
+        learner.observe([normalize(self.last.sequence(i))], self.classes[-1])
         t1 = time.perf_counter()
-        executed = executed_turn(classes[-1], classes[:-1], i)
-        row = judge_step(judge, evaluator, learner, 10, "3d", sim, motors, executed)
+        executed = executed_turn(self.classes[-1], self.classes[:-1], i)
+        self.row = judge_step(judge, self.evaluator, learner, 10, "3d", sim, motors, executed)
         t2 = time.perf_counter()
         turn = learner.replay_turn  # the replay share of the update: its 10 batches' replay, the rotation restored
         with learner.learners[0].trainer.rng.active():
@@ -84,32 +94,41 @@ def step_cost(n: int, steps: int) -> dict:
                 learner.replayed(1)
         learner.replay_turn = turn
         t3 = time.perf_counter()
-        drawn = evaluator.samples(learner, executed)
+        drawn = self.evaluator.samples(learner, executed)
         t4 = time.perf_counter()
         executed_figures(judge, drawn, 10, "3d", sim, motors)
         t5 = time.perf_counter()
-        times["update"].append(t1 - t0)
-        times["judge"].append(t2 - t1)
-        times["replay"].append(t3 - t2)
-        times["execute"].append(t5 - t4)
-    row.update(step=1, measured_at={label: int(label in executed) for label in row["robustness"]})
-    t6 = time.perf_counter()
-    measure_rest(judge, evaluator, learner, row, 10, "3d", sim, motors)
-    class_end = time.perf_counter() - t6
-    median = {k: statistics.median(v) for k, v in times.items()}
-    return {"classes": n, "update_s": round(median["update"], 4), "of_which_replay_s": round(median["replay"], 4),
-            "judge_s": round(median["judge"], 4), "of_which_execute_s": round(median["execute"], 4),
-            "step_s": round(median["update"] + median["judge"], 4), "class_end_s": round(class_end, 4)}
+        for key, value in (("update", t1 - t0), ("judge", t2 - t1), ("replay", t3 - t2), ("execute", t5 - t4)):
+            self.times[key].append(value)
+        self.row.update(step=1, measured_at={label: int(label in executed) for label in self.row["robustness"]})
+
+    def result(self) -> dict:
+        """The medians, and the one-off cost of the class's end after the last step timed."""
+        from experiments.run.judge import measure_rest
+
+        t0 = time.perf_counter()
+        measure_rest(self.judge, self.evaluator, self.learner, self.row, 10, "3d", self.sim, self.motors)
+        class_end = time.perf_counter() - t0
+        median = {k: statistics.median(v) for k, v in self.times.items()}
+        return {"classes": self.n, "update_s": round(median["update"], 4),
+                "of_which_replay_s": round(median["replay"], 4), "judge_s": round(median["judge"], 4),
+                "of_which_execute_s": round(median["execute"], 4),
+                "step_s": round(median["update"] + median["judge"], 4), "class_end_s": round(class_end, 4)}
 
 
 def main() -> None:
     import torch
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--steps", type=int, default=3, help="steps timed per class count (median reported)")
+    parser.add_argument("--steps", type=int, default=3, help="steps timed per class count, interleaved (median "
+                        "reported)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    rows = [step_cost(n, args.steps) for n in COUNTS]
+    settings = [StepCost(n) for n in COUNTS]
+    for i in range(args.steps):  # interleaved, so that a change of the machine's load reaches every count alike
+        for setting in settings:
+            setting.step(i)
+    rows = [setting.result() for setting in settings]
     base = rows[0]["step_s"]
     for row in rows:
         row["over_3_classes"] = round(row["step_s"] / base, 3)

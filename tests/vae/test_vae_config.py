@@ -69,7 +69,7 @@ def test_removed_switches_load_at_their_former_default_only() -> None:
 
 def test_a_stored_file_without_a_later_field_keeps_its_former_behaviour() -> None:
     assert ModelConfig.from_stored({"d_model": 32}) == ModelConfig(d_model=32, phase_spread=1.0)
-    assert StrategyConfig.from_stored({}) == StrategyConfig(replay_weight=1.0)
+    assert StrategyConfig.from_stored({}) == StrategyConfig(replay_weight=1.0, replay_classes=None)
     assert ModelConfig.from_stored({"phase_spread": 2.0}).phase_spread == 2.0  # a stored value wins
     assert ModelConfig.from_dict({}).phase_spread == ModelConfig().phase_spread != 1.0  # what a person writes
 
