@@ -71,6 +71,9 @@ CHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0)  # forearm leans
 KEEP = 6  # candidates per 2D arm and frame that enter the Viterbi pass
 MARGIN_RAD = 2 * SAFETY_MARGIN_RAD  # kept clear of every joint limit, so the safety layer clamps nothing
 CLEARANCE_M = 0.01  # distance kept between the arm's collision geoms and the body's
+# closer than NEAR_M to the body costs up to W_NEAR: a frame barely clear leaves no room for the servos' lag between
+# frames (the heavy shoulder lags the elbow)
+NEAR_M, W_NEAR = 0.04, 100.0
 VELOCITY_FRACTION = 0.6  # planned steps stay below this share of each velocity limit: the servos lag
 # near full speed (the passive damping eats the effort), so faster plans are not tracked within 3 deg
 W_PICTURE, W_FLAG, W_COLLISION, W_LEAN = 20.0, 200.0, 500.0, 1.0  # costs per deg, mismatch, contact, rad^2
@@ -464,7 +467,10 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     cost += lean_cost.reshape(-1)
     if frontal:  # the other side of a nearly straight forearm costs its picture error (the forearm turned by 2 |b|)
         cost += W_PICTURE * np.degrees(np.abs(beta - beta[..., :1]))[..., None]
-    keep = np.argpartition(cost, KEEP - 1, axis=-1)[..., :KEEP].reshape(-1, KEEP)  # (2 * T * B, KEEP)
+    gap = _body_gap_of(upper_in, fore_in, geo).reshape(cost.shape)
+    touch = W_COLLISION * (gap < CLEARANCE_M) + W_NEAR * np.clip(NEAR_M - gap, 0.0, NEAR_M) / NEAR_M
+    cost += touch
+    keep = _keep(cost, n_phi, n_chi)  # (2 * T * B, KEEP + P)
     n_rows = cost.size // cost.shape[-1]
     rows = np.arange(n_rows)[:, None]  # flat (arm, frame, branch) index, to gather with np.take
     phi_at = keep // n_chi
@@ -481,8 +487,29 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
         error = diff(shown_a, a[arm, frame, None]) + diff(shown_b, b[arm, frame, None])
         if flags is not None:
             error = error + (W_FLAG / W_PICTURE) * (shown_up != flags[arm, frame, None])
-        cost[arm, frame] = W_PICTURE * error
+        cost[arm, frame] = W_PICTURE * error + touch.take(rows * touch.shape[-1] + keep).reshape(cost.shape)[arm, frame]
     return q, cost, exact
+
+
+def _body_gap_of(upper: np.ndarray, fore: np.ndarray, geo: ArmGeometry) -> np.ndarray:
+    """``_candidates``' clipped (2, P, 2, T, B) pitch, roll and (2, C, P, 2, T, B) yaw, elbow -> (2, T, B, P, C) gap
+    (m) of each candidate arm to the body (its picture alone says nothing about the body)."""
+    n_chi = fore.shape[1]
+    q = np.empty((*upper.shape[2:], upper.shape[1], n_chi, 4))
+    q[..., :2] = np.moveaxis(upper, (0, 1), (-1, -2))[..., None, :]
+    q[..., 2:] = np.moveaxis(fore, (0, 1, 2), (-1, -2, -3))
+    return body_gap(arm_spheres(q, geo), geo)
+
+
+def _keep(cost: np.ndarray, n_phi: int, n_chi: int) -> np.ndarray:
+    """(..., P * C) costs (phi-major) -> (rows, KEEP + P) candidate indices: the ``KEEP`` cheapest, then the
+    cheapest of every upper-arm lean, so that the Viterbi pass can lean the arm forward where that keeps the joint
+    path short (raising an arm overhead forward and up, not through ShoulderPitch's turn at the side) or clear of
+    the body (forearms across the chest), even where leaning costs more in one frame."""
+    rows = cost.reshape(-1, cost.shape[-1])
+    cheapest = np.argpartition(rows, KEEP - 1, axis=-1)[:, :KEEP]
+    per_lean = rows.reshape(len(rows), n_phi, n_chi).argmin(axis=-1) + n_chi * np.arange(n_phi)
+    return np.concatenate([cheapest, per_lean], axis=1)
 
 
 def _transitions(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -607,3 +634,42 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, f
     joints[:, ARM_COLUMNS] = (limited * MIRROR[:, None]).transpose(1, 0, 2).reshape(len(planar), 8)
     return Solution(joints=joints, out_of_reach=~exact.T, velocity_shortened=shortened.T, held=held.T,
                     requested=np.stack([a, b], axis=1), frontal=frontal)
+
+
+VIA_RAISE_DEG = (0.0, 30.0, 60.0)  # how much further forward a lead-in's via pose raises the upper arms
+PATH_SAMPLES = 24  # poses checked per straight joint-space segment of a lead-in
+_PITCH, _ELBOW_ROLL = (np.array([ARM_JOINTS.index(s + n) for s in SIDES]) for n in ("ShoulderPitch", "ElbowRoll"))
+
+
+def touching_frames(joints: np.ndarray) -> np.ndarray:
+    """(T, 10) arm joints -> (T,) bool: an arm's collision spheres closer than CLEARANCE_M to the body or to the
+    other arm (the conservative check of the retargeting)."""
+    return _touching(left_frame(np.asarray(joints, dtype=np.float64)), arm_geometry())[1].any(axis=0)
+
+
+def clear_path(start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """(10,) arm joints -> (W, 10) poses to move through from ``start`` to ``goal`` (the last one) along straight
+    joint-space segments, clear of the body and of the other arm where the sphere check finds a way.
+
+    The goal alone where the straight move is clear; else first a via pose: the goal with its elbows unbent as at
+    ``start`` and its upper arms raised forward by ``VIA_RAISE_DEG`` more (ShoulderPitch, within the limits), so
+    the forearms fold in front of the body, not through it (a clap's or a fold's first pose seen from home).
+    Where no option is clear, the one touching in the fewest checked poses.
+    """
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    lim = limit_arrays()
+    options = [goal[None]]
+    for raise_deg in VIA_RAISE_DEG:
+        via = goal.copy()
+        via[_ELBOW_ROLL] = start[_ELBOW_ROLL]
+        via[_PITCH] = np.maximum(goal[_PITCH] - np.radians(raise_deg), lim["lower"][_PITCH] + MARGIN_RAD)
+        options.append(np.stack([via, goal]))
+    s = np.linspace(0.0, 1.0, PATH_SAMPLES)[:, None]
+    touches = []
+    for poses in options:
+        corners = np.vstack([start[None], poses])
+        path = np.vstack([a + s * (b - a) for a, b in zip(corners[:-1], corners[1:], strict=True)])
+        touches.append(int(touching_frames(path).sum()))
+        if touches[-1] == 0:
+            break
+    return options[int(np.argmin(touches))]

@@ -26,6 +26,7 @@ from mujoco import rollout
 from pepper_sim.errors import PepperSimError, SimulationError
 from pepper_sim.files.motion_file import FPS
 from pepper_sim.retarget.frontal import joint_qpos_addresses, sites_to_planar
+from pepper_sim.retarget.solve3d import clear_path
 from pepper_sim.robot.joints import ARM_JOINTS, HAND_JOINTS, SITES, scene_path
 from pepper_sim.sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
 from validation import NON_NEGATIVE, POSITIVE, Validated, checked, number
@@ -247,18 +248,24 @@ class PepperSimulator:
 
     def lead_in(self, first_rad: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
         """(L, 10) frames at ``lead.rate`` easing from ``start`` (default the current command) to ``first_rad``
-        (clamped).
+        (clamped), around the body.
 
-        A cosine ease (starts and stops at rest) of at least ``lead.min_s``, at ``lead.speed`` of each
+        The way goes through the poses of `pepper_sim.retarget.solve3d.clear_path` (straight in joint space where
+        that is clear of the body and the other arm, else by a via pose with the upper arms raised forward); each
+        leg a cosine ease (starts and stops at rest) of at least ``lead.min_s``, at ``lead.speed`` of each
         velocity limit on average at most, then ``lead.hold_s`` of holding (see ``LeadIn``).
         """
         lim, lead = self.filter.limits, self.lead
         start = self.command_rad if start is None else np.asarray(start, dtype=np.float64)
         goal = self.filter.clamp(np.asarray(first_rad)[None])[0][0]
-        move_s = max(lead.min_s, float(np.max(np.abs(goal - start) / (lead.speed * lim.velocity))))
-        n_move, n_hold = int(np.ceil(move_s * lead.rate)), int(np.ceil(lead.hold_s * lead.rate))
-        ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
-        return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
+        legs = []
+        for pose in self.filter.clamp(clear_path(start, goal))[0]:
+            move_s = max(lead.min_s, float(np.max(np.abs(pose - start) / (lead.speed * lim.velocity))))
+            n_move = int(np.ceil(move_s * lead.rate))
+            ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
+            legs.append(start + ease[:, None] * (pose - start))
+            start = pose
+        return np.vstack([*legs, np.repeat(goal[None], int(np.ceil(lead.hold_s * lead.rate)), axis=0)])
 
     def replay(self, targets_rad: np.ndarray, fps: float = FPS, lead_in: bool = True,
                hands: np.ndarray | None = None) -> ReplayResult:
