@@ -17,6 +17,9 @@ Two sources, one interface (`DemoSource`: `count`, `demo`, `judge_motions`, `cli
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Protocol
 
@@ -29,6 +32,7 @@ from pepper_sim.files.motion_file import MotionFileError, Motions, read_motions,
 from vae.data import DemoStream
 
 JUDGE_FILE = "judge_demos.npz"
+SPECS_COPY = "specs"  # RUN/specs: the run's copy of the user's spec folder (``--specs DIR``)
 
 
 class DemoSource(Protocol):
@@ -134,6 +138,25 @@ class RecordedDemos:
                                  first.representation, None if first.hand_open is None else first.hand_open[0, :n])
 
 
+def run_specs(specs: str | None, run_dir: Path) -> str | None:
+    """The folder the run reads the user's specs from: ``RUN/specs``, copied from ``specs`` (its ``*.yaml``, checked
+    first) when the run starts, all at once (a temporary folder renamed), and read as it is on resume, so a spec
+    edited after the start does not change a resumed run; None without ``specs``."""
+    if specs is None:
+        return None
+    copy = run_dir / SPECS_COPY
+    if not copy.is_dir():
+        from pepper_sim.demonstrator.spec import read_spec_folder
+
+        read_spec_folder(specs)  # a bad folder is refused under its own name
+        run_dir.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{SPECS_COPY}.", suffix=".tmp", dir=run_dir))
+        for path in sorted(Path(specs).glob("*.yaml")):
+            shutil.copyfile(path, tmp / path.name)
+        os.replace(tmp, copy)
+    return str(copy)
+
+
 class SyntheticDemos:
     """The built-in demonstrator: rendered human, angles extracted from its pixels."""
 
@@ -215,4 +238,5 @@ def make_source(cfg: RunConfig, run_dir: Path) -> DemoSource:
     """Recorded demonstrations when ``cfg.data`` is given, else the synthetic demonstrator."""
     if cfg.data is not None:
         return RecordedDemos(cfg.data, cfg.classes, cfg.demos, cfg.seed if cfg.protocol == "train" else None)
-    return SyntheticDemos(cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir, cfg.specs)
+    return SyntheticDemos(cfg.seed, cfg.classes, cfg.reference_demos, cfg.heldout_demos, run_dir,
+                          run_specs(cfg.specs, run_dir))

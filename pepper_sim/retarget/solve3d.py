@@ -404,6 +404,7 @@ class Solution:
     out_of_reach: np.ndarray  # (T, 2) bool, no joint configuration within the limits shows the picture
     velocity_shortened: np.ndarray  # (T, 2) bool, the picture changed faster than the arm could follow
     held: np.ndarray  # (T, 2) bool, every configuration showing the picture touches: the arm held its last clear pose
+    # or showed the nearest clear picture
     requested: np.ndarray  # (2, 2, T) per arm the outward shoulder angle and the bend asked for (deg)
     frontal: bool = False  # the request was in the frontal representation (full-circle shoulder, signed bend)
 
@@ -442,10 +443,10 @@ def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
 
 
 def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: ArmGeometry,
-                frontal: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(2, T) targets -> the ``KEEP`` cheapest candidates of every 2D arm: joints (4, 2, T, B * KEEP) (joint-major)
-    clipped into the limits, unary costs (2, T, B * KEEP), and (2, T) bool whether some candidate shows the
-    picture exactly."""
+                frontal: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(2, T) targets -> the candidates of every 2D arm (`_keep`): joints (4, 2, T, B * K) (joint-major) clipped
+    into the limits, unary costs (2, T, B * K), (2, T) bool whether some candidate shows the picture exactly, and
+    (2, T, B * K) bool which candidates were clipped (do not show it exactly)."""
     sphi, cphi, lean_cost, _ = _leans()
     alpha, beta = _branches(a, b, flags, frontal)  # (2, T, B)
     upper = solve_upper((sphi, cphi * np.cos(alpha), cphi * np.sin(alpha)), geo)  # (2, P, 2, T, B): pitch, roll
@@ -467,10 +468,15 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     cost += lean_cost.reshape(-1)
     if frontal:  # the other side of a nearly straight forearm costs its picture error (the forearm turned by 2 |b|)
         cost += W_PICTURE * np.degrees(np.abs(beta - beta[..., :1]))[..., None]
-    gap = _body_gap_of(upper_in, fore_in, geo).reshape(cost.shape)
-    touch = W_COLLISION * (gap < CLEARANCE_M) + W_NEAR * np.clip(NEAR_M - gap, 0.0, NEAR_M) / NEAR_M
-    cost += touch
-    keep = _keep(cost, n_phi, n_chi)  # (2 * T * B, KEEP + P)
+    inexact = outside.transpose(2, 3, 4, 1, 0).reshape(cost.shape) > 1e-12
+    near = np.zeros(cost.shape)
+    if frontal:  # the body: touching costs W_COLLISION, nearness up to W_NEAR, as much as any picture error (so
+        # clearance never beats an exact picture); the dataset's pictures (the ICDL data) are solved as before
+        gap = _body_gap_of(upper_in, fore_in, geo).reshape(cost.shape)
+        near += W_COLLISION * (gap < CLEARANCE_M) + W_NEAR * np.clip(NEAR_M - gap, 0.0, NEAR_M) / NEAR_M
+        cost += near
+        cost += W_NEAR * inexact
+    keep = _keep(cost, n_phi if frontal else 0, n_chi)  # (2 * T * B, K)
     n_rows = cost.size // cost.shape[-1]
     rows = np.arange(n_rows)[:, None]  # flat (arm, frame, branch) index, to gather with np.take
     phi_at = keep // n_chi
@@ -480,6 +486,8 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     fore_in.reshape(2, -1).take(fore_at, axis=1, out=q[2:])
     q = q.reshape(4, *shape[:2], -1)
     cost = cost.take(rows * cost.shape[-1] + keep).reshape((*shape[:2], -1))
+    kept_near = near.take(rows * near.shape[-1] + keep).reshape(cost.shape)
+    inexact = inexact.take(rows * inexact.shape[-1] + keep).reshape(cost.shape)
     if not exact.all():  # out of reach: the picture error of the clipped candidates, to take the nearest
         arm, frame = np.nonzero(~exact)
         picture, diff = (arm_picture_frontal, wrapped_error) if frontal else (arm_picture, plain_error)
@@ -487,8 +495,8 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
         error = diff(shown_a, a[arm, frame, None]) + diff(shown_b, b[arm, frame, None])
         if flags is not None:
             error = error + (W_FLAG / W_PICTURE) * (shown_up != flags[arm, frame, None])
-        cost[arm, frame] = W_PICTURE * error + touch.take(rows * touch.shape[-1] + keep).reshape(cost.shape)[arm, frame]
-    return q, cost, exact
+        cost[arm, frame] = W_PICTURE * error + kept_near[arm, frame]
+    return q, cost, exact, inexact
 
 
 def _body_gap_of(upper: np.ndarray, fore: np.ndarray, geo: ArmGeometry) -> np.ndarray:
@@ -502,12 +510,14 @@ def _body_gap_of(upper: np.ndarray, fore: np.ndarray, geo: ArmGeometry) -> np.nd
 
 
 def _keep(cost: np.ndarray, n_phi: int, n_chi: int) -> np.ndarray:
-    """(..., P * C) costs (phi-major) -> (rows, KEEP + P) candidate indices: the ``KEEP`` cheapest, then the
-    cheapest of every upper-arm lean, so that the Viterbi pass can lean the arm forward where that keeps the joint
+    """(..., P * C) costs (phi-major) -> (rows, KEEP + P) candidate indices: the ``KEEP`` cheapest, then (``n_phi``
+    > 0) the cheapest of every upper-arm lean, so that the Viterbi pass can lean the arm forward where that keeps the joint
     path short (raising an arm overhead forward and up, not through ShoulderPitch's turn at the side) or clear of
     the body (forearms across the chest), even where leaning costs more in one frame."""
     rows = cost.reshape(-1, cost.shape[-1])
     cheapest = np.argpartition(rows, KEEP - 1, axis=-1)[:, :KEEP]
+    if not n_phi:
+        return cheapest
     per_lean = rows.reshape(len(rows), n_phi, n_chi).argmin(axis=-1) + n_chi * np.arange(n_phi)
     return np.concatenate([cheapest, per_lean], axis=1)
 
@@ -606,7 +616,7 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, f
     a, b = targets[:2], targets[2:]  # (2, T) outward shoulder angles, bends
     flags = None if arm_up is None or frontal else np.asarray(arm_up, dtype=bool).T
     dt = 1.0 / fps
-    q, cost, exact = _candidates(a, b, flags, geo, frontal)
+    q, cost, exact, inexact = _candidates(a, b, flags, geo, frontal)
     transitions = _transitions(q, dt, geo.velocity)
     arms, frames = np.arange(2)[:, None], np.arange(len(planar))[None]
     joints_last = q.transpose(1, 2, 3, 0)  # (2, T, K, 4) view
@@ -621,7 +631,7 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, f
         other = spheres[1 - arm, frame][:, None]
         gap = np.minimum(body_gap(candidates, geo), arms_gap(candidates, other))
         cost[arm, frame] += W_COLLISION * (gap < CLEARANCE_M)
-    held = np.zeros_like(touching)
+    held = exact & inexact[arms, frames, path]  # every exact configuration touches: the nearest clear picture shown
     limited, shortened = _limit_steps(best, dt, geo.velocity)
     for _ in range(4):  # where every candidate touches, or a shortened step does: hold the last clear pose
         if shortened.any() or held.any():
