@@ -58,6 +58,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from itertools import pairwise
 
 import mujoco
 import numpy as np
@@ -511,9 +512,9 @@ def _body_gap_of(upper: np.ndarray, fore: np.ndarray, geo: ArmGeometry) -> np.nd
 
 def _keep(cost: np.ndarray, n_phi: int, n_chi: int) -> np.ndarray:
     """(..., P * C) costs (phi-major) -> (rows, KEEP + P) candidate indices: the ``KEEP`` cheapest, then (``n_phi``
-    > 0) the cheapest of every upper-arm lean, so that the Viterbi pass can lean the arm forward where that keeps the joint
-    path short (raising an arm overhead forward and up, not through ShoulderPitch's turn at the side) or clear of
-    the body (forearms across the chest), even where leaning costs more in one frame."""
+    > 0) the cheapest of every upper-arm lean, so that the Viterbi pass can lean the arm forward where that keeps
+    the joint path short (raising an arm overhead forward and up, not through ShoulderPitch's turn at the side) or
+    clear of the body (forearms across the chest), even where leaning costs more in one frame."""
     rows = cost.reshape(-1, cost.shape[-1])
     cheapest = np.argpartition(rows, KEEP - 1, axis=-1)[:, :KEEP]
     if not n_phi:
@@ -678,7 +679,7 @@ def clear_path(start: np.ndarray, goal: np.ndarray) -> np.ndarray:
     touches = []
     for poses in options:
         corners = np.vstack([start[None], poses])
-        path = np.vstack([a + s * (b - a) for a, b in zip(corners[:-1], corners[1:], strict=True)])
+        path = np.vstack([a + s * (b - a) for a, b in pairwise(corners)])
         touches.append(int(touching_frames(path).sum()))
         if touches[-1] == 0:
             break

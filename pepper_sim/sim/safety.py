@@ -187,7 +187,7 @@ class SafetyFilter:
 class SafetyReport:
     """What the safety layer had to change in one action, and what touched."""
 
-    clamped_frames: dict[str, int]  # joint -> frames outside its position limits before clamping
+    clamped_frames: dict[str, int]  # joint -> frames outside its position limits before clamping (hands if driven)
     velocity_limited_frames: dict[str, int]  # joint -> frames the velocity limiter shortened
     peak_velocity_ratio: float  # requested step / allowed step, max over frames and joints
     peak_force_ratio: float  # |actuator force| / effort, max over physics steps and joints
@@ -225,11 +225,12 @@ def summarize_reports(reports: list[SafetyReport]) -> dict:
     """Totals over several actions: safe fraction, actions failing each check, frames per joint, collisions."""
     if not reports:
         raise PepperSimError("summarize_reports: no reports")
-    joints = list(reports[0].clamped_frames)
+    joints = list(reports[0].velocity_limited_frames)
+    clamped = list(dict.fromkeys(j for r in reports for j in r.clamped_frames))  # the arms', and the hands' if driven
     return {
         "actions": len(reports),
         "safe_fraction": sum(r.safe for r in reports) / len(reports),
-        "clamped_frames": {j: sum(r.clamped_frames[j] for r in reports) for j in joints},
+        "clamped_frames": {j: sum(r.clamped_frames.get(j, 0) for r in reports) for j in clamped},
         "velocity_limited_frames": {j: sum(r.velocity_limited_frames[j] for r in reports) for j in joints},
         "actions_clamped": sum(any(r.clamped_frames.values()) for r in reports),
         "actions_velocity_limited": sum(any(r.velocity_limited_frames.values()) for r in reports),

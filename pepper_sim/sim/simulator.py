@@ -135,6 +135,7 @@ class _Plan:
     skip: int  # lead-in frames
     fps: float  # frame rate of the trajectory proper
     hands: np.ndarray | None = None  # (T, 2) filtered hand targets of the frames proper, when the hands are driven
+    hand_clamped: np.ndarray | None = None  # (2,) int, frames of the hand targets outside the hands' range
 
 
 def _columns(addresses: np.ndarray) -> slice | np.ndarray:
@@ -336,7 +337,7 @@ class PepperSimulator:
         t = np.minimum(self.timestep * np.arange(1, len(plan.ctrl) + 1), plan.knots[-1])
         for k, actuator in enumerate(self.hand_actuators):
             plan.ctrl[:, actuator] = np.interp(t, plan.knots, np.r_[start[k], commanded[:, k]])
-        return replace(plan, hands=commanded[plan.skip:])
+        return replace(plan, hands=commanded[plan.skip:], hand_clamped=self.hand_filter.clamp(targets)[1])
 
     def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float, ctrl0: np.ndarray) -> _Plan:
         """Filter frames ``targets`` (each ``dts`` after the previous) from the command ``ctrl0`` (nu,), and
@@ -403,7 +404,7 @@ class PepperSimulator:
             hand_commanded=plan.hands,
             tracking_rms_deg=np.sqrt(np.add.reduce(error**2, axis=0) / len(error)),
             tracking_max_deg=np.maximum(error.max(axis=0), -error.min(axis=0)),
-            safety=self._report(plan.cmd, sensors, plan.fps, arm_qpos),
+            safety=self._report(plan, sensors, arm_qpos),
             qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
         )
 
@@ -418,9 +419,10 @@ class PepperSimulator:
             sites[last] = self._scratch.site_xpos[self._site_ids]
         return sites
 
-    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float, arm_qpos: np.ndarray) -> SafetyReport:
+    def _report(self, plan: _Plan, sensors: np.ndarray, arm_qpos: np.ndarray) -> SafetyReport:
         """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included), the range
-        overshoot over every physics step."""
+        overshoot over every physics step; the hands' clamped frames beside the arm joints' where they were driven."""
+        cmd, fps = plan.cmd, plan.fps
         names, limits = self.filter.limits.joints, self.filter.limits
         # the extremes first: the overshoot of the lowest and the highest position is the largest one
         beyond = np.maximum(np.maximum(limits.lower - arm_qpos.min(axis=0), arm_qpos.max(axis=0) - limits.upper), 0.0)
@@ -437,7 +439,8 @@ class PepperSimulator:
             self_collisions = int(touching.any(axis=1).sum())
             pairs = {p: c for p, c in zip(self.contact_pairs, touching.sum(axis=0).tolist(), strict=True) if c}
         return SafetyReport(
-            clamped_frames=dict(zip(names, cmd.clamped_frames.tolist(), strict=True)),
+            clamped_frames=dict(zip(names, cmd.clamped_frames.tolist(), strict=True))
+            | ({} if plan.hand_clamped is None else dict(zip(HAND_JOINTS, plan.hand_clamped.tolist(), strict=True))),
             velocity_limited_frames=dict(zip(names, cmd.velocity_limited_frames.tolist(), strict=True)),
             peak_velocity_ratio=cmd.peak_velocity_ratio,
             peak_force_ratio=force_ratio,

@@ -8,6 +8,7 @@ import pytest
 from pepper_sim.errors import PepperSimError
 from pepper_sim.retarget.frontal import retarget
 from pepper_sim.robot.joints import HAND_CLOSED, HAND_OPEN, hand_targets
+from pepper_sim.sim.safety import summarize_reports
 from pepper_sim.sim.simulator import PepperSimulator
 
 
@@ -41,6 +42,13 @@ def test_hand_targets_pass_the_safety_layer(sim, arms) -> None:
     wild = np.full((20, 2), 5.0)  # far outside 0.02 .. 0.98
     result = sim.replay(arms, fps=10.0, hands=wild)
     assert result.hand_commanded.max() <= HAND_OPEN and result.hand_commanded.min() >= HAND_CLOSED
+    # the clamping is reported like the arms': every frame of both hands, and the action is not safe
+    assert result.safety.clamped_frames["LHand"] == 20 and result.safety.clamped_frames["RHand"] == 20
+    assert not result.safety.safe
+    summary = summarize_reports([result.safety, sim.replay(arms, fps=10.0).safety])
+    assert summary["clamped_frames"]["LHand"] == 20 and summary["actions_clamped"] == 1
+    fine = sim.replay(arms, fps=10.0, hands=hand_targets(np.ones((20, 2), bool))).safety
+    assert fine.clamped_frames["LHand"] == 0 and fine.safe
     bad = hand_targets(np.ones((20, 2), bool))
     bad[3, 1] = np.nan
     with pytest.raises(PepperSimError, match="non-finite"):
