@@ -146,9 +146,9 @@ def run_specs(specs: str | None, run_dir: Path) -> str | None:
         return None
     copy = run_dir / SPECS_COPY
     if not copy.is_dir():
-        from pepper_sim.demonstrator.spec import read_spec_folder
+        from pepper_sim.demonstrator.spec import load_specs
 
-        read_spec_folder(specs)  # a bad folder is refused under its own name
+        load_specs(specs)  # a bad folder (or a label clash with a shipped class) is refused under its own name
         run_dir.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{SPECS_COPY}.", suffix=".tmp", dir=run_dir))
         for path in sorted(Path(specs).glob("*.yaml")):

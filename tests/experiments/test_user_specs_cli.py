@@ -6,11 +6,13 @@ import json
 
 import cv2
 import gymnasium as gym
+import numpy as np
 import pytest
 import yaml
 
 import pepper_sim.envs
 from experiments.cli import main
+from experiments.run.sources import SPECS_COPY, SyntheticDemos, run_specs
 from pepper_sim.errors import PepperSimError
 from pepper_sim.files.motion_file import read_motions
 
@@ -117,3 +119,19 @@ def test_envs_take_a_spec_folder(specs):
         pepper_sim.envs.make_gym_env(label="mine")
     with pytest.raises(PepperSimError, match="imitate_mine"):
         pepper_sim.envs.load("pepper", "imitate_mine")
+
+
+def test_a_resumed_run_performs_the_specs_it_started_with(tmp_path, specs):
+    run = tmp_path / "run"
+    def first_demo(folder):
+        return SyntheticDemos(0, ("mine",), 4, 2, folder, run_specs(str(specs), folder)).demo("mine", 0)
+
+    started = first_demo(run)
+    assert (run / SPECS_COPY / "mine.yaml").read_text() == (specs / "mine.yaml").read_text()
+    assert not list(run.glob(f".{SPECS_COPY}.*"))  # the copy appears whole, no temporary left
+    low = _joint({"keyframes": [[0, 10], [0.3, 60], [1, 60]], "offset": [-5, 5]})
+    (specs / "mine.yaml").write_text(yaml.safe_dump(low))  # the user edits the spec while the run is stopped
+    resumed = first_demo(run)
+    np.testing.assert_array_equal(resumed.angles_deg, started.angles_deg)
+    fresh = first_demo(tmp_path / "new")  # a new run performs the edited spec
+    assert fresh.angles_deg[0, :, 0].max() < started.angles_deg[0, :, 0].max() - 45.0

@@ -5,6 +5,8 @@ Shipped specs, the demonstrator's ground truth, the 3D retargeting and the real 
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import mujoco
 import numpy as np
 import pytest
@@ -57,7 +59,7 @@ def test_the_lead_in_to_a_clap_goes_around_the_body(sim) -> None:
         poses = clear_path(home, solution.joints[0])
         np.testing.assert_array_equal(poses[-1], solution.joints[0])
         corners = np.vstack([home, poses])
-        assert not any(touching_frames(a + s * (b - a)).any() for a, b in zip(corners[:-1], corners[1:], strict=True))
+        assert not any(touching_frames(a + s * (b - a)).any() for a, b in pairwise(corners))
         assert _lead_in_contacts(sim, result) == []
         assert result.safety.safe and result.safety.collision_pairs == {}
 
