@@ -30,12 +30,17 @@ only ``tan(phi) tan(chi) >= 1`` (a forearm pointing at the viewer folds back in 
 ElbowRoll's 89.5 deg; and the upper arm below the shoulder with the forearm up is just another 2D arm.
 
 **The frontal representation** (`pepper_sim.files.pose_angles`: the shoulder ``a`` over the full circle from
-hanging, the bend ``b`` signed by the forearm's side) names one 2D arm: ``alpha = a - 90`` and
-``beta = alpha + b``, so there is one candidate branch and no flag (two, ``alpha +- b``, where the arm is
-nearly straight, ``|b|`` below `STRAIGHT_DEG`: its side is noise, and the other one, at the cost of its picture
-error, may spare a twist of the elbow); the arm raised overhead (``a`` near 180) is ``alpha`` near 90, which the
+hanging, the bend ``b`` signed by the forearm's side) names one 2D arm: ``alpha = a - 90`` and ``beta = alpha + b``,
+so there is one candidate branch and no flag (two, ``alpha + b`` and ``alpha``, where the arm is nearly straight,
+``|b|`` below `STRAIGHT_DEG`: its side is noise, and the straight arm, at the cost of its picture error, spares a
+twist of the elbow: its ElbowYaw is free); the arm raised overhead (``a`` near 180) is ``alpha`` near 90, which the
 closed form reaches with ShoulderPitch near -90 deg (Pepper raises its arm forward and up), inside the pitch range.
-Picture errors are then those of the frontal angles (wrapped).
+Picture errors are then those of the frontal angles (wrapped). Frontal pictures (the gesture library's) are also
+scored by the body: every lean candidate's clearance is computed before the best are kept (a candidate touching
+costs ``W_COLLISION``, one nearer than ``NEAR_M`` up to ``W_NEAR``: the servos lag between frames), a clipped
+candidate costs ``W_NEAR`` more than an exact one, and the best of every upper-arm lean is kept beside the ``KEEP``
+cheapest, so forearms folded across the body are shown in front of it and a raise overhead can lean forward; too
+fast steps are shortened for the arm as a whole. The dataset's pictures (the ICDL data) are solved as before.
 
 **Choosing one member per frame.** Candidates are the 2D arms the flag allows (one per fold side; all
 four without flags) times a grid of leans (``PHI_DEG`` x ``CHI_DEG``). Each is clipped into the joint
@@ -48,7 +53,8 @@ branch flips the motors could not follow. The chosen path is checked for self-co
 spheres covering the arm's collision geoms of the MuJoCo model against capsules containing the torso,
 hip, pelvis, neck and head geoms, and against the other arm, with ``CLEARANCE_M`` to spare. Touching
 candidates are penalised and the pass repeated; where every candidate of a picture touches, the arm
-holds its last clear pose. Steps the picture asks faster than the motors can follow are shortened to
+holds its last clear pose (frontal: shows the nearest clear picture). `clear_path` plans the simulator's lead-in
+around the body with the same spheres. Steps the picture asks faster than the motors can follow are shortened to
 ``VELOCITY_FRACTION`` of the limit. ``Solution`` reports the picture error per frame and which frames
 were out of reach, shortened or held. All of it is numpy over arms x frames x candidates; the model
 geometry is read once per process.
@@ -428,11 +434,12 @@ def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
               frontal: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(2, T) targets -> image angles alpha, beta (2, T, B) of the 2D arms: both fold sides, each with the
     elbow side the flag asks for (B = 2; the two elbow sides of a fold are mirror images: sin(beta) changes
-    sign), or with both elbow sides without flags (B = 4); frontal targets name one 2D arm (B = 1)."""
-    if frontal:  # a (nearly) straight arm may show its forearm on either side: no twist for a noisy sign
+    sign), or with both elbow sides without flags (B = 4); frontal targets name one 2D arm (B = 2: the second
+    one straight where the bend is below STRAIGHT_DEG, else the same)."""
+    if frontal:  # a (nearly) straight arm may be shown straight: no twist for a noisy sign
         alpha = np.radians(a - 90.0)[..., None]
         free = np.abs(b) < STRAIGHT_DEG
-        return np.repeat(alpha, 2, axis=-1), alpha + np.radians(np.stack([b, np.where(free, -b, b)], axis=-1))
+        return np.repeat(alpha, 2, axis=-1), alpha + np.radians(np.stack([b, np.where(free, 0.0, b)], axis=-1))
     up = np.radians(90.0 - a)[..., None]
     bend = np.radians(b)[..., None]
     if flags is None:
@@ -467,7 +474,7 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     cost = cost.reshape((*shape, -1))
     cost *= W_PICTURE
     cost += lean_cost.reshape(-1)
-    if frontal:  # the other side of a nearly straight forearm costs its picture error (the forearm turned by 2 |b|)
+    if frontal:  # a nearly straight forearm shown straight costs its picture error (the forearm turned by |b|)
         cost += W_PICTURE * np.degrees(np.abs(beta - beta[..., :1]))[..., None]
     inexact = outside.transpose(2, 3, 4, 1, 0).reshape(cost.shape) > 1e-12
     near = np.zeros(cost.shape)
@@ -567,8 +574,13 @@ def _viterbi(transitions: tuple[np.ndarray, np.ndarray], cost: np.ndarray) -> np
     return np.array(path, dtype=np.intp).reshape(arms, frames)
 
 
-def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(2, T, 4) -> every frame-to-frame step within VELOCITY_FRACTION of the limit, and (2, T) shortened."""
+def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray,
+                 whole: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(2, T, 4) -> every frame-to-frame step within VELOCITY_FRACTION of the limit, and (2, T) shortened.
+
+    Each joint's step is clipped, or (``whole``) each arm's step is scaled as a whole: the arm stays on the way
+    between the two poses, whose pictures are alike, instead of a mix of them (the elbow's picture off by tens of
+    degrees where the shoulder is cut short and the elbow is not)."""
     max_step = VELOCITY_FRACTION * velocity * dt
     out = q.copy()
     shortened = np.zeros(q.shape[:2], dtype=bool)
@@ -576,8 +588,11 @@ def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.nda
         return out, shortened
     for t in range(1, q.shape[1]):
         step = q[:, t] - out[:, t - 1]
-        clipped = np.clip(step, -max_step, max_step)
-        shortened[:, t] = (clipped != step).any(-1)
+        if whole:
+            clipped = step * np.minimum(1.0, (max_step / np.maximum(np.abs(step), 1e-12)).min(-1))[:, None]
+        else:
+            clipped = np.clip(step, -max_step, max_step)
+        shortened[:, t] = (np.abs(step) > max_step).any(-1)
         out[:, t] = out[:, t - 1] + clipped
     return out, shortened
 
@@ -632,15 +647,16 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, f
         other = spheres[1 - arm, frame][:, None]
         gap = np.minimum(body_gap(candidates, geo), arms_gap(candidates, other))
         cost[arm, frame] += W_COLLISION * (gap < CLEARANCE_M)
-    held = exact & inexact[arms, frames, path]  # every exact configuration touches: the nearest clear picture shown
-    limited, shortened = _limit_steps(best, dt, geo.velocity)
+    # frontal: where every exact configuration is too near the body, the nearest clear picture is shown, and held
+    held = exact & inexact[arms, frames, path] if frontal else np.zeros_like(touching)
+    limited, shortened = _limit_steps(best, dt, geo.velocity, frontal)
     for _ in range(4):  # where every candidate touches, or a shortened step does: hold the last clear pose
         if shortened.any() or held.any():
             touching = _touching(limited, geo)[1]
         if not touching.any():
             break
         held |= touching
-        limited, shortened = _limit_steps(_hold_clear(limited, touching), dt, geo.velocity)
+        limited, shortened = _limit_steps(_hold_clear(limited, touching), dt, geo.velocity, frontal)
     joints = np.zeros((len(planar), len(ARM_JOINTS)))
     joints[:, ARM_COLUMNS] = (limited * MIRROR[:, None]).transpose(1, 0, 2).reshape(len(planar), 8)
     return Solution(joints=joints, out_of_reach=~exact.T, velocity_shortened=shortened.T, held=held.T,
