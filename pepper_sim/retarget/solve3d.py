@@ -142,6 +142,13 @@ class ArmGeometry:
         return np.concatenate([self.body_ab, self.body_a])
 
     @cached_property
+    def forearm_bound(self) -> tuple[np.ndarray, float]:
+        """Centre (forearm frame) and radius of one sphere holding every forearm sphere (``_forearm_gap``)."""
+        centre = self.fore_spheres[:, :3].mean(axis=0)
+        reach = np.linalg.norm(self.fore_spheres[:, :3] - centre, axis=1) + self.fore_spheres[:, 3]
+        return centre, float(reach.max())
+
+    @cached_property
     def sphere_radii(self) -> np.ndarray:
         """(S,) radii of the upper-arm spheres, then the forearm's."""
         return np.concatenate([self.upper_spheres[:, 3], self.fore_spheres[:, 3]])
@@ -510,11 +517,44 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
 def _body_gap_of(upper: np.ndarray, fore: np.ndarray, geo: ArmGeometry) -> np.ndarray:
     """``_candidates``' clipped (2, P, 2, T, B) pitch, roll and (2, C, P, 2, T, B) yaw, elbow -> (2, T, B, P, C) gap
     (m) of each candidate arm to the body (its picture alone says nothing about the body)."""
-    n_chi = fore.shape[1]
-    q = np.empty((*upper.shape[2:], upper.shape[1], n_chi, 4))
+    n_chi, n_upper, n_branch = fore.shape[1], len(geo.upper_spheres), upper.shape[-1]
+    q = np.empty((*upper.shape[2:], upper.shape[1], n_chi, 4))  # (2, T, B, P, C, 4)
     q[..., :2] = np.moveaxis(upper, (0, 1), (-1, -2))[..., None, :]
     q[..., 2:] = np.moveaxis(fore, (0, 1, 2), (-1, -2, -3))
-    return body_gap(arm_spheres(q, geo), geo)
+    # the upper arm follows from the lean phi and the picture's upper-arm direction only: once per (arm, frame, phi)
+    # where the branches share it; the forearm once per branch that differs from the first (the branches of a
+    # frontal picture differ only where the arm is nearly straight)
+    first = q[:, :, 0, :, :1]  # (2, T, P, 1, 4)
+    shared = (upper == upper[..., :1]).all(axis=(0, 1))  # (2, T, B)
+    gap = np.empty(q.shape[:-1])
+    gap[:, :, 0] = _forearm_gap(q[:, :, 0], geo)
+    for b in range(1, n_branch):
+        same = shared[..., b] & (fore[..., b] == fore[..., 0]).all(axis=(0, 1, 2))  # (2, T)
+        gap[:, :, b] = gap[:, :, 0]
+        arm, frame = np.nonzero(~same)
+        if arm.size:
+            gap[arm, frame, b] = _forearm_gap(q[arm, frame, b], geo)
+    upper_gap = body_gap(arm_spheres(first, geo)[..., :n_upper, :], geo)  # (2, T, P, 1)
+    if not shared.all():
+        arm, frame, b = np.nonzero(~shared)
+        extra = body_gap(arm_spheres(q[arm, frame, b, :, :1], geo)[..., :n_upper, :], geo)
+        gap[arm, frame, b] = np.minimum(gap[arm, frame, b], extra)
+    return np.minimum(gap, upper_gap[:, :, None])
+
+
+def _forearm_gap(q: np.ndarray, geo: ArmGeometry) -> np.ndarray:
+    """(..., 4) left-arm joints -> (...,) gap (m) of the forearm's spheres to the body, exact below ``NEAR_M`` (above
+    it, where only the cost's zero depends on it, a lower bound: the gap of one sphere holding them all)."""
+    centre, radius = geo.forearm_bound
+    _, elbow, fore = arm_frames(q, geo)
+    bound = np.empty((*q.shape[:-1], 1, 4))
+    bound[..., 0, :3] = elbow + fore @ centre
+    bound[..., 0, 3] = radius
+    gap = body_gap(bound, geo)
+    near = gap < NEAR_M
+    if near.any():
+        gap[near] = body_gap(arm_spheres(q[near], geo)[..., len(geo.upper_spheres):, :], geo)
+    return gap
 
 
 def _keep(cost: np.ndarray, n_phi: int, n_chi: int) -> np.ndarray:
