@@ -10,6 +10,8 @@ from itertools import pairwise
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pepper_sim.demonstrator.generator import generate
 from pepper_sim.demonstrator.spec import load_specs
@@ -18,7 +20,10 @@ from pepper_sim.files.pose_angles import picture_error_pct, picture_summary_pct
 from pepper_sim.retarget.frontal import picture_deg, retarget
 from pepper_sim.retarget.solve3d import clear_path, touching_frames
 from pepper_sim.robot.joints import ARM_JOINTS, hand_targets
+from pepper_sim.sim.safety import SafetyLimits
 from pepper_sim.sim.simulator import PepperSimulator, ReplayResult
+
+LIMITS = SafetyLimits.from_urdf()
 
 SPECS = load_specs()
 DEMOS = 6  # demonstrations of a class, seed 0
@@ -84,3 +89,15 @@ def test_arms_raised_overhead_go_forward_and_up_safely(sim) -> None:
         travel = np.abs(np.diff(np.degrees(solution.joints[:, pitch]), axis=0)).sum(axis=0)
         assert np.all(travel < 260.0)  # hanging (+90) to overhead (-90) without turning back and forth
         assert np.degrees(solution.joints[-1, pitch]).max() < -45.0  # ends with the arms up: pitched forward and up
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=10, max_size=10), st.floats(-0.5, 1.5))
+def test_every_lead_in_stays_in_the_limits_and_ends_at_the_first_pose(sim, share, reach) -> None:
+    goal = LIMITS.lower + np.asarray(share) * (LIMITS.upper - LIMITS.lower) * reach  # also beyond the ranges
+    frames = sim.lead_in(goal, start=sim.home_rad)
+    assert np.isfinite(frames).all()
+    assert np.all(frames >= LIMITS.low) and np.all(frames <= LIMITS.high)
+    np.testing.assert_array_equal(frames[-1], sim.filter.clamp(goal[None])[0][0])
+    steps = np.abs(np.diff(np.vstack([sim.home_rad, frames]), axis=0)) * sim.lead.rate
+    assert np.all(steps <= LIMITS.velocity)  # no leg of the way is faster than the motors
