@@ -30,12 +30,17 @@ only ``tan(phi) tan(chi) >= 1`` (a forearm pointing at the viewer folds back in 
 ElbowRoll's 89.5 deg; and the upper arm below the shoulder with the forearm up is just another 2D arm.
 
 **The frontal representation** (`pepper_sim.files.pose_angles`: the shoulder ``a`` over the full circle from
-hanging, the bend ``b`` signed by the forearm's side) names one 2D arm: ``alpha = a - 90`` and
-``beta = alpha + b``, so there is one candidate branch and no flag (two, ``alpha +- b``, where the arm is
-nearly straight, ``|b|`` below `STRAIGHT_DEG`: its side is noise, and the other one, at the cost of its picture
-error, may spare a twist of the elbow); the arm raised overhead (``a`` near 180) is ``alpha`` near 90, which the
+hanging, the bend ``b`` signed by the forearm's side) names one 2D arm: ``alpha = a - 90`` and ``beta = alpha + b``,
+so there is one candidate branch and no flag (two, ``alpha + b`` and ``alpha``, where the arm is nearly straight,
+``|b|`` below `STRAIGHT_DEG`: its side is noise, and the straight arm, at the cost of its picture error, spares a
+twist of the elbow: its ElbowYaw is free); the arm raised overhead (``a`` near 180) is ``alpha`` near 90, which the
 closed form reaches with ShoulderPitch near -90 deg (Pepper raises its arm forward and up), inside the pitch range.
-Picture errors are then those of the frontal angles (wrapped).
+Picture errors are then those of the frontal angles (wrapped). Frontal pictures (the gesture library's) are also
+scored by the body: every lean candidate's clearance is computed before the best are kept (a candidate touching
+costs ``W_COLLISION``, one nearer than ``NEAR_M`` up to ``W_NEAR``: the servos lag between frames), a clipped
+candidate costs ``W_NEAR`` more than an exact one, and the best of every upper-arm lean is kept beside the ``KEEP``
+cheapest, so forearms folded across the body are shown in front of it and a raise overhead can lean forward; too
+fast steps are shortened for the arm as a whole. The dataset's pictures (the ICDL data) are solved as before.
 
 **Choosing one member per frame.** Candidates are the 2D arms the flag allows (one per fold side; all
 four without flags) times a grid of leans (``PHI_DEG`` x ``CHI_DEG``). Each is clipped into the joint
@@ -48,7 +53,8 @@ branch flips the motors could not follow. The chosen path is checked for self-co
 spheres covering the arm's collision geoms of the MuJoCo model against capsules containing the torso,
 hip, pelvis, neck and head geoms, and against the other arm, with ``CLEARANCE_M`` to spare. Touching
 candidates are penalised and the pass repeated; where every candidate of a picture touches, the arm
-holds its last clear pose. Steps the picture asks faster than the motors can follow are shortened to
+holds its last clear pose (frontal: shows the nearest clear picture). `clear_path` plans the simulator's lead-in
+around the body with the same spheres. Steps the picture asks faster than the motors can follow are shortened to
 ``VELOCITY_FRACTION`` of the limit. ``Solution`` reports the picture error per frame and which frames
 were out of reach, shortened or held. All of it is numpy over arms x frames x candidates; the model
 geometry is read once per process.
@@ -58,6 +64,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from itertools import pairwise
 
 import mujoco
 import numpy as np
@@ -71,6 +78,9 @@ CHI_DEG = (-15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0)  # forearm leans
 KEEP = 6  # candidates per 2D arm and frame that enter the Viterbi pass
 MARGIN_RAD = 2 * SAFETY_MARGIN_RAD  # kept clear of every joint limit, so the safety layer clamps nothing
 CLEARANCE_M = 0.01  # distance kept between the arm's collision geoms and the body's
+# closer than NEAR_M to the body costs up to W_NEAR: a frame barely clear leaves no room for the servos' lag between
+# frames (the heavy shoulder lags the elbow)
+NEAR_M, W_NEAR = 0.04, 100.0
 VELOCITY_FRACTION = 0.6  # planned steps stay below this share of each velocity limit: the servos lag
 # near full speed (the passive damping eats the effort), so faster plans are not tracked within 3 deg
 W_PICTURE, W_FLAG, W_COLLISION, W_LEAN = 20.0, 200.0, 500.0, 1.0  # costs per deg, mismatch, contact, rad^2
@@ -130,6 +140,13 @@ class ArmGeometry:
     def body_matrix(self) -> np.ndarray:
         """(2 Q, 3) the capsules' segment vectors ab, then their starts a (``body_gap``)."""
         return np.concatenate([self.body_ab, self.body_a])
+
+    @cached_property
+    def forearm_bound(self) -> tuple[np.ndarray, float]:
+        """Centre (forearm frame) and radius of one sphere holding every forearm sphere (``_forearm_gap``)."""
+        centre = self.fore_spheres[:, :3].mean(axis=0)
+        reach = np.linalg.norm(self.fore_spheres[:, :3] - centre, axis=1) + self.fore_spheres[:, 3]
+        return centre, float(reach.max())
 
     @cached_property
     def sphere_radii(self) -> np.ndarray:
@@ -401,6 +418,7 @@ class Solution:
     out_of_reach: np.ndarray  # (T, 2) bool, no joint configuration within the limits shows the picture
     velocity_shortened: np.ndarray  # (T, 2) bool, the picture changed faster than the arm could follow
     held: np.ndarray  # (T, 2) bool, every configuration showing the picture touches: the arm held its last clear pose
+    # or showed the nearest clear picture
     requested: np.ndarray  # (2, 2, T) per arm the outward shoulder angle and the bend asked for (deg)
     frontal: bool = False  # the request was in the frontal representation (full-circle shoulder, signed bend)
 
@@ -423,11 +441,12 @@ def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
               frontal: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(2, T) targets -> image angles alpha, beta (2, T, B) of the 2D arms: both fold sides, each with the
     elbow side the flag asks for (B = 2; the two elbow sides of a fold are mirror images: sin(beta) changes
-    sign), or with both elbow sides without flags (B = 4); frontal targets name one 2D arm (B = 1)."""
-    if frontal:  # a (nearly) straight arm may show its forearm on either side: no twist for a noisy sign
+    sign), or with both elbow sides without flags (B = 4); frontal targets name one 2D arm (B = 2: the second
+    one straight where the bend is below STRAIGHT_DEG, else the same)."""
+    if frontal:  # a (nearly) straight arm may be shown straight: no twist for a noisy sign
         alpha = np.radians(a - 90.0)[..., None]
         free = np.abs(b) < STRAIGHT_DEG
-        return np.repeat(alpha, 2, axis=-1), alpha + np.radians(np.stack([b, np.where(free, -b, b)], axis=-1))
+        return np.repeat(alpha, 2, axis=-1), alpha + np.radians(np.stack([b, np.where(free, 0.0, b)], axis=-1))
     up = np.radians(90.0 - a)[..., None]
     bend = np.radians(b)[..., None]
     if flags is None:
@@ -439,10 +458,10 @@ def _branches(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None,
 
 
 def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: ArmGeometry,
-                frontal: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(2, T) targets -> the ``KEEP`` cheapest candidates of every 2D arm: joints (4, 2, T, B * KEEP) (joint-major)
-    clipped into the limits, unary costs (2, T, B * KEEP), and (2, T) bool whether some candidate shows the
-    picture exactly."""
+                frontal: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(2, T) targets -> the candidates of every 2D arm (`_keep`): joints (4, 2, T, B * K) (joint-major) clipped
+    into the limits, unary costs (2, T, B * K), (2, T) bool whether some candidate shows the picture exactly, and
+    (2, T, B * K) bool which candidates were clipped (do not show it exactly)."""
     sphi, cphi, lean_cost, _ = _leans()
     alpha, beta = _branches(a, b, flags, frontal)  # (2, T, B)
     upper = solve_upper((sphi, cphi * np.cos(alpha), cphi * np.sin(alpha)), geo)  # (2, P, 2, T, B): pitch, roll
@@ -462,9 +481,17 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     cost = cost.reshape((*shape, -1))
     cost *= W_PICTURE
     cost += lean_cost.reshape(-1)
-    if frontal:  # the other side of a nearly straight forearm costs its picture error (the forearm turned by 2 |b|)
+    if frontal:  # a nearly straight forearm shown straight costs its picture error (the forearm turned by |b|)
         cost += W_PICTURE * np.degrees(np.abs(beta - beta[..., :1]))[..., None]
-    keep = np.argpartition(cost, KEEP - 1, axis=-1)[..., :KEEP].reshape(-1, KEEP)  # (2 * T * B, KEEP)
+    inexact = outside.transpose(2, 3, 4, 1, 0).reshape(cost.shape) > 1e-12
+    near = np.zeros(cost.shape)
+    if frontal:  # the body: touching costs W_COLLISION, nearness up to W_NEAR, as much as any picture error (so
+        # clearance never beats an exact picture); the dataset's pictures (the ICDL data) are solved as before
+        gap = _body_gap_of(upper_in, fore_in, geo).reshape(cost.shape)
+        near += W_COLLISION * (gap < CLEARANCE_M) + W_NEAR * np.clip(NEAR_M - gap, 0.0, NEAR_M) / NEAR_M
+        cost += near
+        cost += W_NEAR * inexact
+    keep = _keep(cost, n_phi if frontal else 0, n_chi)  # (2 * T * B, K)
     n_rows = cost.size // cost.shape[-1]
     rows = np.arange(n_rows)[:, None]  # flat (arm, frame, branch) index, to gather with np.take
     phi_at = keep // n_chi
@@ -474,6 +501,8 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
     fore_in.reshape(2, -1).take(fore_at, axis=1, out=q[2:])
     q = q.reshape(4, *shape[:2], -1)
     cost = cost.take(rows * cost.shape[-1] + keep).reshape((*shape[:2], -1))
+    kept_near = near.take(rows * near.shape[-1] + keep).reshape(cost.shape)
+    inexact = inexact.take(rows * inexact.shape[-1] + keep).reshape(cost.shape)
     if not exact.all():  # out of reach: the picture error of the clipped candidates, to take the nearest
         arm, frame = np.nonzero(~exact)
         picture, diff = (arm_picture_frontal, wrapped_error) if frontal else (arm_picture, plain_error)
@@ -481,8 +510,64 @@ def _candidates(a: np.ndarray, b: np.ndarray, flags: np.ndarray | None, geo: Arm
         error = diff(shown_a, a[arm, frame, None]) + diff(shown_b, b[arm, frame, None])
         if flags is not None:
             error = error + (W_FLAG / W_PICTURE) * (shown_up != flags[arm, frame, None])
-        cost[arm, frame] = W_PICTURE * error
-    return q, cost, exact
+        cost[arm, frame] = W_PICTURE * error + kept_near[arm, frame]
+    return q, cost, exact, inexact
+
+
+def _body_gap_of(upper: np.ndarray, fore: np.ndarray, geo: ArmGeometry) -> np.ndarray:
+    """``_candidates``' clipped (2, P, 2, T, B) pitch, roll and (2, C, P, 2, T, B) yaw, elbow -> (2, T, B, P, C) gap
+    (m) of each candidate arm to the body (its picture alone says nothing about the body)."""
+    n_chi, n_upper, n_branch = fore.shape[1], len(geo.upper_spheres), upper.shape[-1]
+    q = np.empty((*upper.shape[2:], upper.shape[1], n_chi, 4))  # (2, T, B, P, C, 4)
+    q[..., :2] = np.moveaxis(upper, (0, 1), (-1, -2))[..., None, :]
+    q[..., 2:] = np.moveaxis(fore, (0, 1, 2), (-1, -2, -3))
+    # the upper arm follows from the lean phi and the picture's upper-arm direction only: once per (arm, frame, phi)
+    # where the branches share it; the forearm once per branch that differs from the first (the branches of a
+    # frontal picture differ only where the arm is nearly straight)
+    first = q[:, :, 0, :, :1]  # (2, T, P, 1, 4)
+    shared = (upper == upper[..., :1]).all(axis=(0, 1))  # (2, T, B)
+    gap = np.empty(q.shape[:-1])
+    gap[:, :, 0] = _forearm_gap(q[:, :, 0], geo)
+    for b in range(1, n_branch):
+        same = shared[..., b] & (fore[..., b] == fore[..., 0]).all(axis=(0, 1, 2))  # (2, T)
+        gap[:, :, b] = gap[:, :, 0]
+        arm, frame = np.nonzero(~same)
+        if arm.size:
+            gap[arm, frame, b] = _forearm_gap(q[arm, frame, b], geo)
+    upper_gap = body_gap(arm_spheres(first, geo)[..., :n_upper, :], geo)  # (2, T, P, 1)
+    if not shared.all():
+        arm, frame, b = np.nonzero(~shared)
+        extra = body_gap(arm_spheres(q[arm, frame, b, :, :1], geo)[..., :n_upper, :], geo)
+        gap[arm, frame, b] = np.minimum(gap[arm, frame, b], extra)
+    return np.minimum(gap, upper_gap[:, :, None])
+
+
+def _forearm_gap(q: np.ndarray, geo: ArmGeometry) -> np.ndarray:
+    """(..., 4) left-arm joints -> (...,) gap (m) of the forearm's spheres to the body, exact below ``NEAR_M`` (above
+    it, where only the cost's zero depends on it, a lower bound: the gap of one sphere holding them all)."""
+    centre, radius = geo.forearm_bound
+    _, elbow, fore = arm_frames(q, geo)
+    bound = np.empty((*q.shape[:-1], 1, 4))
+    bound[..., 0, :3] = elbow + fore @ centre
+    bound[..., 0, 3] = radius
+    gap = body_gap(bound, geo)
+    near = gap < NEAR_M
+    if near.any():
+        gap[near] = body_gap(arm_spheres(q[near], geo)[..., len(geo.upper_spheres):, :], geo)
+    return gap
+
+
+def _keep(cost: np.ndarray, n_phi: int, n_chi: int) -> np.ndarray:
+    """(..., P * C) costs (phi-major) -> (rows, KEEP + P) candidate indices: the ``KEEP`` cheapest, then (``n_phi``
+    > 0) the cheapest of every upper-arm lean, so that the Viterbi pass can lean the arm forward where that keeps
+    the joint path short (raising an arm overhead forward and up, not through ShoulderPitch's turn at the side) or
+    clear of the body (forearms across the chest), even where leaning costs more in one frame."""
+    rows = cost.reshape(-1, cost.shape[-1])
+    cheapest = np.argpartition(rows, KEEP - 1, axis=-1)[:, :KEEP]
+    if not n_phi:
+        return cheapest
+    per_lean = rows.reshape(len(rows), n_phi, n_chi).argmin(axis=-1) + n_chi * np.arange(n_phi)
+    return np.concatenate([cheapest, per_lean], axis=1)
 
 
 def _transitions(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -529,8 +614,13 @@ def _viterbi(transitions: tuple[np.ndarray, np.ndarray], cost: np.ndarray) -> np
     return np.array(path, dtype=np.intp).reshape(arms, frames)
 
 
-def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(2, T, 4) -> every frame-to-frame step within VELOCITY_FRACTION of the limit, and (2, T) shortened."""
+def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray,
+                 whole: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(2, T, 4) -> every frame-to-frame step within VELOCITY_FRACTION of the limit, and (2, T) shortened.
+
+    Each joint's step is clipped, or (``whole``) each arm's step is scaled as a whole: the arm stays on the way
+    between the two poses, whose pictures are alike, instead of a mix of them (the elbow's picture off by tens of
+    degrees where the shoulder is cut short and the elbow is not)."""
     max_step = VELOCITY_FRACTION * velocity * dt
     out = q.copy()
     shortened = np.zeros(q.shape[:2], dtype=bool)
@@ -538,8 +628,11 @@ def _limit_steps(q: np.ndarray, dt: float, velocity: np.ndarray) -> tuple[np.nda
         return out, shortened
     for t in range(1, q.shape[1]):
         step = q[:, t] - out[:, t - 1]
-        clipped = np.clip(step, -max_step, max_step)
-        shortened[:, t] = (clipped != step).any(-1)
+        if whole:
+            clipped = step * np.minimum(1.0, (max_step / np.maximum(np.abs(step), 1e-12)).min(-1))[:, None]
+        else:
+            clipped = np.clip(step, -max_step, max_step)
+        shortened[:, t] = (np.abs(step) > max_step).any(-1)
         out[:, t] = out[:, t - 1] + clipped
     return out, shortened
 
@@ -579,7 +672,7 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, f
     a, b = targets[:2], targets[2:]  # (2, T) outward shoulder angles, bends
     flags = None if arm_up is None or frontal else np.asarray(arm_up, dtype=bool).T
     dt = 1.0 / fps
-    q, cost, exact = _candidates(a, b, flags, geo, frontal)
+    q, cost, exact, inexact = _candidates(a, b, flags, geo, frontal)
     transitions = _transitions(q, dt, geo.velocity)
     arms, frames = np.arange(2)[:, None], np.arange(len(planar))[None]
     joints_last = q.transpose(1, 2, 3, 0)  # (2, T, K, 4) view
@@ -594,16 +687,56 @@ def retarget_3d(planar_deg: np.ndarray, arm_up: np.ndarray | None, fps: float, f
         other = spheres[1 - arm, frame][:, None]
         gap = np.minimum(body_gap(candidates, geo), arms_gap(candidates, other))
         cost[arm, frame] += W_COLLISION * (gap < CLEARANCE_M)
-    held = np.zeros_like(touching)
-    limited, shortened = _limit_steps(best, dt, geo.velocity)
+    # frontal: where every exact configuration is too near the body, the nearest clear picture is shown, and held
+    held = exact & inexact[arms, frames, path] if frontal else np.zeros_like(touching)
+    limited, shortened = _limit_steps(best, dt, geo.velocity, frontal)
     for _ in range(4):  # where every candidate touches, or a shortened step does: hold the last clear pose
         if shortened.any() or held.any():
             touching = _touching(limited, geo)[1]
         if not touching.any():
             break
         held |= touching
-        limited, shortened = _limit_steps(_hold_clear(limited, touching), dt, geo.velocity)
+        limited, shortened = _limit_steps(_hold_clear(limited, touching), dt, geo.velocity, frontal)
     joints = np.zeros((len(planar), len(ARM_JOINTS)))
     joints[:, ARM_COLUMNS] = (limited * MIRROR[:, None]).transpose(1, 0, 2).reshape(len(planar), 8)
     return Solution(joints=joints, out_of_reach=~exact.T, velocity_shortened=shortened.T, held=held.T,
                     requested=np.stack([a, b], axis=1), frontal=frontal)
+
+
+VIA_RAISE_DEG = (0.0, 30.0, 60.0)  # how much further forward a lead-in's via pose raises the upper arms
+PATH_SAMPLES = 24  # poses checked per straight joint-space segment of a lead-in
+_PITCH, _ELBOW_ROLL = (np.array([ARM_JOINTS.index(s + n) for s in SIDES]) for n in ("ShoulderPitch", "ElbowRoll"))
+
+
+def touching_frames(joints: np.ndarray) -> np.ndarray:
+    """(T, 10) arm joints -> (T,) bool: an arm's collision spheres closer than CLEARANCE_M to the body or to the
+    other arm (the conservative check of the retargeting)."""
+    return _touching(left_frame(np.asarray(joints, dtype=np.float64)), arm_geometry())[1].any(axis=0)
+
+
+def clear_path(start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """(10,) arm joints -> (W, 10) poses to move through from ``start`` to ``goal`` (the last one) along straight
+    joint-space segments, clear of the body and of the other arm where the sphere check finds a way.
+
+    The goal alone where the straight move is clear; else first a via pose: the goal with its elbows unbent as at
+    ``start`` and its upper arms raised forward by ``VIA_RAISE_DEG`` more (ShoulderPitch, within the limits), so
+    the forearms fold in front of the body, not through it (a clap's or a fold's first pose seen from home).
+    Where no option is clear, the one touching in the fewest checked poses.
+    """
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    lim = limit_arrays()
+    options = [goal[None]]
+    for raise_deg in VIA_RAISE_DEG:
+        via = goal.copy()
+        via[_ELBOW_ROLL] = start[_ELBOW_ROLL]
+        via[_PITCH] = np.maximum(goal[_PITCH] - np.radians(raise_deg), lim["lower"][_PITCH] + MARGIN_RAD)
+        options.append(np.stack([via, goal]))
+    s = np.linspace(0.0, 1.0, PATH_SAMPLES)[:, None]
+    touches = []
+    for poses in options:
+        corners = np.vstack([start[None], poses])
+        path = np.vstack([a + s * (b - a) for a, b in pairwise(corners)])
+        touches.append(int(touching_frames(path).sum()))
+        if touches[-1] == 0:
+            break
+    return options[int(np.argmin(touches))]

@@ -26,6 +26,7 @@ from mujoco import rollout
 from pepper_sim.errors import PepperSimError, SimulationError
 from pepper_sim.files.motion_file import FPS
 from pepper_sim.retarget.frontal import joint_qpos_addresses, sites_to_planar
+from pepper_sim.retarget.solve3d import clear_path
 from pepper_sim.robot.joints import ARM_JOINTS, HAND_JOINTS, SITES, scene_path
 from pepper_sim.sim.safety import FilteredCommand, SafetyFilter, SafetyLimits, SafetyReport, clip
 from validation import NON_NEGATIVE, POSITIVE, Validated, checked, number
@@ -134,6 +135,7 @@ class _Plan:
     skip: int  # lead-in frames
     fps: float  # frame rate of the trajectory proper
     hands: np.ndarray | None = None  # (T, 2) filtered hand targets of the frames proper, when the hands are driven
+    hand_clamped: np.ndarray | None = None  # (2,) int, frames of the hand targets outside the hands' range
 
 
 def _columns(addresses: np.ndarray) -> slice | np.ndarray:
@@ -247,18 +249,24 @@ class PepperSimulator:
 
     def lead_in(self, first_rad: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
         """(L, 10) frames at ``lead.rate`` easing from ``start`` (default the current command) to ``first_rad``
-        (clamped).
+        (clamped), around the body.
 
-        A cosine ease (starts and stops at rest) of at least ``lead.min_s``, at ``lead.speed`` of each
+        The way goes through the poses of `pepper_sim.retarget.solve3d.clear_path` (straight in joint space where
+        that is clear of the body and the other arm, else by a via pose with the upper arms raised forward); each
+        leg a cosine ease (starts and stops at rest) of at least ``lead.min_s``, at ``lead.speed`` of each
         velocity limit on average at most, then ``lead.hold_s`` of holding (see ``LeadIn``).
         """
         lim, lead = self.filter.limits, self.lead
         start = self.command_rad if start is None else np.asarray(start, dtype=np.float64)
         goal = self.filter.clamp(np.asarray(first_rad)[None])[0][0]
-        move_s = max(lead.min_s, float(np.max(np.abs(goal - start) / (lead.speed * lim.velocity))))
-        n_move, n_hold = int(np.ceil(move_s * lead.rate)), int(np.ceil(lead.hold_s * lead.rate))
-        ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
-        return np.vstack([start + ease[:, None] * (goal - start), np.repeat(goal[None], n_hold, axis=0)])
+        legs = []
+        for pose in self.filter.clamp(clear_path(start, goal))[0]:
+            move_s = max(lead.min_s, float(np.max(np.abs(pose - start) / (lead.speed * lim.velocity))))
+            n_move = int(np.ceil(move_s * lead.rate))
+            ease = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, n_move + 1) / max(n_move, 1))
+            legs.append(start + ease[:, None] * (pose - start))
+            start = pose
+        return np.vstack([*legs, np.repeat(goal[None], int(np.ceil(lead.hold_s * lead.rate)), axis=0)])
 
     def replay(self, targets_rad: np.ndarray, fps: float = FPS, lead_in: bool = True,
                hands: np.ndarray | None = None) -> ReplayResult:
@@ -329,7 +337,7 @@ class PepperSimulator:
         t = np.minimum(self.timestep * np.arange(1, len(plan.ctrl) + 1), plan.knots[-1])
         for k, actuator in enumerate(self.hand_actuators):
             plan.ctrl[:, actuator] = np.interp(t, plan.knots, np.r_[start[k], commanded[:, k]])
-        return replace(plan, hands=commanded[plan.skip:])
+        return replace(plan, hands=commanded[plan.skip:], hand_clamped=self.hand_filter.clamp(targets)[1])
 
     def _plan(self, targets: np.ndarray, dts: np.ndarray, skip: int, fps: float, ctrl0: np.ndarray) -> _Plan:
         """Filter frames ``targets`` (each ``dts`` after the previous) from the command ``ctrl0`` (nu,), and
@@ -396,7 +404,7 @@ class PepperSimulator:
             hand_commanded=plan.hands,
             tracking_rms_deg=np.sqrt(np.add.reduce(error**2, axis=0) / len(error)),
             tracking_max_deg=np.maximum(error.max(axis=0), -error.min(axis=0)),
-            safety=self._report(plan.cmd, sensors, plan.fps, arm_qpos),
+            safety=self._report(plan, sensors, arm_qpos),
             qpos=qpos, step_dt=h, lead_in_s=float(plan.knots[plan.skip]),
         )
 
@@ -411,9 +419,10 @@ class PepperSimulator:
             sites[last] = self._scratch.site_xpos[self._site_ids]
         return sites
 
-    def _report(self, cmd: FilteredCommand, sensors: np.ndarray, fps: float, arm_qpos: np.ndarray) -> SafetyReport:
+    def _report(self, plan: _Plan, sensors: np.ndarray, arm_qpos: np.ndarray) -> SafetyReport:
         """Safety report; contacts are counted in 1/fps bins of the executed time (lead-in included), the range
-        overshoot over every physics step."""
+        overshoot over every physics step; the hands' clamped frames beside the arm joints' where they were driven."""
+        cmd, fps = plan.cmd, plan.fps
         names, limits = self.filter.limits.joints, self.filter.limits
         # the extremes first: the overshoot of the lowest and the highest position is the largest one
         beyond = np.maximum(np.maximum(limits.lower - arm_qpos.min(axis=0), arm_qpos.max(axis=0) - limits.upper), 0.0)
@@ -430,7 +439,8 @@ class PepperSimulator:
             self_collisions = int(touching.any(axis=1).sum())
             pairs = {p: c for p, c in zip(self.contact_pairs, touching.sum(axis=0).tolist(), strict=True) if c}
         return SafetyReport(
-            clamped_frames=dict(zip(names, cmd.clamped_frames.tolist(), strict=True)),
+            clamped_frames=dict(zip(names, cmd.clamped_frames.tolist(), strict=True))
+            | ({} if plan.hand_clamped is None else dict(zip(HAND_JOINTS, plan.hand_clamped.tolist(), strict=True))),
             velocity_limited_frames=dict(zip(names, cmd.velocity_limited_frames.tolist(), strict=True)),
             peak_velocity_ratio=cmd.peak_velocity_ratio,
             peak_force_ratio=force_ratio,
