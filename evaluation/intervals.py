@@ -6,6 +6,8 @@ percentiles so that every training demonstration passes its own class by constru
 A tolerance level widens each interval by a fraction of its width on each side:
 ``[a_low - f (a_high - a_low), a_high + f (a_high - a_low)]`` with f = 0 (difficult), 0.15
 (medium), 0.25 (easy). A sample is accepted when all 8 features lie inside (bounds inclusive).
+Beyond the paper, `Intervals.with_floor` widens an interval narrower than the angle extraction's noise floor
+(`NOISE_FLOOR_DEG`) to that width before the level's widening (teaching runs; never `reproduce`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,10 @@ from pepper_sim.files.motion_file import PLANAR_COLUMNS
 LEVELS = {"difficult": 0.0, "medium": 0.15, "easy": 0.25}  # the paper's tolerance levels
 DEFAULT_LEVEL = "medium"  # the level results are ranked, explained and filtered at unless told otherwise
 SHARE_SLACK = 0.1  # share of frames every flag's share interval is widened by, at every level
+# The narrowest interval the angle extraction can resolve, per joint (PLANAR_COLUMNS) x feature (mean, SD), degrees:
+# twice the p95 feature error of the synthetic demonstrator's angles read back from its pixels against those it
+# drew, the larger of the two arms, rounded up (benchmarks/noise_floor.py; evaluation/README.md, Noise floor).
+NOISE_FLOOR_DEG = np.array([[0.16, 0.11], [0.29, 0.25], [0.16, 0.11], [0.29, 0.25]])
 
 
 def level_fraction(level: str | float) -> float:
@@ -72,6 +78,17 @@ class Intervals:
         low = np.stack([feats[labels == c].min(axis=0) for c in classes])
         high = np.stack([feats[labels == c].max(axis=0) for c in classes])
         return cls(classes, low, high, tuple(int((labels == c).sum()) for c in classes))
+
+    def with_floor(self, floor: np.ndarray) -> Intervals:
+        """The same intervals, each at least ``floor`` (4, 2) wide: a narrower one is widened symmetrically around its
+        centre to that width (before any level's widening); wider ones are left exactly as they are."""
+        floor = np.asarray(floor, dtype=np.float64)
+        if floor.shape != (4, 2) or not np.isfinite(floor).all() or (floor < 0).any():
+            raise EvaluationError(f"field 'floor': must be finite and >= 0 of shape (4, 2), got {floor.shape}")
+        narrow = self.high - self.low < floor
+        centre = (self.low + self.high) / 2
+        return Intervals(self.classes, np.where(narrow, centre - floor / 2, self.low),
+                         np.where(narrow, centre + floor / 2, self.high), self.n_demos)
 
     def index(self, label: str) -> int:
         """Row of ``label`` in low/high."""

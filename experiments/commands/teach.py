@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from experiments.errors import ExperimentError
-from experiments.run.config import FIELD_DEFAULTS, FLAG_SETTINGS, RunConfig
+from experiments.run.config import FIELD_DEFAULTS, FLAG_SETTINGS, FLOOR_SETTINGS, STOP_RULES, RunConfig
 from pepper_sim.retarget.methods import METHODS
 from vae.config import STRATEGIES
 
@@ -27,6 +27,8 @@ _OPTIONS = {
     "specs": "specs",
     "retarget": "retarget",
     "flag_channels": "flag_channels",
+    "stop_rule": "stop_rule",
+    "noise_floor": "noise_floor",
 }
 
 
@@ -72,6 +74,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="the learner also learns the forearm's side and the hands per frame: auto (default) for "
                    "frontal motions (the synthetic demonstrator, demo --out files), not for the dataset's columns "
                    "(the ICDL data: the paper's learner)")
+    p.add_argument("--stop-rule", choices=STOP_RULES,
+                   help="generalize (default): a class also ends only once the samples it passes cover the person's "
+                   "held-out demonstrations; paper: the intervals alone")
+    p.add_argument("--noise-floor", choices=FLOOR_SETTINGS,
+                   help="no interval of the judge narrower than the angle extraction resolves: auto (default) on in "
+                   "teaching runs")
     p.add_argument("--video-size", type=_pair(int, "x"), metavar="WxH",
                    help=f"size of each video panel (default {d['video_width']}x{d['video_height']})")
     p.add_argument("--no-video", action="store_true", help="skip the videos")

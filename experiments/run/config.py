@@ -22,6 +22,8 @@ STREAM_TAG, JUDGE_TAG, VIDEO_TAG, EVAL_TAG = 1, 2, 3, 4
 DEFAULT_CLASSES = ("wave", "dance", "fly")
 N_SAMPLES = 100  # class-conditioned samples judged per class (the paper's N)
 FLAG_SETTINGS = ("auto", "on", "off")  # RunConfig.flag_channels (`experiments.run.channels`)
+FLOOR_SETTINGS = ("auto", "on", "off")  # RunConfig.noise_floor
+STOP_RULES = ("generalize", "paper")  # RunConfig.stop_rule
 
 
 def _valid_learner(value: Any) -> bool:
@@ -51,7 +53,8 @@ class RunConfig(Validated):
     """Every setting of one run; stored in RUN/run_config.json and used again by `--resume`."""
 
     error = ExperimentError
-    introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0, "flag_channels": "off"}
+    introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0, "flag_channels": "off", "noise_floor": "off",
+                                            "stop_rule": "paper"}
 
     # "teach": the feedback loop (a class ends at its target; finished classes are rehearsed; demonstrations in
     # file order). "train": the paper's protocol (every training demonstration, in an order shuffled by the seed;
@@ -69,6 +72,10 @@ class RunConfig(Validated):
     # ... and its samples' diversity (`evaluation.diversity`) is at least this: the loop asks for more
     # demonstrations while its samples collapse onto one motion (0: robustness alone, the paper's rule).
     min_diversity: float = checked(0.5, number(0.0, 10.0))
+    # ... and (teach) by this rule: "generalize" also asks the samples the judge accepts to cover the person's
+    # held-out demonstrations (`evaluation.generalization`: a share of at least ``target`` inside their intervals
+    # at medium); "paper": the intervals alone (robustness, diversity, near its best).
+    stop_rule: str = checked("generalize", choice(*STOP_RULES))
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))
     # Class-conditioned samples scored as commands after every demonstration (paper: N = 100).
@@ -111,6 +118,10 @@ class RunConfig(Validated):
     # "auto" learns them from frontal motions (the synthetic demonstrator, files `demo --out` writes) and not from
     # the dataset's columns (the ICDL data: the paper's learner, bit for bit); "on" / "off" force it.
     flag_channels: str = checked("auto", choice(*FLAG_SETTINGS))
+    # The judge's intervals are never narrower than the angle extraction's noise floor
+    # (`evaluation.intervals.NOISE_FLOOR_DEG`): "auto" in teaching runs (synthetic and recorded judges) and not in
+    # train runs (the paper's learning curves, bit for bit); "on" / "off" force it.
+    noise_floor: str = checked("auto", choice(*FLOOR_SETTINGS))
 
     def check(self) -> None:
         """Rules across fields."""
@@ -125,6 +136,11 @@ class RunConfig(Validated):
             check_budget(model, self.n_samples, "RunConfig.n_samples")
         except ConfigError as exc:
             raise ExperimentError(f"RunConfig.learner: {exc}") from None
+
+    @property
+    def floored(self) -> bool:
+        """The judge's intervals have the noise floor (``noise_floor``, "auto" resolved by the protocol)."""
+        return self.noise_floor == "on" or (self.noise_floor == "auto" and self.protocol == "teach")
 
     @property
     def eval_seed(self) -> int:

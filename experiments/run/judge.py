@@ -32,11 +32,13 @@ import numpy as np
 from evaluation.coverage import spread
 from evaluation.diversity import diversity
 from evaluation.failures import describe_failures, failure_breakdown
-from evaluation.intervals import DEFAULT_LEVEL, LEVELS, Intervals, ShareIntervals
+from evaluation.features import FEATURES
+from evaluation.generalization import heldout_balance
+from evaluation.intervals import DEFAULT_LEVEL, LEVELS, NOISE_FLOOR_DEG, Intervals, ShareIntervals
 from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.config import N_SAMPLES
 from experiments.run.state import MotorRange
-from pepper_sim.files.motion_file import Motions
+from pepper_sim.files.motion_file import PLANAR_COLUMNS, Motions
 from pepper_sim.files.pose_angles import forearm_raised, picture_error_pct, picture_summary_pct
 from pepper_sim.retarget.frontal import arm_up_from_majority, picture_deg
 from pepper_sim.retarget.methods import DEFAULT_METHOD
@@ -114,8 +116,9 @@ class LearnerEvaluator:
 
     def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = N_SAMPLES,
                  seed: int = 0, temperature: float = DEFAULT_TEMPERATURE, channels: Channels | None = None,
-                 shares: ShareIntervals | None = None) -> None:
+                 shares: ShareIntervals | None = None, floor: np.ndarray | None = None) -> None:
         self.intervals = intervals
+        self.floor = floor  # the judge's noise floor, also the held-out balance's tolerance
         self.channels = channels or Channels(False, reference.representation)
         self.shares = shares
         self.n_samples = int(n_samples)
@@ -158,9 +161,10 @@ class LearnerEvaluator:
 
     def __call__(self, strategy: Any, samples: dict[str, Drawn] | None = None) -> dict[str, dict[str, Any]]:
         """Metrics of every class the strategy has learned: {robustness, diversity, coverage, top_share, novelty,
-        class_success, test_loss}; ``samples``: those of `samples` when already drawn."""
+        class_success, test_loss, heldout_balance}; ``samples``: those of `samples` when already drawn."""
         row: dict[str, dict[str, Any]] = {key: {} for key in ("robustness", "diversity", "coverage", "top_share",
-                                                              "novelty", "class_success", "test_loss")}
+                                                              "novelty", "class_success", "test_loss",
+                                                              "heldout_balance")}
         for label, (deg, lengths, flags) in (samples or self.samples(strategy)).items():
             row["robustness"][label] = self.judge(label, deg, lengths, flags)
             ref = self.reference[label]
@@ -172,6 +176,10 @@ class LearnerEvaluator:
                 rx, rl, terms = strategy.heldout(self.test_seqs[label], label)
                 row["class_success"][label] = self.judge(label, *self.decoded(rx, rl))[CLASS_SUCCESS_LEVEL]
                 row["test_loss"][label] = terms["total"]
+                test = self.test[label]  # the samples' centre among the held-out demos
+                row["heldout_balance"][label] = heldout_balance(
+                    self.channels.interval_angles(deg), lengths, self.channels.interval_angles(test.angles_deg),
+                    test.lengths, self.floor)
         return row
 
 
@@ -187,12 +195,14 @@ class Judge:
     reachable: Intervals  # the same demonstrations as the robot's retargeting can show them
     channels: Channels  # what the learner's sequences hold (`experiments.run.channels`)
     shares: ShareIntervals | None  # with flag channels: the share of frames with each flag set, per class
+    floor: np.ndarray | None = None  # (4, 2) degrees: the narrowest interval (the noise floor), None: min/max alone
 
     @classmethod
     def from_motions(cls, motions: Motions, source: str, method: str = DEFAULT_METHOD,
-                     flag_channels: str = "auto") -> Judge:
+                     flag_channels: str = "auto", noise_floor: bool = False) -> Judge:
         """Fit the intervals on the ``train`` split; hold out the ``test`` split; ``method``: the retargeting
-        whose reach the ``reachable`` intervals describe; ``flag_channels``: `experiments.run.channels.SETTINGS`."""
+        whose reach the ``reachable`` intervals describe; ``flag_channels``: `experiments.run.channels.SETTINGS`;
+        ``noise_floor``: no interval narrower than `NOISE_FLOOR_DEG` (`Intervals.with_floor`)."""
         from pepper_sim.sim.execute import retarget_motions
 
         train = motions.where(split="train")
@@ -205,10 +215,14 @@ class Judge:
         channels = Channels.of(flag_channels, train.representation)
         flags = channels.flags_of(train)
         shares = None if flags is None else ShareIntervals.fit(flags, train.lengths, train.labels, FLAG_CHANNELS)
-        return cls(Intervals.fit(channels.interval_angles(train.angles_deg), train.lengths, train.labels), train,
-                   motions.where(split="test"), majority, source,
-                   Intervals.fit(channels.interval_angles(reachable.angles_deg), reachable.lengths, reachable.labels),
-                   channels, shares)
+        floor = NOISE_FLOOR_DEG if noise_floor else None
+
+        def fit(m: Motions) -> Intervals:
+            fitted = Intervals.fit(channels.interval_angles(m.angles_deg), m.lengths, m.labels)
+            return fitted if floor is None else fitted.with_floor(floor)
+
+        return cls(fit(train), train, motions.where(split="test"), majority, source, fit(reachable), channels, shares,
+                   floor)
 
     @property
     def fps(self) -> float:
@@ -222,7 +236,10 @@ class Judge:
 
         out = {"source": self.source, "train": counts(self.reference), "test": counts(self.heldout),
                "arm_up": {c: v.tolist() for c, v in self.arm_up.items()}, "intervals": self.intervals.to_dict(),
-               "representation": self.channels.representation, "flag_channels": self.channels.flags}
+               "representation": self.channels.representation, "flag_channels": self.channels.flags,
+               "noise_floor": None if self.floor is None else {
+                   joint: {feat: float(self.floor[j, f]) for f, feat in enumerate(FEATURES)}
+                   for j, joint in enumerate(PLANAR_COLUMNS)}}
         if self.shares is not None:
             out["share_intervals"] = self.shares.to_dict()
         return out
@@ -235,7 +252,7 @@ class Judge:
     def evaluator(self, n_samples: int, seed: int, temperature: float = DEFAULT_TEMPERATURE) -> LearnerEvaluator:
         """The learner's evaluation callback on this judge's data."""
         return LearnerEvaluator(self.intervals, self.reference, self.heldout, n_samples=n_samples, seed=seed,
-                                temperature=temperature, channels=self.channels, shares=self.shares)
+                                temperature=temperature, channels=self.channels, shares=self.shares, floor=self.floor)
 
     def targets(self, label: str, planar: np.ndarray, flags: np.ndarray | None,
                 method: str) -> tuple[np.ndarray, np.ndarray | None]:

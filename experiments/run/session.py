@@ -7,7 +7,9 @@ the class by the run's protocol:
 
 - ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
   row, its samples' diversity is at least ``min_diversity`` and it is near its best (a best reached at a
-  diversity below ``min_diversity`` does not count) (or after ``max_demos``); each demonstration's log
+  diversity below ``min_diversity`` does not count) and, by the default ``generalize`` stop rule, the samples
+  are centred on the person's held-out demonstrations (`evaluation.generalization`) (or after
+  ``max_demos``); each demonstration's log
   line says which of these conditions is missing; a finished class that slips below its best is rehearsed
   from the replay snapshot in the same step;
 - ``train``: after its last training demonstration (the paper's learning-curve protocol).
@@ -31,6 +33,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from evaluation.generalization import CENTRE_SHARE
 from experiments.errors import ExperimentError
 from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.config import RunConfig
@@ -68,8 +71,16 @@ def best_medium(rows: list[dict[str, Any]], label: str, min_diversity: float = 0
                 if label in r["robustness"] and r["diversity"][label] >= min_diversity), default=float("-inf"))
 
 
-def missing_conditions(medium: float, streak: int, diversity: float, best: float, cfg: RunConfig) -> list[str]:
-    """What keeps a class of a teaching run from ending, in words (empty: it ends)."""
+def generalizes(balance: dict[str, Any] | None, cfg: RunConfig) -> bool:
+    """The ``generalize`` stop rule's condition: the samples' held-out balance (`evaluation.generalization`; None: no
+    held-out demonstrations) is at least CENTRE_SHARE; always true under the paper's rule."""
+    return cfg.stop_rule != "generalize" or balance is None or balance["share"] >= CENTRE_SHARE
+
+
+def missing_conditions(medium: float, streak: int, diversity: float, best: float, cfg: RunConfig,
+                       balance: dict[str, Any] | None = None) -> list[str]:
+    """What keeps a class of a teaching run from ending, in words (empty: it ends); ``balance``: its samples'
+    held-out balance (`evaluation.generalization.heldout_balance`), judged by the ``generalize`` stop rule."""
     missing = []
     if medium < cfg.target:
         missing.append(f"target: medium {medium:.2f} < {cfg.target:.2f}")
@@ -79,6 +90,9 @@ def missing_conditions(medium: float, streak: int, diversity: float, best: float
         missing.append(f"diversity {diversity:.2f} < {cfg.min_diversity:.2f}")
     if medium < best - SLACK:
         missing.append(f"near its best: medium {medium:.2f} < best {best:.2f} - {SLACK:.2f}")
+    if not generalizes(balance, cfg):
+        missing.append(f"generalization: samples off-centre in {balance['feature']} ({balance['share']:.2f} of the "
+                       f"held-out demos on one side < {CENTRE_SHARE:.2f})")
     return missing
 
 
@@ -120,7 +134,8 @@ class Session:
         described = self.source.describe()
         log.info("judge: %s", described)
         with self.timed("judge"):
-            self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget, cfg.flag_channels)
+            self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget, cfg.flag_channels,
+                                            cfg.floored)
         self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
         self.learner = build_learner(cfg, self.judge.channels) if learner is None else Strategy.load(learner)
         if learner is not None:
@@ -195,8 +210,9 @@ class Session:
         cfg = self.cfg
         if cfg.protocol == "train":
             return "every training demonstration"
+        covered = f", held-out balance >= {CENTRE_SHARE}" if cfg.stop_rule == "generalize" else ""
         return (f"target {cfg.target:.2f} medium for {cfg.consecutive} in a row at diversity >= "
-                f"{cfg.min_diversity:.2f}, at most {cfg.max_demos} demos per class")
+                f"{cfg.min_diversity:.2f}{covered}, at most {cfg.max_demos} demos per class")
 
     def _judge(self, label: str, losses: dict[str, float], presented: int) -> dict[str, Any]:
         state = self.state
@@ -231,8 +247,10 @@ class Session:
             medium = row["robustness"][label]["medium"]
             state.streak = state.streak + 1 if medium >= cfg.target else 0
             best = best_medium([*state.curve, row], label, cfg.min_diversity)
-            missing = missing_conditions(medium, state.streak, row["diversity"][label], best, cfg)
-            reached: bool | None = state.streak >= cfg.consecutive and row["diversity"][label] >= cfg.min_diversity
+            balance = row["heldout_balance"].get(label)
+            missing = missing_conditions(medium, state.streak, row["diversity"][label], best, cfg, balance)
+            reached: bool | None = (state.streak >= cfg.consecutive and row["diversity"][label] >= cfg.min_diversity
+                                    and generalizes(balance, cfg))
             done = not missing or state.demos_seen >= limit
             row["missing"] = missing
         else:

@@ -119,7 +119,7 @@ CURVE_ROW = {
     "rehearsed": {str: {"updates": int, "medium_before": float}}, "class_done": bool, "retrained": Any,
     # teaching runs: the stop conditions still missing; frontal runs: the executed picture error and hands
     "missing?": [str], "executed_picture?": {str: {"median_pct": float, "p95_pct": float, "miss_share": float}},
-    "executed_hands?": {str: float},
+    "executed_hands?": {str: float}, "heldout_balance?": {str: {"share": float, "feature": str}},
 }
 FINISHED_ROW = {"class": str, "demos": int, "reached_target": (bool, type(None))}
 

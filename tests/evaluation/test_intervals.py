@@ -158,3 +158,27 @@ def test_wider_levels_never_reject_what_narrower_accept(seed: int) -> None:
     samples = demos[rng.integers(0, 8, 50)] * rng.uniform(0.7, 1.3, (50, 1, 4))
     v = iv.verdicts("c", samples, np.full(50, 20))
     assert not (v["difficult"] & ~v["medium"]).any() and not (v["medium"] & ~v["easy"]).any()
+
+
+def test_the_noise_floor_widens_a_narrow_interval_and_leaves_wide_ones(hand_made: Intervals) -> None:
+    # hand_made: means 10..20 (width 10), SDs 5..15 (width 10); one SD interval made 0.2 wide around 7.1
+    low, high = hand_made.low.copy(), hand_made.high.copy()
+    low[0, 3, 1], high[0, 3, 1] = 7.0, 7.2
+    narrow = Intervals(hand_made.classes, low, high, hand_made.n_demos)
+    floor = np.full((4, 2), 0.5)
+    floored = narrow.with_floor(floor)
+    assert floored.low[0, 3, 1] == pytest.approx(6.85) and floored.high[0, 3, 1] == pytest.approx(7.35)
+    keep = np.ones((4, 2), bool)
+    keep[3, 1] = False
+    assert np.array_equal(floored.low[0][keep], low[0][keep]) and np.array_equal(floored.high[0][keep], high[0][keep])
+    # the level widens the floored width: 0.5 + 2 x 0.15 x 0.5 at medium
+    lo, hi = floored.bounds("a", "medium")
+    assert hi[3, 1] - lo[3, 1] == pytest.approx(0.65)
+    unfloored = narrow.with_floor(np.zeros((4, 2)))
+    assert np.array_equal(unfloored.low, narrow.low) and np.array_equal(unfloored.high, narrow.high)
+    # a sample 0.3 above the narrow interval's centre passes only with the floor
+    sample = square([15, 15, 15, 15], [10, 10, 10, 7.4])[None]
+    assert not narrow.accepts("a", sample, np.array([30]), "medium")[0]
+    assert floored.accepts("a", sample, np.array([30]), "medium")[0]
+    with pytest.raises(EvaluationError, match="field 'floor'"):
+        narrow.with_floor(np.full((4, 2), -1.0))

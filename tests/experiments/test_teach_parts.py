@@ -28,6 +28,8 @@ from tests.helpers.run_state import run_state
     ("protocol", "lecture", "protocol"),
     ("demos", 0, "demos"),
     ("consecutive", True, "consecutive"),
+    ("stop_rule", "lucky", "stop_rule"),
+    ("noise_floor", True, "noise_floor"),
 ])
 def test_config_rejects_bad_values_naming_the_field(field: str, value: object, needle: str) -> None:
     with pytest.raises(ExperimentError, match=needle):
@@ -204,3 +206,23 @@ def test_stick_figure_draws_frontal_arms_over_the_head_and_the_hands() -> None:
     left, right = red[:, :160], red[:, 160:]
     # the open hand is a filled disc, the closed one a ring: more red pixels on the open side near the top
     assert left[:50].sum() > right[:50].sum()
+
+
+def test_the_judge_has_the_noise_floor_only_when_asked(icdl_dir) -> None:
+    from evaluation.intervals import NOISE_FLOOR_DEG, Intervals
+    from experiments.run.judge import Judge
+    from experiments.run.sources import load_dataset
+
+    motions = load_dataset(icdl_dir)
+    train = motions.where(split="train")
+    fitted = Intervals.fit(train.angles_deg, train.lengths, train.labels)
+    paper = Judge.from_motions(motions, "icdl")  # what train runs and reproduce judge with: the paper's intervals
+    assert np.array_equal(paper.intervals.low, fitted.low) and np.array_equal(paper.intervals.high, fitted.high)
+    assert paper.describe()["noise_floor"] is None and paper.evaluator(10, 0).floor is None
+    floored = Judge.from_motions(motions, "icdl", noise_floor=True)
+    expected = fitted.with_floor(NOISE_FLOOR_DEG)
+    assert np.array_equal(floored.intervals.low, expected.low) and np.array_equal(floored.intervals.high,
+                                                                                   expected.high)
+    assert (floored.reachable.high - floored.reachable.low >= NOISE_FLOOR_DEG - 1e-9).all()
+    assert floored.describe()["noise_floor"]["LElbowRoll"] == {"mean": 0.29, "sd": 0.25}
+    assert floored.evaluator(10, 0).floor is NOISE_FLOOR_DEG
