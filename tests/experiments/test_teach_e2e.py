@@ -19,6 +19,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from evaluation.generalization import CENTRE_SHARE
 from experiments.cli import main
 from experiments.run.outputs import failed_classes
 from experiments.run.session import REHEARSAL_BUDGET, SLACK
@@ -86,15 +87,17 @@ def test_report_follows_the_stop_rule(runs) -> None:
         streak, stopped, best = 0, None, 0.0
         for i, row in enumerate(rows):
             medium, diverse = row["robustness"][label]["medium"], row["diversity"][label] >= cfg["min_diversity"]
+            centred = cfg["stop_rule"] == "paper" or row["heldout_balance"][label]["share"] >= CENTRE_SHARE
             streak = streak + 1 if medium >= cfg["target"] else 0
             best = max(best, medium) if diverse else best  # a best of collapsed samples sets no bar
-            if (streak >= cfg["consecutive"] and diverse and medium >= best - SLACK) or i + 1 == cfg["max_demos"]:
+            done = streak >= cfg["consecutive"] and diverse and centred and medium >= best - SLACK
+            if done or i + 1 == cfg["max_demos"]:
                 stopped = i + 1
                 break
         assert stopped == len(rows), f"{label}: the loop went on after its stop rule fired (or stopped early)"
         assert [row["class_done"] for row in rows] == [False] * (len(rows) - 1) + [True]
         s = summary["classes"][label]
-        assert s["reached_target"] == (streak >= cfg["consecutive"] and diverse)
+        assert s["reached_target"] == (streak >= cfg["consecutive"] and diverse and centred)
         assert all(("missing" in row) for row in rows) and (rows[-1]["missing"] == []) == s["reached_target"]
         assert s["robustness"] == curve[-1]["robustness"][label]
     # Every learned class is judged after every demonstration, with every metric.
