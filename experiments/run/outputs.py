@@ -75,6 +75,7 @@ def class_summary(curve: list[dict[str, Any]], finished: list[dict[str, Any]],
             "forgetting": forgot[label],
             "executed_picture": final.get("executed_picture", {}).get(label),
             "executed_hands": final.get("executed_hands", {}).get(label),
+            "heldout_balance": final.get("heldout_balance", {}).get(label),  # `evaluation.generalization`
         }
     return out
 

@@ -78,6 +78,7 @@ def test_report_follows_the_stop_rule(runs) -> None:
     report = _report(runs["full"])
     cfg, curve, summary = report["config"], report["curve"], report["summary"]
     assert cfg["classes"] == list(CLASSES) and cfg["max_demos"] == 3
+    assert cfg["stop_rule"] == "generalize" and report["judge"]["noise_floor"] is not None  # the teaching defaults
     assert [row["step"] for row in curve] == list(range(1, len(curve) + 1))
     assert summary["demos_total"] == len(curve) == sum(s["demos"] for s in summary["classes"].values())
     assert list(summary["classes"]) == list(CLASSES)
@@ -240,6 +241,9 @@ def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir,
     judge = report["judge"]
     assert judge["source"].startswith(str(Path(icdl_dir).resolve()))
     assert judge["train"] == {"dance": 20} and judge["test"] == {"dance": 10}
+    assert judge["noise_floor"]["LElbowRoll"] == {"mean": 0.29, "sd": 0.25}  # recorded judges have the floor too
+    balance = report["summary"]["classes"]["dance"]["heldout_balance"]  # against the data's 10 test demonstrations
+    assert 0.0 <= balance["share"] <= 0.5 and balance["feature"].endswith(" mean")
     assert len(report["curve"]) == 2 and report["summary"]["classes"]["dance"]["demos"] == 2
     assert not (run / "judge_demos.npz").exists()  # the data is read where it lies, never copied
     video = report["videos"]["dance"]
