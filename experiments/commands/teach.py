@@ -75,8 +75,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    "frontal motions (the synthetic demonstrator, demo --out files), not for the dataset's columns "
                    "(the ICDL data: the paper's learner)")
     p.add_argument("--stop-rule", choices=STOP_RULES,
-                   help="generalize (default): a class also ends only once the samples it passes cover the person's "
-                   "held-out demonstrations; paper: the intervals alone")
+                   help="generalize (default): a class also ends only once its samples are centred on the person's "
+                   "held-out demonstrations (evaluation/README.md, Generalization); paper: the intervals alone")
     p.add_argument("--noise-floor", choices=FLOOR_SETTINGS,
                    help="no interval of the judge narrower than the angle extraction resolves: auto (default) on in "
                    "teaching runs")

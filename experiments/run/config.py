@@ -72,9 +72,9 @@ class RunConfig(Validated):
     # ... and its samples' diversity (`evaluation.diversity`) is at least this: the loop asks for more
     # demonstrations while its samples collapse onto one motion (0: robustness alone, the paper's rule).
     min_diversity: float = checked(0.5, number(0.0, 10.0))
-    # ... and (teach) by this rule: "generalize" also asks the samples the judge accepts to cover the person's
-    # held-out demonstrations (`evaluation.generalization`: a share of at least ``target`` inside their intervals
-    # at medium); "paper": the intervals alone (robustness, diversity, near its best).
+    # ... and (teach) by this rule: "generalize" also asks the samples to be centred on the person's held-out
+    # demonstrations (`evaluation.generalization`: at least 2 of 10 on each side of the samples' median mean angle
+    # of every joint); "paper": the intervals alone (robustness, diversity, near its best).
     stop_rule: str = checked("generalize", choice(*STOP_RULES))
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))
