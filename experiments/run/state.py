@@ -119,7 +119,7 @@ CURVE_ROW = {
     "rehearsed": {str: {"updates": int, "medium_before": float}}, "class_done": bool, "retrained": Any,
     # teaching runs: the stop conditions still missing; frontal runs: the executed picture error and hands
     "missing?": [str], "executed_picture?": {str: {"median_pct": float, "p95_pct": float, "miss_share": float}},
-    "executed_hands?": {str: float},
+    "executed_hands?": {str: float}, "heldout_balance?": {str: {"share": float, "feature": str}},
     # teaching runs: per class, the step whose model measured its executed and held-out figures (carried since)
     "measured_at?": {str: int},
 }

@@ -19,6 +19,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from evaluation.generalization import CENTRE_SHARE
 from experiments.cli import main
 from experiments.run.outputs import failed_classes
 from experiments.run.session import REHEARSAL_BUDGET, SLACK
@@ -77,6 +78,7 @@ def test_report_follows_the_stop_rule(runs) -> None:
     report = _report(runs["full"])
     cfg, curve, summary = report["config"], report["curve"], report["summary"]
     assert cfg["classes"] == list(CLASSES) and cfg["max_demos"] == 3
+    assert cfg["stop_rule"] == "generalize" and report["judge"]["noise_floor"] is not None  # the teaching defaults
     assert [row["step"] for row in curve] == list(range(1, len(curve) + 1))
     assert summary["demos_total"] == len(curve) == sum(s["demos"] for s in summary["classes"].values())
     assert list(summary["classes"]) == list(CLASSES)
@@ -86,15 +88,17 @@ def test_report_follows_the_stop_rule(runs) -> None:
         streak, stopped, best = 0, None, 0.0
         for i, row in enumerate(rows):
             medium, diverse = row["robustness"][label]["medium"], row["diversity"][label] >= cfg["min_diversity"]
+            centred = cfg["stop_rule"] == "paper" or row["heldout_balance"][label]["share"] >= CENTRE_SHARE
             streak = streak + 1 if medium >= cfg["target"] else 0
             best = max(best, medium) if diverse else best  # a best of collapsed samples sets no bar
-            if (streak >= cfg["consecutive"] and diverse and medium >= best - SLACK) or i + 1 == cfg["max_demos"]:
+            done = streak >= cfg["consecutive"] and diverse and centred and medium >= best - SLACK
+            if done or i + 1 == cfg["max_demos"]:
                 stopped = i + 1
                 break
         assert stopped == len(rows), f"{label}: the loop went on after its stop rule fired (or stopped early)"
         assert [row["class_done"] for row in rows] == [False] * (len(rows) - 1) + [True]
         s = summary["classes"][label]
-        assert s["reached_target"] == (streak >= cfg["consecutive"] and diverse)
+        assert s["reached_target"] == (streak >= cfg["consecutive"] and diverse and centred)
         assert all(("missing" in row) for row in rows) and (rows[-1]["missing"] == []) == s["reached_target"]
         assert s["robustness"] == curve[-1]["robustness"][label]
     # Every learned class is judged after every demonstration, with every metric.
@@ -237,6 +241,9 @@ def test_real_demonstrations_with_their_own_judge_and_a_learner_config(icdl_dir,
     judge = report["judge"]
     assert judge["source"].startswith(str(Path(icdl_dir).resolve()))
     assert judge["train"] == {"dance": 20} and judge["test"] == {"dance": 10}
+    assert judge["noise_floor"]["LElbowRoll"] == {"mean": 0.29, "sd": 0.25}  # recorded judges have the floor too
+    balance = report["summary"]["classes"]["dance"]["heldout_balance"]  # against the data's 10 test demonstrations
+    assert 0.0 <= balance["share"] <= 0.5 and balance["feature"].endswith(" mean")
     assert len(report["curve"]) == 2 and report["summary"]["classes"]["dance"]["demos"] == 2
     assert not (run / "judge_demos.npz").exists()  # the data is read where it lies, never copied
     video = report["videos"]["dance"]
