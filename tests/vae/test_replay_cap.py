@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+
 import numpy as np
 import pytest
 
 from tests.helpers.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
 from vae.config import ConfigError, StrategyConfig
+from vae.errors import VaeError
 from vae.strategies import Strategy, make_strategy
 
 OFFSETS = (0.3, -0.3, 0.0, 0.15, -0.15, 0.45)  # one still-joint offset per class, so the classes differ
@@ -61,3 +65,16 @@ def test_the_cap_is_validated_and_old_checkpoints_replay_every_class() -> None:
         StrategyConfig(replay_classes=0)
     assert StrategyConfig().replay_classes == 3
     assert StrategyConfig.from_stored({"replay_ratio": 1.0}, "state.json").replay_classes is None
+
+
+def test_a_checkpoint_with_a_bad_rotation_turn_is_refused_naming_the_field(tmp_path) -> None:
+    s = _taught("replay-continuous", 2, 1)
+    folder = s.save(tmp_path / "learner")
+    state = json.loads((folder / "state.json").read_text())
+    state["extra"]["replay_turn"] = -4
+    (folder / "state.json").write_text(json.dumps(state))
+    manifest = json.loads((folder / "manifest.json").read_text())  # a consistent folder, a bad value
+    manifest["state.json"] = hashlib.sha256((folder / "state.json").read_bytes()).hexdigest()
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(VaeError, match=r"field 'extra\.replay_turn': -4 is not a non-negative integer"):
+        Strategy.load(folder)
