@@ -4,8 +4,9 @@
 coverage, novelty, class success of the reconstructed held-out demos, test loss); `make_accept` is the
 replay filter the learner is given. Arrays in, arrays out: ``vae`` never imports ``evaluation``.
 `judge_step` draws the samples once per class, scores them, explains what fails, replays the first K
-of every class through the safety layer in one batched rollout and scores the trajectories it measured
-(mapped back to planar angles).
+of every class (or of the classes a teaching step measures, `executed_turn`; the others are carried,
+`carry_measured`, and measured at the class's end, `measure_rest`) through the safety layer in one
+batched rollout and scores the trajectories it measured (mapped back to planar angles).
 
 The executed motion is judged twice: against the same intervals as the commands (what the person
 did), and against ``reachable`` intervals, fit on the pictures of the judge's demonstrations as the
