@@ -17,6 +17,7 @@ from validation import Rule, Validated, boolean, checked, choice, integer, numbe
 TIME_ENCODINGS = ("absolute", "relative")
 OPTIMIZERS = ("adam", "sgd", "adabelief")
 RECON_LOSSES = ("l1", "mse", "gaussian")
+PHASE_FITS = ("template", "affine")  # how a demo's phase shift is fitted (`ModelConfig.phase_fit`)
 PAPER_STRATEGIES = ("class-specific", "naive", "replay-continuous", "replay-after")
 # Baselines to stand the paper's strategies against (not in the paper): stored-demonstration rehearsal, joint training.
 BASELINES = ("exemplar-replay", "joint")
@@ -45,7 +46,7 @@ class ModelConfig(Validated):
 
     error = ConfigError
     retired: ClassVar[dict[str, Any]] = {"memory_tokens": 1, "pooling": "tokens", "encoder_conditioned": False}
-    introduced: ClassVar[dict[str, Any]] = {"phase_spread": 1.0}
+    introduced: ClassVar[dict[str, Any]] = {"phase_spread": 1.0, "phase_fit": "template"}
 
     # Channels per frame: the dataset's 4 planar columns, then the flag channels.
     n_features: int = checked(4, integer(1, 64))
@@ -89,6 +90,12 @@ class ModelConfig(Validated):
     # of shifts found while the template drifted) is 12-17 % below the final template's shifts of the demos
     # (measured in vae/README.md).
     phase_spread: float = checked(1.15, number(0.0, 10.0))
+    # How `SequenceVAE.align` scores a demo's candidate shift: "template" (squared error against the class template)
+    # or "affine" (each angle's template first fitted to the demo with its own offset and gain, so that amplitude and
+    # offset are left to z and only timing picks the shift: on raise-and-hold classes the plain fit read amplitude
+    # as timing and over-dispersed the samples; measured in vae/README.md). The synthetic demonstrator's runs use
+    # "affine" (`experiments.run.session.learner_configs`); "template" keeps the paper path's numbers.
+    phase_fit: str = checked("template", choice(*PHASE_FITS))
     # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is decoded from its
     # position and z alone, so a phase shift moves the motion without changing its amplitude.
     decoder_self_attention: bool = checked(False, boolean())

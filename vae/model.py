@@ -35,6 +35,23 @@ def sinusoidal_encoding(positions: torch.Tensor, d_model: int) -> torch.Tensor:
     return pe[..., :d_model]
 
 
+def misfit(template: torch.Tensor, x: torch.Tensor, scale: torch.Tensor, valid: torch.Tensor,
+           affine: bool) -> torch.Tensor:
+    """Half the squared error (..., C) of candidate templates (..., C, T, F) against sequences (..., 1, T, F), both
+    divided by ``scale`` (..., 1, 1, F), over the ``valid`` (..., 1, T, 1) frames, summed over frames and channels.
+    ``affine``: each channel of a template is first fitted to the sequence by least squares with its own offset and a
+    non-negative gain, so a sequence that differs from the template only in amplitude or offset fits every shift
+    alike and only its timing picks one."""
+    if not affine:
+        return 0.5 * (((template - x) / scale).square() * valid).sum((-2, -1))
+    template, x, valid = template / scale, x / scale, valid.to(template.dtype)
+    count = valid.sum(-2, keepdim=True).clamp_min(1.0)
+    t = (template - (template * valid).sum(-2, keepdim=True) / count) * valid
+    d = (x - (x * valid).sum(-2, keepdim=True) / count) * valid
+    explained = (t * d).sum(-2).clamp_min(0.0).square() / t.square().sum(-2).clamp_min(1e-12)
+    return 0.5 * (d.square().sum(-2) - explained).sum(-1)
+
+
 class SequenceVAE(nn.Module):
     """Conditional VAE; ``forward`` takes a batch dict ``{x, y, mask, lengths}`` (y = class-table rows)."""
 
@@ -115,7 +132,8 @@ class SequenceVAE(nn.Module):
 
     def align(self, x: torch.Tensor, y: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         """(B,) phase shift of each sequence: the one whose decoded template (z = 0) fits it best (standardised squared
-        error plus the PHASE_PRIOR_SD prior), within +- ``phase_frames`` of its class's mean shift so far; coarse
+        error, with ``phase_fit`` "affine" after each angle's own offset and gain fit (`misfit`), plus the
+        PHASE_PRIOR_SD prior), within +- ``phase_frames`` of its class's mean shift so far; coarse
         shifts PHASE_COARSE apart, then PHASE_STEP steps around the best (ties go to the smaller change). A class's
         first sequence has no template of its own yet: it gets 0, which anchors the class's phase."""
         seen = self.phase_moments[y, 0] > 0
@@ -138,8 +156,9 @@ class SequenceVAE(nn.Module):
             z = torch.zeros(b * c, self.cfg.latent_dim)
             out = self.decode(z, y.repeat_interleave(c), mask.repeat_interleave(c, 0), shift=grid.reshape(-1))
             n = self.cfg.n_angles  # the flags do not move the phase
-            diff = (out.reshape(b, c, *x.shape[1:]) - x[:, None])[..., :n] / self.scale_of(y)[:, None, None, :n]
-            err = 0.5 * (diff.square() * mask[:, None, :, None]).sum((2, 3))
+            scale = self.scale_of(y)[:, None, None, :n]
+            err = misfit(out.reshape(b, c, *x.shape[1:])[..., :n], x[:, None, :, :n], scale, mask[:, None, :, None],
+                         self.cfg.phase_fit == "affine")
             err = err + (grid - centre[:, None]).square() / (2 * PHASE_PRIOR_SD**2)
         return grid[torch.arange(b), err.argmin(1)]
 

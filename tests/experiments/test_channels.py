@@ -110,3 +110,21 @@ def test_the_icdl_data_keeps_the_papers_learner(icdl_dir) -> None:
     cfg = RunConfig(data=str(icdl_dir))
     assert build_learner(cfg, judge.channels).model_cfg == build_learner(cfg).model_cfg
     assert build_learner(cfg, Channels.of("on", "dataset")).model_cfg.flag_channels == FLAG_CHANNELS
+
+
+def test_frontal_runs_fit_the_phase_net_of_amplitude_unless_the_run_names_the_setting() -> None:
+    from experiments.run.config import RunConfig
+    from experiments.run.session import learner_configs
+    from vae.config import ModelConfig
+
+    def phase(cfg: RunConfig, channels: Channels | None) -> tuple[str, float]:
+        model = learner_configs(cfg, channels)["model"]
+        return model.phase_fit, model.phase_spread
+
+    paper = (ModelConfig().phase_fit, ModelConfig().phase_spread)
+    assert paper == ("template", 1.15)
+    assert phase(RunConfig(), Channels.of("auto", "frontal")) == ("affine", 1.0)
+    assert phase(RunConfig(), Channels.of("on", "dataset")) == paper  # the dataset keeps the paper's, flags or not
+    assert phase(RunConfig(), None) == paper
+    named = RunConfig(learner={"model": {"phase_fit": "template"}})
+    assert phase(named, Channels.of("auto", "frontal")) == ("template", 1.0)

@@ -72,6 +72,9 @@ def test_a_stored_file_without_a_later_field_keeps_its_former_behaviour() -> Non
     assert StrategyConfig.from_stored({}) == StrategyConfig(replay_weight=1.0)
     assert ModelConfig.from_stored({"phase_spread": 2.0}).phase_spread == 2.0  # a stored value wins
     assert ModelConfig.from_dict({}).phase_spread == ModelConfig().phase_spread != 1.0  # what a person writes
+    assert ModelConfig.from_stored({}).phase_fit == ModelConfig().phase_fit == "template"
+    with pytest.raises(ConfigError, match=r"^run: ModelConfig\.phase_fit: 'posterior' is invalid"):
+        ModelConfig.from_dict({"phase_fit": "posterior"}, "run")
 
 
 def test_sizes_beyond_the_memory_budget_are_refused_before_anything_is_built() -> None:

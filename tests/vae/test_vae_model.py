@@ -12,7 +12,7 @@ from tests.helpers.learner_data import SMALL_MODEL, demos
 from vae.config import ConfigError, ModelConfig
 from vae.data import make_batch
 from vae.errors import VaeError
-from vae.model import SequenceVAE, sinusoidal_encoding
+from vae.model import SequenceVAE, misfit, sinusoidal_encoding
 
 
 def _model(**changes) -> SequenceVAE:
@@ -100,6 +100,37 @@ def test_a_shift_moves_the_decoder_positions_and_align_recovers_it() -> None:
         model.record_phase(1, torch.tensor([0.0]))
         torch.testing.assert_close(model.align(x, y, mask), truth)  # coarse 2-frame grid, then 0.5 steps
         assert not torch.allclose(x[0], model.decode(torch.zeros(1, 4), y[:1], mask[:1])[0])
+
+
+def _raise_and_hold(amplitude: float, shift: float = 0.0, frames: int = 30) -> np.ndarray:
+    """(frames, 4): both shoulders raised from frame 3 + shift over 8 frames and held, the elbows still."""
+    up = np.clip((np.arange(frames) - 3.0 - shift) / 8.0, 0.0, 1.0)
+    return np.stack([0.05 + amplitude * up, np.full(frames, -0.03), -0.05 - amplitude * up,
+                     np.full(frames, 0.03)], axis=1).astype(np.float32)
+
+
+def test_the_affine_fit_reads_a_smaller_raise_as_amplitude_where_the_plain_fit_reads_it_as_timing() -> None:
+    shifts = np.arange(-4.0, 4.5, 0.5)
+    templates = torch.tensor(np.stack([_raise_and_hold(0.9, -s) for s in shifts]))[None]  # (1, C, T, 4)
+    demo = torch.tensor(_raise_and_hold(0.7))[None, None]  # same timing as shift 0, a lower raise and hold
+    scale, valid = torch.full((1, 1, 1, 4), 0.3), torch.ones(1, 1, 30, 1, dtype=torch.bool)
+    plain = misfit(templates, demo, scale, valid, affine=False)
+    fitted = misfit(templates, demo, scale, valid, affine=True)
+    assert shifts[int(plain.argmin())] != 0.0  # the plain fit moves the template to shrink its hold
+    assert shifts[int(fitted.argmin())] == 0.0 and float(fitted.min()) < 1e-4 * float(plain.min())
+
+
+def test_the_affine_fit_recovers_the_shift_of_a_rescaled_and_offset_template() -> None:
+    model = _model(class_statistics=False, centered_output=False, phase_frames=6.0, phase_fit="affine")
+    with torch.no_grad():
+        model.out.weight.normal_()  # a template that varies over the frames
+        y, mask = torch.tensor([0, 1, 0]), torch.ones(3, 24, dtype=torch.bool)
+        truth = torch.tensor([3.5, -4.0, 0.0])
+        x = model.decode(torch.zeros(3, 4), y, mask, shift=truth)
+        x = x * torch.tensor([0.5, 1.6, 1.0])[:, None, None] + torch.tensor([0.3, -0.2, 0.1])[:, None, None]
+        model.record_phase(0, torch.tensor([0.0]))
+        model.record_phase(1, torch.tensor([0.0]))
+        torch.testing.assert_close(model.align(x, y, mask), truth)
 
 
 def test_phase_moments_grow_with_the_table_and_weigh_recent_shifts_more() -> None:
