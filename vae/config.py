@@ -94,7 +94,7 @@ class ModelConfig(Validated):
     # or "affine" (each angle's template first fitted to the demo with its own offset and gain, so that amplitude and
     # offset are left to z and only timing picks the shift: on raise-and-hold classes the plain fit read amplitude
     # as timing and over-dispersed the samples; measured in vae/README.md). The synthetic demonstrator's runs use
-    # "affine" (`experiments.run.session.learner_configs`); "template" keeps the paper path's numbers.
+    # "affine" (`experiments.run.session.FRONTAL_PHASE_FIT`); "template" keeps the paper path's numbers.
     phase_fit: str = checked("template", choice(*PHASE_FITS))
     # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is decoded from its
     # position and z alone, so a phase shift moves the motion without changing its amplitude.

@@ -58,9 +58,9 @@ from vae.strategies import Strategy, make_strategy
 
 SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
 REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
-# The phase settings of a frontal run's learner (`vae.config.ModelConfig`): each demo's shift fitted net of its
-# amplitude and offset, and the samples' phase SD the fitted one (measured in vae/README.md).
-FRONTAL_PHASE = {"phase_fit": "affine", "phase_spread": 1.0}
+# How a frontal run's learner fits each demo's phase (`vae.config.ModelConfig.phase_fit`): net of its amplitude and
+# offset (measured in vae/README.md).
+FRONTAL_PHASE_FIT = "affine"
 log = logging.getLogger(__name__)
 
 
@@ -92,14 +92,14 @@ def default_run_dir() -> Path:
 
 def learner_configs(cfg: RunConfig, channels: Channels | None = None) -> dict[str, Any]:
     """The run's learner sections; with ``channels`` that have flags, the model also learns the flag channels
-    (`experiments.run.channels`); with frontal ones (the synthetic demonstrator's), it fits each demo's phase with
-    `FRONTAL_PHASE` where the run's learner settings do not name the field."""
+    (`experiments.run.channels`); with frontal ones (the synthetic demonstrator's), it fits each demo's phase by
+    `FRONTAL_PHASE_FIT` unless the run's learner settings name a ``phase_fit``."""
     configs = cfg.learner_configs()
     if channels is not None and channels.flags:
         configs["model"] = replace(configs["model"], n_features=channels.width, flag_channels=FLAG_CHANNELS)
-    if channels is not None and channels.representation == "frontal":
-        named = cfg.learner.get("model") or {}
-        configs["model"] = replace(configs["model"], **{k: v for k, v in FRONTAL_PHASE.items() if k not in named})
+    named = cfg.learner.get("model") or {}
+    if channels is not None and channels.representation == "frontal" and "phase_fit" not in named:
+        configs["model"] = replace(configs["model"], phase_fit=FRONTAL_PHASE_FIT)
     return configs
 
 

@@ -117,14 +117,11 @@ def test_frontal_runs_fit_the_phase_net_of_amplitude_unless_the_run_names_the_se
     from experiments.run.session import learner_configs
     from vae.config import ModelConfig
 
-    def phase(cfg: RunConfig, channels: Channels | None) -> tuple[str, float]:
-        model = learner_configs(cfg, channels)["model"]
-        return model.phase_fit, model.phase_spread
+    def fit(cfg: RunConfig, channels: Channels | None) -> str:
+        return learner_configs(cfg, channels)["model"].phase_fit
 
-    paper = (ModelConfig().phase_fit, ModelConfig().phase_spread)
-    assert paper == ("template", 1.15)
-    assert phase(RunConfig(), Channels.of("auto", "frontal")) == ("affine", 1.0)
-    assert phase(RunConfig(), Channels.of("on", "dataset")) == paper  # the dataset keeps the paper's, flags or not
-    assert phase(RunConfig(), None) == paper
-    named = RunConfig(learner={"model": {"phase_fit": "template"}})
-    assert phase(named, Channels.of("auto", "frontal")) == ("template", 1.0)
+    assert ModelConfig().phase_fit == "template"
+    assert fit(RunConfig(), Channels.of("auto", "frontal")) == "affine"
+    assert fit(RunConfig(), Channels.of("on", "dataset")) == "template"  # the dataset keeps the paper's, flags or not
+    assert fit(RunConfig(), None) == "template"
+    assert fit(RunConfig(learner={"model": {"phase_fit": "template"}}), Channels.of("auto", "frontal")) == "template"
