@@ -125,3 +125,22 @@ def test_frontal_runs_fit_the_phase_net_of_amplitude_unless_the_run_names_the_se
     assert fit(RunConfig(), Channels.of("on", "dataset")) == "template"  # the dataset keeps the paper's, flags or not
     assert fit(RunConfig(), None) == "template"
     assert fit(RunConfig(learner={"model": {"phase_fit": "template"}}), Channels.of("auto", "frontal")) == "template"
+
+
+def test_a_frontal_run_started_before_the_affine_fit_resumes_with_its_template_fit() -> None:
+    from pathlib import Path
+
+    from experiments.errors import ExperimentError
+    from experiments.run.config import RunConfig
+    from experiments.run.session import check_agreement, learner_configs
+    from experiments.run.state import RunState
+    from vae.strategies import make_strategy
+
+    cfg, frontal = RunConfig(), Channels.of("auto", "frontal")
+    configs = learner_configs(cfg, frontal)
+    former = make_strategy(cfg.strategy, replace(configs["model"], phase_fit="template"), configs["train"],
+                           configs["replay"], seed=cfg.seed)
+    check_agreement(cfg, RunState(), former, Path("run_config.json"), Path("learner"), frontal)  # no error
+    with pytest.raises(ExperimentError, match="field 'model' disagrees"):
+        check_agreement(RunConfig(learner={"model": {"phase_fit": "affine"}}), RunState(), former,
+                        Path("run_config.json"), Path("learner"), frontal)
