@@ -29,7 +29,7 @@ from filelock import FileLock, Timeout
 from experiments.errors import ExperimentError
 from experiments.run.config import RunConfig
 from pepper_sim.files.atomic_io import sweep_temporaries, write_json
-from pepper_sim.files.bounded_read import read_bounded_text
+from pepper_sim.files.bounded_read import MAX_TEXT_BYTES, read_bounded_text
 from pepper_sim.files.labels import is_label
 from pepper_sim.robot.joints import ARM_JOINTS
 from validation import REQUIRED, Rule, Validated, checked, integer, parse_json, shaped
@@ -39,6 +39,9 @@ CONFIG_FILE = "run_config.json"
 CHECKPOINT_DIR = "checkpoint"
 POINTER = "latest.json"
 STATE_FILE = "run_state.json"
+# The run state holds the whole curve, one row per step with figures of every learned class: about 30 kB a row at
+# 12 classes, so a long curriculum outgrows the 4 MiB of other text files (this bounds 2000 such steps).
+STATE_BYTES = 64 * 1024 * 1024
 LEARNER_DIR = "learner"
 STEP_NAME = re.compile(r"step_[0-9]{4,}", re.ASCII)
 LOCK_FILE = ".lock"
@@ -178,9 +181,9 @@ def save_checkpoint(run_dir: Path, learner: Any, state: RunState) -> Path:
     return step_dir
 
 
-def read_json_file(path: Path, what: str) -> Any:
-    """A JSON file of the run folder, bounded, its nesting capped, finite numbers only."""
-    return parse_json(read_bounded_text(path, what=what), str(path), ExperimentError)
+def read_json_file(path: Path, what: str, max_bytes: int = MAX_TEXT_BYTES) -> Any:
+    """A JSON file of the run folder, bounded by ``max_bytes``, its nesting capped, finite numbers only."""
+    return parse_json(read_bounded_text(path, max_bytes, what), str(path), ExperimentError)
 
 
 def read_pointer(run_dir: Path) -> Pointer:
@@ -262,7 +265,7 @@ def resume_point(run_dir: Path) -> Path | None:
 def load_state(step_dir: Path) -> RunState:
     """Read the run state of one checkpoint folder."""
     path = step_dir / STATE_FILE
-    data = read_json_file(path, "run state")
+    data = read_json_file(path, "run state", STATE_BYTES)
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: the run state must be a JSON object")
     missing = sorted(set(RunState.__dataclass_fields__) - set(data))

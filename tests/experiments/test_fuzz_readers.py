@@ -185,3 +185,21 @@ def test_oversized_learner_settings_are_one_error(tmp_path: Path, line: str) -> 
     with pytest.raises(EXPECTED_ERRORS, match=r"must be an integer in 1\.\.") as info:
         load_learner_config(path)
     assert str(path) in error_line(info.value)
+
+
+def test_a_long_curriculums_run_state_loads_and_a_bigger_one_is_one_error(tmp_path: Path) -> None:
+    """The run state grows with the curve: one of several thousand rows (more than other text files may hold) is
+    read back whole; one beyond the run state's own bound is refused in one error naming the file."""
+    from experiments.run.state import STATE_BYTES
+    from pepper_sim.files.bounded_read import MAX_TEXT_BYTES
+
+    path = tmp_path / "run_state.json"
+    state = run_state(8000)
+    path.write_text(json.dumps(state.to_dict()))
+    assert MAX_TEXT_BYTES < path.stat().st_size < STATE_BYTES
+    assert len(load_state(tmp_path).curve) == 8000
+    with path.open("a") as f:
+        f.write(" " * (STATE_BYTES - path.stat().st_size + 1))
+    with pytest.raises(EXPECTED_ERRORS, match="more than") as info:
+        load_state(tmp_path)
+    assert str(path) in error_line(info.value)
