@@ -6,7 +6,7 @@ rotation, drawn from the snapshot and passed through the judge's filter) and the
 (100 samples each scored as commands; 10 of the taught class and of one finished class in turn replayed in MuJoCo
 and their held-out demos reconstructed, `experiments.run.judge.executed_turn`). It is measured at 3, 6 and 12
 learned classes; the 3-class cost, measured in the same run, is the baseline (goal: the 12-class step <= 2x it).
-``class_end_s`` is what a class's last step adds once: every other class executed and reconstructed
+``class_end_s`` is what the curriculum's last step adds once: every other class executed and reconstructed
 (`experiments.run.judge.measure_rest`). The classes are the ICDL 2022 data's three, copied with the angles shifted
 by 4 degrees per copy, so that 12 distinct classes exist without rendering (the cost does not depend on what a
 class looks like).

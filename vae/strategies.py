@@ -193,10 +193,11 @@ class Strategy:
         self.learner_of(label)
         return {}
 
-    def rehearse(self, label: str, updates: int, sequences: list[np.ndarray], current: str,
+    def rehearse(self, labels: list[str], updates: int, sequences: list[np.ndarray], current: str,
                  per_update: int = 2) -> int:
-        """Extra updates on an earlier class; only the replay strategies (they hold a snapshot) can: 0 made."""
-        self.learner_of(label)
+        """Extra updates on earlier classes; only the replay strategies (they hold a snapshot) can: 0 made."""
+        for label in labels:
+            self.learner_of(label)
         return 0
 
     def sample(self, label: str, n: int, seed: int, lengths: np.ndarray | None = None,
@@ -352,28 +353,37 @@ class Replay(Strategy):
         chosen = np.flatnonzero(keep)[:want]
         return unpad(x[chosen], lengths[chosen]), [0.0] * len(chosen) if shift is None else shift[chosen].tolist()
 
-    def rehearse(self, label: str, updates: int, sequences: list[np.ndarray], current: str,
+    def rehearse(self, labels: list[str], updates: int, sequences: list[np.ndarray], current: str,
                  per_update: int = 2) -> int:
-        """Up to ``updates`` extra updates of the earlier class ``label``: each on the demonstrations ``sequences``
-        of the class ``current`` being taught (so that it keeps learning) plus ``per_update`` fresh accepted snapshot
-        samples of ``label``, at the learning rate of ``label``'s next demonstration; stops early when the snapshot
-        yields none.
-        Returns the updates made (0 when the snapshot does not hold ``label``; the baselines draw from their stored
+        """Up to ``updates`` extra updates of the earlier classes ``labels``, together: each on the demonstrations
+        ``sequences`` of the class ``current`` being taught (so that it keeps learning) plus ``per_update`` fresh
+        accepted snapshot samples of every one of ``labels``, at the learning rate of their next demonstration (the
+        lowest of them: the most taught one's); stops early when the snapshot yields none. One batch for all of
+        them, so that the current class's demonstrations get ``updates`` extra updates however many classes slip.
+        Returns the updates made (0 when the snapshot holds none of ``labels``; the baselines draw from their stored
         demonstrations instead of a snapshot)."""
-        if label not in self.snapshot_labels:
+        held = [label for label in labels if label in self.snapshot_labels]
+        for label in labels:
+            self.learner_of(label)
+        if not held:
             return 0
-        learner = self.learner_of(label)
-        row, snap_row, now = learner.row(label), self.snapshot_labels.index(label), learner.row(current)
+        learner = self.learner_of(current)
+        now = learner.row(current)
         seqs = check_sequences(sequences, self.model_cfg.max_len, self.model_cfg.n_features)
         aligned = self.align(learner, seqs, now)
-        demo = len(learner.lengths[row])
+        demo = max(len(learner.lengths[learner.row(label)]) for label in held)
         made = 0
         for _ in range(updates):
+            old, rows, old_shifts = [], [], []
             with learner.trainer.rng.active():
-                old, old_shifts = self.drawn(snap_row, per_update)
+                for label in held:
+                    drawn, shifts = self.drawn(self.snapshot_labels.index(label), per_update)
+                    old.extend(drawn)
+                    rows.extend([learner.row(label)] * len(drawn))
+                    old_shifts.extend(shifts)
             if not old:
                 break
-            batch = self.joined(seqs, [now] * len(seqs), aligned, old, [row] * len(old), old_shifts)
+            batch = self.joined(seqs, [now] * len(seqs), aligned, old, rows, old_shifts)
             learner.trainer.present(lambda r, b=batch: b, 1, demo)
             made += 1
         return made

@@ -5,7 +5,7 @@ coverage, novelty, class success of the reconstructed held-out demos, test loss)
 replay filter the learner is given. Arrays in, arrays out: ``vae`` never imports ``evaluation``.
 `judge_step` draws the samples once per class, scores them, explains what fails, replays the first K
 of every class (or of the classes a teaching step measures, `executed_turn`; the others are carried,
-`carry_measured`, and measured at the class's end, `measure_rest`) through the safety layer in one
+`carry_measured`, and measured at the curriculum's end, `measure_rest`) through the safety layer in one
 batched rollout and scores the trajectories it measured (mapped back to planar angles).
 
 The executed motion is judged twice: against the same intervals as the commands (what the person

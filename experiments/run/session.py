@@ -5,7 +5,7 @@ size), update the learner, judge every class learned so far on one draw of seede
 as commands; in a teaching run the first K samples of the taught class and of one finished class in
 turn replayed in MuJoCo through the safety layer and scored as executed, and their held-out demos
 reconstructed, the other classes' figures carried from the step that measured them, ``measured_at``;
-a class's last step measures every class; a training run measures every class every step), and end
+the curriculum's last step measures every class; a training run measures every class every step), and end
 the class by the run's protocol:
 
 - ``teach``: once its medium robustness has reached the target for ``consecutive`` demonstrations in a
@@ -71,7 +71,7 @@ from vae.config import resolve
 from vae.strategies import Strategy, make_strategy
 
 SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
-REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per class and demo
+REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per demonstration
 # How a frontal run's learner fits each demo's phase (`vae.config.ModelConfig.phase_fit`): net of its amplitude and
 # offset (measured in vae/README.md).
 FRONTAL_PHASE_FIT = "affine"
@@ -289,7 +289,7 @@ class Session:
                 retrain = self.learner.end_class(label)
             if retrain:
                 row.update(self._judge(label, losses, count, every=True), class_done=True, retrained=retrain)
-            else:  # a class's last row holds the figures of every class as the model now is
+            elif state.class_index + 1 == len(cfg.classes):  # the report's row: every class as the final model is
                 with self.timed("evaluate"):
                     measure_rest(self.judge, self.evaluator, self.learner, row, cfg.n_executed, cfg.retarget,
                                  self.sim, state.motors)
@@ -305,20 +305,22 @@ class Session:
 
     def _rehearse(self, row: dict[str, Any], sequences: list[Any], label: str) -> dict[str, int]:
         """The loop's feedback on finished classes: while one's medium robustness is more than SLACK below
-        its best so far, rehearse it beside the demonstrations of ``label`` just presented (REHEARSAL_CHUNK
-        updates, re-judged after each chunk), up to REHEARSAL_BUDGET updates per class; returns the updates spent
-        per class."""
+        its best so far, rehearse it beside the demonstrations of ``label`` just presented, all slipping classes in
+        the same updates (REHEARSAL_CHUNK updates, re-judged after each chunk), up to REHEARSAL_BUDGET updates per
+        step; returns the updates spent per class."""
         best = {f["class"]: best_medium([*self.state.curve, row], f["class"], self.cfg.min_diversity)
                 for f in self.state.finished}
         robustness, spent = row["robustness"], {}
         for _ in range(REHEARSAL_BUDGET // REHEARSAL_CHUNK):
             slipping = [lab for lab, b in best.items() if robustness[lab]["medium"] < b - SLACK]
-            with self.timed("update"):
-                made = {lab: self.learner.rehearse(lab, REHEARSAL_CHUNK, sequences, label) for lab in slipping}
-            if not any(made.values()):
+            if not slipping:
                 break
-            for lab, n in made.items():
-                spent[lab] = spent.get(lab, 0) + n
+            with self.timed("update"):
+                made = self.learner.rehearse(slipping, REHEARSAL_CHUNK, sequences, label)
+            if not made:
+                break
+            for lab in slipping:
+                spent[lab] = spent.get(lab, 0) + made
             with self.timed("evaluate"):
                 robustness = self.evaluator.robustness(self.learner)
         return {lab: n for lab, n in spent.items() if n}

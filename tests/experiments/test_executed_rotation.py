@@ -1,5 +1,5 @@
 """A teaching step executes in MuJoCo (and reconstructs the held-out demos of) the taught class and one finished class
-in turn; a class's last step measures all."""
+in turn; the curriculum's last step measures all."""
 
 from __future__ import annotations
 
@@ -37,7 +37,7 @@ def test_each_step_measures_the_taught_class_and_one_finished_class_and_carries_
         assert list(row["measured_at"]) == list(row["robustness"]) == list(row["executed_robustness"])
         assert list(row["class_success"]) == list(row["robustness"])  # every class has its figures, some carried
         measured = [label for label, step in row["measured_at"].items() if step == row["step"]]
-        if row["class_done"]:
+        if i == len(curve) - 1:  # the report's row
             assert measured == list(row["robustness"])
             continue
         assert measured[-1] == row["class"] and len(measured) <= 2

@@ -36,8 +36,8 @@ def test_exemplar_replay_stores_k_demos_per_class_and_replays_them() -> None:
     s.observe(demos(1, 1, offset=-0.3), "fly")
     assert rows == [[1, 0, 0]] * SMALL_TRAIN.repetitions  # the fly demo and 2 stored wave demos per update
     assert s.memory_bytes == sum(d.nbytes for d in wave[:2]) + demos(1, 1, offset=-0.3)[0].nbytes
-    assert s.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly") == 3
-    assert s.rehearse("fly", 3, demos(1, 1, offset=-0.3), "fly") == 0  # the class being taught is not rehearsed
+    assert s.rehearse(["wave"], 3, demos(1, 1, offset=-0.3), "fly") == 3
+    assert s.rehearse(["fly"], 3, demos(1, 1, offset=-0.3), "fly") == 0  # the class being taught is not rehearsed
 
 
 def test_exemplar_replay_keeps_the_old_class_better_than_naive() -> None:

@@ -117,7 +117,7 @@ def test_replayed_samples_weigh_replay_weight_in_new_updates_and_fully_in_rehear
     assert len(weights) == SMALL_TRAIN.repetitions
     assert all(w.tolist() == [1.0, 0.25] for w in weights)  # the fly demo, then one wave replay
     weights.clear()
-    assert s.rehearse("wave", 2, demos(1, 1, offset=-0.3), "fly") == 2
+    assert s.rehearse(["wave"], 2, demos(1, 1, offset=-0.3), "fly") == 2
     assert weights == [None, None]  # rehearsal is for the old class: its samples weigh in full
     even = _strategy("replay-continuous", None, replay_weight=1.0)
     even.observe(demos(0, 1), "wave")
@@ -138,24 +138,39 @@ def test_rehearse_trains_an_earlier_class_on_accepted_snapshot_samples_beside_th
     accept = Recorder()
     s = _strategy("replay-continuous", accept)
     s.observe(demos(0, 1), "wave")
-    assert s.rehearse("wave", 3, demos(0, 1), "wave") == 0  # no snapshot yet: nothing to rehearse from
+    assert s.rehearse(["wave"], 3, demos(0, 1), "wave") == 0  # no snapshot yet: nothing to rehearse from
     s.observe(demos(1, 1, offset=-0.3), "fly")
-    assert s.rehearse("fly", 3, demos(1, 1, offset=-0.3), "fly") == 0  # the class being taught is not in the snapshot
+    assert s.rehearse(["fly"], 3, demos(1, 1, offset=-0.3), "fly") == 0  # the class being taught is not in the snapshot
     accept.calls.clear()
     batches = []
     original = s.batch
     s.batch = lambda seqs, rows, shifts=None: batches.append(rows) or original(seqs, rows, shifts)
     before = s.sample("wave", 5, seed=1)[0]
-    assert s.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly", per_update=2) == 3
+    assert s.rehearse(["wave"], 3, demos(1, 1, offset=-0.3), "fly", per_update=2) == 3
     assert accept.calls == [("wave", 8)] * 3  # 2 wanted x 4 candidates per update
     assert batches == [[1]] + [[1, 0, 0]] * 3  # the fly demo's alignment, then it beside 2 wave samples
     assert not np.array_equal(before, s.sample("wave", 5, seed=1)[0])
     s.accept = lambda label, x, lengths: np.zeros(len(lengths), bool)
-    assert s.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly") == 0  # nothing accepted: stops at once
+    assert s.rehearse(["wave"], 3, demos(1, 1, offset=-0.3), "fly") == 0  # nothing accepted: stops at once
     naive = _strategy("naive")
     naive.observe(demos(0, 1), "wave")
     naive.observe(demos(1, 1, offset=-0.3), "fly")
-    assert naive.rehearse("wave", 3, demos(1, 1, offset=-0.3), "fly") == 0  # no snapshot to rehearse from
+    assert naive.rehearse(["wave"], 3, demos(1, 1, offset=-0.3), "fly") == 0  # no snapshot to rehearse from
+
+
+def test_rehearse_trains_every_slipping_class_in_the_same_updates() -> None:
+    """Two slipping classes cost the new demo as many extra updates as one: both sit in each rehearsal batch."""
+    s = _strategy("replay-continuous", Recorder())
+    s.observe(demos(0, 1), "wave")
+    s.observe(demos(1, 1, offset=-0.3), "fly")
+    s.observe(demos(2, 1, offset=0.1), "clap")
+    batches = []
+    original = s.batch
+    s.batch = lambda seqs, rows, shifts=None: batches.append(rows) or original(seqs, rows, shifts)
+    assert s.rehearse(["wave", "fly"], 2, demos(2, 1, offset=0.1), "clap", per_update=2) == 2
+    assert batches == [[2]] + [[2, 0, 0, 1, 1]] * 2  # the clap demo's alignment, then it beside 2 of each class
+    assert s.rehearse(["wave", "clap"], 1, demos(2, 1, offset=0.1), "clap") == 1  # the taught class is not drawn
+    assert batches[-1] == [2, 0, 0]
 
 
 def test_replay_after_trains_alone_then_retrains_at_end_class() -> None:
