@@ -35,6 +35,13 @@ def sinusoidal_encoding(positions: torch.Tensor, d_model: int) -> torch.Tensor:
     return pe[..., :d_model]
 
 
+def centred(a: torch.Tensor, valid: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(..., T, F) values minus their mean over the ``valid`` (..., T, 1) frames (zero elsewhere), and that mean
+    (..., 1, F)."""
+    mean = (a * valid).sum(-2, keepdim=True) / valid.sum(-2, keepdim=True).clamp_min(1.0)
+    return (a - mean) * valid, mean
+
+
 def misfit(template: torch.Tensor, x: torch.Tensor, scale: torch.Tensor, valid: torch.Tensor,
            affine: bool) -> torch.Tensor:
     """Half the squared error (..., C) of candidate templates (..., C, T, F) against sequences (..., 1, T, F), both
@@ -45,9 +52,7 @@ def misfit(template: torch.Tensor, x: torch.Tensor, scale: torch.Tensor, valid: 
     if not affine:
         return 0.5 * (((template - x) / scale).square() * valid).sum((-2, -1))
     template, x, valid = template / scale, x / scale, valid.to(template.dtype)
-    count = valid.sum(-2, keepdim=True).clamp_min(1.0)
-    t = (template - (template * valid).sum(-2, keepdim=True) / count) * valid
-    d = (x - (x * valid).sum(-2, keepdim=True) / count) * valid
+    t, d = centred(template, valid)[0], centred(x, valid)[0]
     explained = (t * d).sum(-2).clamp_min(0.0).square() / t.square().sum(-2).clamp_min(1e-12)
     return 0.5 * (d.square().sum(-2) - explained).sum(-1)
 
@@ -83,6 +88,8 @@ class SequenceVAE(nn.Module):
         self.register_buffer("stat_scale", torch.ones(0, cfg.n_features))
         # Per-class decayed count, sum and sum of squares of the inferred phase shifts of the demonstrations seen.
         self.register_buffer("phase_moments", torch.zeros(0, 3))
+        if cfg.pose_spread > 0:  # per class and angle: count, sum and sum of squares of the demos' mean poses
+            self.register_buffer("pose_moments", torch.zeros(0, 3, cfg.n_angles))
         # Mean and scale over all demonstrations seen (any class): standardise the encoder's input.
         self.register_buffer("input_mean", torch.zeros(cfg.n_features))
         self.register_buffer("input_scale", torch.ones(cfg.n_features))
@@ -105,6 +112,8 @@ class SequenceVAE(nn.Module):
         self.stat_mean = torch.cat([self.stat_mean, torch.zeros(1, f)])
         self.stat_scale = torch.cat([self.stat_scale, torch.ones(1, f)])
         self.phase_moments = torch.cat([self.phase_moments, torch.zeros(1, 3)])
+        if self.cfg.pose_spread > 0:
+            self.pose_moments = torch.cat([self.pose_moments, torch.zeros(1, 3, self.cfg.n_angles)])
         self.class_bias.append(nn.Parameter(torch.randn(self.cfg.d_model) * self.cfg.class_bias_init))
 
     def set_statistics(self, row: int, mean: torch.Tensor, scale: torch.Tensor, pooled_mean: torch.Tensor,
@@ -121,6 +130,31 @@ class SequenceVAE(nn.Module):
         s = shifts.to(torch.float32)
         m = self.phase_moments[row]
         m.mul_(PHASE_DECAY).add_(torch.stack([s.new_tensor(float(len(s))), s.sum(), s.square().sum()]))
+
+    def mean_poses(self, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """(B, angles) mean angles of the sequences x (B, T, F) over their valid frames."""
+        return centred(x[..., :self.cfg.n_angles], mask[..., None].to(x.dtype))[1].squeeze(-2)
+
+    def record_pose(self, row: int, x: torch.Tensor, mask: torch.Tensor) -> None:
+        """Add the mean poses (`mean_poses`) of demonstrations x (B, T, F) of class ``row`` to the class's moments
+        (count, sum, sum of squares)."""
+        poses = self.mean_poses(x, mask).to(torch.float32)
+        self.pose_moments[row].add_(torch.stack([torch.full_like(poses[0], float(len(poses))), poses.sum(0),
+                                                 poses.square().sum(0)]))
+
+    def vary_pose(self, x: torch.Tensor, row: int, mask: torch.Tensor, spread: float, reference: torch.Tensor,
+                  reference_mask: torch.Tensor) -> torch.Tensor:
+        """Samples x (N, T, F) of class ``row`` with each angle moved by an offset from N(0, s^2): s^2 = the variance
+        of the class's demonstrations' mean poses (`record_pose`) times ``spread``^2, less the variance of the mean
+        poses of the ``reference`` samples (the decoder's own; 0 where that is already larger) (global RNG)."""
+        n, moments = self.cfg.n_angles, self.pose_moments[row]
+        count = moments[0].clamp_min(1e-12)
+        person = (moments[2] / count - (moments[1] / count).square()).clamp_min(0.0) * spread**2
+        own = self.mean_poses(reference, reference_mask).var(0, unbiased=False)
+        out = x.clone()
+        offset = (person - own).clamp_min(0.0).sqrt() * torch.randn(len(x), 1, n)
+        out[..., :n] = (x[..., :n] + offset) * mask[..., None].to(x.dtype)
+        return out
 
     def phase_distribution(self, row: int) -> tuple[float, float]:
         """Mean and SD (frames) of class ``row``'s inferred phase shifts (0, 0 before any)."""

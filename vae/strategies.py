@@ -86,21 +86,37 @@ class Learner:
         return torch.as_tensor(mean, dtype=torch.float32), torch.as_tensor(scale, dtype=torch.float32)
 
 
-def generate(model: SequenceVAE, row: int, lengths: np.ndarray,
-             temperature: float = 1.0) -> tuple[np.ndarray, np.ndarray | None]:
-    """Decode samples of class row ``row`` with the given lengths (global torch RNG): z ~ N(0, T^2 I) and, with
-    an inferred phase, a shift from the class's fitted phase Gaussian with its SD times ``phase_spread`` times T.
-    Returns (x, shifts)."""
+POSE_REFERENCE = 32  # samples whose mean poses measure the decoder's own spread of them (`generate`, pose spread)
+
+
+def decoded(model: SequenceVAE, row: int, lengths: np.ndarray,
+            temperature: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+    """(x, mask, shifts) of samples of class row ``row`` with the given lengths (global torch RNG): z ~ N(0, T^2 I)
+    and, with an inferred phase, a shift from the class's fitted phase Gaussian with its SD times ``phase_spread``
+    times T."""
     n, t = len(lengths), int(lengths.max())
     mask = torch.arange(t)[None, :] < torch.as_tensor(lengths)[:, None]
+    z = torch.randn(n, model.to_mu.out_features) * temperature
+    shift = None
+    if model.cfg.phase_frames > 0:
+        mean, sd = model.phase_distribution(row)
+        shift = mean + sd * model.cfg.phase_spread * temperature * torch.randn(n)
+    return model.decode(z, torch.full((n,), row, dtype=torch.long), mask, shift=shift), mask, shift
+
+
+def generate(model: SequenceVAE, row: int, lengths: np.ndarray,
+             temperature: float = 1.0) -> tuple[np.ndarray, np.ndarray | None]:
+    """Decode samples of class row ``row`` with the given lengths (`decoded`); with a ``pose_spread``, each angle
+    moved by an offset that tops the samples' spread of mean poses up to the demonstrations' (`vary_pose`; the
+    decoder's own spread measured on the samples, or on POSE_REFERENCE more when they are fewer).
+    Returns (x, shifts)."""
     model.eval()
     with torch.no_grad():
-        z = torch.randn(n, model.to_mu.out_features) * temperature
-        shift = None
-        if model.cfg.phase_frames > 0:
-            mean, sd = model.phase_distribution(row)
-            shift = mean + sd * model.cfg.phase_spread * temperature * torch.randn(n)
-        x = model.decode(z, torch.full((n,), row, dtype=torch.long), mask, shift=shift)
+        x, mask, shift = decoded(model, row, lengths, temperature)
+        if model.cfg.pose_spread > 0:
+            reference = (x, mask) if len(lengths) >= POSE_REFERENCE else \
+                decoded(model, row, np.resize(lengths, POSE_REFERENCE), temperature)[:2]
+            x = model.vary_pose(x, row, mask, model.cfg.pose_spread * temperature, *reference)
     return x.numpy(), None if shift is None else shift.numpy()
 
 
@@ -172,6 +188,9 @@ class Strategy:
         shifts = self.align(learner, seqs, row)
         if shifts is not None:
             learner.model.record_phase(row, shifts)
+        if self.model_cfg.pose_spread > 0:
+            batch = self.batch(seqs, [row] * len(seqs))
+            learner.model.record_pose(row, batch["x"], batch["mask"])
         build = self.builder(learner, seqs, row, shifts)
         return learner.trainer.present(build, self.train_cfg.repetitions, demo)
 

@@ -75,6 +75,8 @@ REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judge
 # How a frontal run's learner fits each demo's phase (`vae.config.ModelConfig.phase_fit`): net of its amplitude and
 # offset (measured in vae/README.md).
 FRONTAL_PHASE_FIT = "affine"
+# ... and how far its samples' mean poses vary (`vae.config.ModelConfig.pose_spread`; measured in vae/README.md).
+FRONTAL_POSE_SPREAD = 0.7
 log = logging.getLogger(__name__)
 
 
@@ -118,13 +120,15 @@ def default_run_dir() -> Path:
 def learner_configs(cfg: RunConfig, channels: Channels | None = None) -> dict[str, Any]:
     """The run's learner sections; with ``channels`` that have flags, the model also learns the flag channels
     (`experiments.run.channels`); with frontal ones (the synthetic demonstrator's), it fits each demo's phase by
-    `FRONTAL_PHASE_FIT` unless the run's learner settings name a ``phase_fit``."""
+    `FRONTAL_PHASE_FIT` and spreads the samples' mean poses by `FRONTAL_POSE_SPREAD` unless the run's learner
+    settings name a ``phase_fit`` or a ``pose_spread``."""
     configs = cfg.learner_configs()
     if channels is not None and channels.flags:
         configs["model"] = replace(configs["model"], n_features=channels.width, flag_channels=FLAG_CHANNELS)
     named = cfg.learner.get("model") or {}
-    if channels is not None and channels.representation == "frontal" and "phase_fit" not in named:
-        configs["model"] = replace(configs["model"], phase_fit=FRONTAL_PHASE_FIT)
+    if channels is not None and channels.representation == "frontal":
+        frontal = {"phase_fit": FRONTAL_PHASE_FIT, "pose_spread": FRONTAL_POSE_SPREAD}
+        configs["model"] = replace(configs["model"], **{k: v for k, v in frontal.items() if k not in named})
     return configs
 
 

@@ -127,6 +127,18 @@ def test_frontal_runs_fit_the_phase_net_of_amplitude_unless_the_run_names_the_se
     assert fit(RunConfig(learner={"model": {"phase_fit": "template"}}), Channels.of("auto", "frontal")) == "template"
 
 
+def test_frontal_runs_spread_the_samples_mean_poses_unless_the_run_names_the_setting() -> None:
+    from experiments.run.config import RunConfig
+    from experiments.run.session import FRONTAL_POSE_SPREAD, learner_configs
+
+    def spread(cfg: RunConfig, channels: Channels | None) -> float:
+        return learner_configs(cfg, channels)["model"].pose_spread
+
+    assert FRONTAL_POSE_SPREAD > 0 and spread(RunConfig(), Channels.of("auto", "frontal")) == FRONTAL_POSE_SPREAD
+    assert spread(RunConfig(), Channels.of("on", "dataset")) == spread(RunConfig(), None) == 0.0  # the paper's
+    assert spread(RunConfig(learner={"model": {"pose_spread": 0.0}}), Channels.of("auto", "frontal")) == 0.0
+
+
 def test_a_frontal_run_started_before_the_affine_fit_resumes_with_its_template_fit() -> None:
     from pathlib import Path
 

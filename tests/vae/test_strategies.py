@@ -12,7 +12,7 @@ from evaluation.diversity import mean_pairwise_distance
 from tests.helpers.learner_data import SMALL_MODEL, SMALL_TRAIN, demos
 from vae.config import ConfigError, StrategyConfig, TrainConfig
 from vae.errors import VaeError
-from vae.strategies import make_strategy
+from vae.strategies import Strategy, make_strategy
 
 
 class Recorder:
@@ -171,6 +171,26 @@ def test_rehearse_trains_every_slipping_class_in_the_same_updates() -> None:
     assert batches == [[2]] + [[2, 0, 0, 1, 1]] * 2  # the clap demo's alignment, then it beside 2 of each class
     assert s.rehearse(["wave", "clap"], 1, demos(2, 1, offset=0.1), "clap") == 1  # the taught class is not drawn
     assert batches[-1] == [2, 0, 0]
+
+
+def test_a_pose_spread_lets_the_samples_mean_poses_vary_like_the_demonstrations(tmp_path) -> None:
+    """The demonstrations' mean poses spread 0.05 (9 degrees); the learner's own samples far less."""
+    rng = np.random.default_rng(4)
+    shown = [d + rng.normal(0.0, 0.05, (1, 4)).astype(np.float32) for d in demos(5, 12)]
+    spreads = {}
+    for spread in (0.0, 1.0):
+        s = make_strategy("replay-continuous", dataclasses.replace(SMALL_MODEL, pose_spread=spread), SMALL_TRAIN,
+                          StrategyConfig(), seed=3)
+        for d in shown:
+            s.observe([d], "wave")
+        x, lengths = s.sample("wave", 200, seed=1)
+        mask = torch.arange(x.shape[1])[None, :] < torch.as_tensor(lengths)[:, None]
+        spreads[spread] = s.learners[0].model.mean_poses(torch.as_tensor(x), mask).std(0)
+    assert (spreads[0.0] < 0.03).all()
+    assert spreads[1.0].numpy() == pytest.approx([0.05] * 4, rel=0.4)
+    s.save(tmp_path / "ckpt")
+    again = Strategy.load(tmp_path / "ckpt")
+    np.testing.assert_array_equal(again.sample("wave", 8, seed=2)[0], s.sample("wave", 8, seed=2)[0])
 
 
 def test_replay_after_trains_alone_then_retrains_at_end_class() -> None:

@@ -145,6 +145,39 @@ def test_phase_moments_grow_with_the_table_and_weigh_recent_shifts_more() -> Non
     assert model.phase_moments.shape == (3, 3) and model.phase_distribution(0) == (0.0, 0.0)
 
 
+def test_pose_moments_exist_only_with_a_pose_spread_and_grow_with_the_table() -> None:
+    assert not hasattr(_model(), "pose_moments")  # the paper's model: nothing new in its checkpoints
+    model = _model(pose_spread=1.0)
+    assert model.pose_moments.shape == (2, 3, 4)
+    x = torch.zeros(2, 5, 4)
+    x[0, :3], x[1] = 0.1, 0.3  # mean poses 0.1 (3 valid frames) and 0.3
+    model.record_pose(1, x, torch.tensor([[True] * 3 + [False] * 2, [True] * 5]))
+    np.testing.assert_allclose(model.pose_moments[1].numpy(), [[2] * 4, [0.4] * 4, [0.1] * 4], rtol=1e-6)
+    model.add_class()
+    assert model.pose_moments.shape == (3, 3, 4) and not model.pose_moments[2].any()
+
+
+def test_vary_pose_tops_the_samples_spread_of_mean_poses_up_to_the_demonstrations() -> None:
+    model = _model(pose_spread=1.0)
+    rng = np.random.default_rng(0)
+    poses = torch.as_tensor(rng.normal(0.0, 0.05, (400, 1, 4)), dtype=torch.float32)
+    model.record_pose(0, torch.zeros(400, 6, 4) + poses, torch.ones(400, 6, dtype=torch.bool))
+    mask = torch.ones(300, 6, dtype=torch.bool)
+    mask[:, 4:] = torch.arange(300)[:, None] % 2 == 0  # some shorter samples: their padding stays zero
+    still = torch.zeros(300, 6, 4)
+    still[..., 1] = torch.linspace(-0.1, 0.1, 6)  # one angle moves: its pattern is kept
+    torch.manual_seed(1)
+    varied = model.vary_pose(still, 0, mask, 1.0, still, mask)
+    moved = model.mean_poses(varied, mask)
+    assert moved.std(0).numpy() == pytest.approx([0.05] * 4, rel=0.15)  # the decoder's own spread was 0
+    np.testing.assert_allclose((varied - moved[:, None])[..., 1][mask], (still - model.mean_poses(still, mask)[:, None])
+                               [..., 1][mask], atol=1e-6)
+    assert not varied[~mask].any()
+    spread = (still + torch.as_tensor(rng.normal(0.0, 0.07, (300, 1, 4)), dtype=torch.float32)) * mask[..., None]
+    assert torch.equal(model.vary_pose(spread, 0, mask, 1.0, spread, mask), spread)  # as varied as the person already
+    assert torch.equal(model.vary_pose(still, 0, mask, 0.0, still, mask), still * mask[..., None])
+
+
 def test_class_statistics_set_the_decoded_mean_pose() -> None:
     model = _model()  # zero-initialised output layer and z offset: output = class mean pose
     mean = torch.tensor([0.1, -0.2, 0.3, -0.4])
