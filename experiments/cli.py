@@ -10,6 +10,7 @@ import pkgutil
 import sys
 import traceback
 
+import pepper_sim  # noqa: F401  (sets MUJOCO_GL and OPENBLAS_NUM_THREADS before numpy loads)
 from experiments import commands
 from experiments.config_io import OVERRIDE
 

@@ -332,22 +332,19 @@ class Session:
     def _finish(self) -> dict[str, Any]:
         """Videos, plots, report.json, summary.md and report.html of the finished curriculum; returns the report.
 
-        The plots are drawn by a thread of their own while the videos are rendered."""
-        from concurrent.futures import ThreadPoolExecutor
-
+        The plots are drawn after the videos, not beside them: the video writer forks its encoder, and a fork while
+        another thread runs OpenBLAS hangs in OpenBLAS's fork handler (seen on a 12-class run)."""
         cfg = self.cfg
         videos = {}
-        with ThreadPoolExecutor(max_workers=1) as pool:
-            plots = pool.submit(write_plots, self.run_dir, cfg, self.state.curve) if cfg.plots else None
-            if cfg.videos:
-                from experiments.run.video import write_class_videos
+        if cfg.videos:
+            from experiments.run.video import write_class_videos
 
-                with self.timed("videos"):
-                    videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge, self.sim,
-                                                self.state.motors)
+            with self.timed("videos"):
+                videos = write_class_videos(self.run_dir, cfg, self.learner, self.source, self.judge, self.sim,
+                                            self.state.motors)
+        if cfg.plots:
             with self.timed("plots"):
-                if plots is not None:
-                    plots.result()
+                write_plots(self.run_dir, cfg, self.state.curve)
         timing = {"wall_s": round(time.perf_counter() - self.started, 3), "resumed_at_step": self.resumed_at,
                   "stages_s": {k: round(v, 3) for k, v in self.stages.items()}}
         report = build_report(cfg, self.learner, self.judge.describe(), self.state, self.evaluator.real, videos,
