@@ -96,10 +96,10 @@ class ModelConfig(Validated):
     # as timing and over-dispersed the samples; measured in vae/README.md). The synthetic demonstrator's runs use
     # "affine" (`experiments.run.session.FRONTAL_PHASE_FIT`); "template" keeps the paper path's numbers.
     phase_fit: str = checked("template", choice(*PHASE_FITS))
-    # Pose spread (beyond the paper): each demo's per-angle offset and gain against its class template (z = 0, at its
-    # phase shift) are fitted when it is presented, with per-class Gaussians (decayed moments) that samples draw from,
-    # their SDs times this; 0 = off (the paper path). Why: the online learner hardly uses z, so without it the samples
-    # of a held pose vary in timing only (measured in vae/README.md).
+    # Pose spread (beyond the paper): the SD of the class's demonstrations' mean poses (per angle) times this is what
+    # the samples' mean poses spread by: each sample's angles get one offset each, topping up the spread the decoder
+    # already has (`SequenceVAE.vary_pose`); 0 = off (the paper path). Why: the online learner hardly uses z, so
+    # without it the samples of a held pose vary in timing only (measured in vae/README.md).
     pose_spread: float = checked(0.0, number(0.0, 10.0))
     # Self-attention among the decoder's frames (ACTOR: yes). Deviation: False - each frame is decoded from its
     # position and z alone, so a phase shift moves the motion without changing its amplitude.
