@@ -25,15 +25,34 @@ OnDone = Callable[[dict[str, Any]], None]
 Work = Callable[[dict[str, Any]], dict[str, Any]]  # payload -> JSON-ready result holding its "trial_id"
 
 
+PARENT_POLL_S = 1.0  # how often a local worker checks that the driver that spawned it is still alive
+
+
+def exit_with_parent(parent: int) -> None:
+    """Pool-worker initializer: a daemon thread ends the worker once its driver ``parent`` is gone (a driver killed
+    by a signal runs no clean-up, and its spawned workers would otherwise compute their trials on; every trial
+    checkpoints atomically, so the rerun resumes them)."""
+    import threading
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="exit-with-parent").start()
+
+
 def run_local(payloads: list[dict[str, Any]], workers: int, on_done: OnDone,
               work: Work = run_trial) -> list[tuple[str, str]]:
-    """Run `work` on the payloads on a pool of `workers` spawned processes; results reach `on_done` as they
-    finish."""
+    """Run `work` on the payloads on a pool of `workers` spawned processes (each ends with the driver,
+    `exit_with_parent`); results reach `on_done` as they finish."""
     failures: list[tuple[str, str]] = []
     if not payloads:
         return failures
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=ctx)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=ctx,
+                               initializer=exit_with_parent, initargs=(os.getpid(),))
     try:
         futures = {pool.submit(work, p): p["trial_id"] for p in payloads}
         for future in as_completed(futures):

@@ -176,3 +176,46 @@ def test_killed_grid_resumes_where_it_stopped(icdl_dir: Path, tmp_path: Path) ->
     outcome = run_grid(load_grid_spec(spec_path, data=icdl_dir), out, workers=1, log=lambda _: None)
     assert (outcome.skipped, outcome.ran) == (finished, 3 - finished)
     assert len(_rows(out)) == 3
+
+
+def _children(pid: int) -> set[int]:
+    """The live child processes of ``pid`` (Linux /proc)."""
+    try:
+        return {int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()}
+    except FileNotFoundError:
+        return set()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_a_killed_driver_takes_its_local_workers_with_it(icdl_dir: Path, tmp_path: Path) -> None:
+    """A driver killed by a signal runs no clean-up; its spawned pool workers must still end, not compute on."""
+    spec_path = _write(tmp_path / "three.yaml", TINY.replace("[4, 8]", "[4, 8, 16]"))
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    cmd = [sys.executable, "-m", "experiments.cli", "grid", str(spec_path), "--workers", "1",
+           "--data", str(icdl_dir), "--out", str(tmp_path / "out")]
+    proc = subprocess.Popen(cmd, cwd=REPO, env=env, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 120
+    workers: set[int] = set()
+    while not workers and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.1)
+        workers = _children(proc.pid)
+    assert workers, "the grid started no worker"
+    time.sleep(1.0)  # the worker is past its start-up and inside a trial
+    workers |= _children(proc.pid)
+    proc.kill()  # the driver only, not its process group
+    proc.wait()
+    try:
+        deadline = time.monotonic() + 60
+        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not [w for w in workers if _alive(w)]
+    finally:
+        for w in workers:
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
