@@ -53,7 +53,8 @@ def main() -> None:
     p.add_argument("--data", required=True, help="ICDL 2022 folder or motion file with a train/test split")
     p.add_argument("--samples", type=int, default=100, help="samples per class (default 100)")
     p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0, as evaluate's)")
-    p.add_argument("--executed", type=int, default=20, help="samples per class replayed in MuJoCo (default 20)")
+    # 100: with 20 a pass rate of .92 reads anywhere in .80-1.00 (binomial SD .06); 100 take 15 s a run
+    p.add_argument("--executed", type=int, default=100, help="samples per class replayed in MuJoCo (default 100)")
     args = p.parse_args()
     data = load_dataset(args.data).where(split="train")
     real = Intervals.fit(data.angles_deg, data.lengths, data.labels)

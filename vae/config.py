@@ -149,6 +149,8 @@ class TrainConfig(Validated):
 
     error = ConfigError
     retired: ClassVar[dict[str, Any]] = {"free_bits": 0.0}
+    # beta of runs started when every strategy resolved it to 0.01: a resumed run keeps its checkpoint's
+    introduced: ClassVar[dict[str, Any]] = {"beta": 1e-2}
 
     # Optimiser: adam (paper), sgd or adabelief (pytorch_optimizer.AdaBelief).
     optimizer: str = checked("adam", choice(*OPTIMIZERS))
@@ -174,8 +176,9 @@ class TrainConfig(Validated):
     batch_size: int = checked(1, integer(1, 4096))
     # Updates on each presented batch; None: the strategy's (`resolve`).
     repetitions: int | None = checked(None, optional(integer(1, 10_000)))
-    # KL weight beta of the ELBO (rc is a per-frame standardised mean; measured in vae/README.md).
-    beta: float = checked(1e-2, number(0.0, 1e3))
+    # KL weight beta of the ELBO (rc is a per-frame standardised mean; measured in vae/README.md). None: the
+    # strategy's (`BETA`).
+    beta: float | None = checked(None, optional(number(0.0, 1e3)))
     # Posterior samples K per input in the reconstruction term (the paper's code: 10; measured in vae/README.md).
     k_samples: int = checked(2, integer(1, 100_000))
     # Reconstruction term over valid frames: l1 (the paper's code), mse (ACTOR) or gaussian (learned scale).
@@ -230,6 +233,10 @@ PER_STRATEGY: dict[str, dict[str, tuple[Any, Any]]] = {
         "output_lr_scale": (10.0, 6.0),  # measured (vae/README.md)
     },
 }
+# The KL weight of an unset TrainConfig.beta: the paper's strategies', the baselines' (the standard ELBO's). At 0.01
+# the baselines, trained on several stored demonstrations of a class at once, use the latent (KL 19 nats after 12
+# of one class) and their prior samples fall outside the demonstrations (measured in vae/README.md).
+BETA = {"paper": 1e-2, "baseline": 1.0}
 # Moment decays of an unset TrainConfig.betas, per optimiser (sgd ignores them). Deviation for adam: (0.0, 0.9) -
 # momentum spans two demos and averages their phases away. AdaBelief's own (beta1 = 0 makes its belief term vanish).
 BETAS = {"adam": (0.0, 0.9), "adabelief": (0.9, 0.999), "sgd": (0.0, 0.9)}
@@ -247,6 +254,8 @@ def resolve(strategy: str, model: ModelConfig | None = None, train: TrainConfig 
     train = replace(train, **_unset(train, "train", kind))
     if train.betas is None:
         train = replace(train, betas=BETAS[train.optimizer])
+    if train.beta is None:
+        train = replace(train, beta=BETA["baseline" if strategy in BASELINES else "paper"])
     if replay.retrain_repetitions is None:
         replay = replace(replay, retrain_repetitions=train.repetitions)
     check_budget(model, train.batch_size * train.k_samples, "TrainConfig.batch_size * k_samples")

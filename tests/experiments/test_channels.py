@@ -156,3 +156,23 @@ def test_a_frontal_run_started_before_the_affine_fit_resumes_with_its_template_f
     with pytest.raises(ExperimentError, match="field 'model' disagrees"):
         check_agreement(RunConfig(learner={"model": {"phase_fit": "affine"}}), RunState(), former,
                         Path("run_config.json"), Path("learner"), frontal)
+
+
+def test_a_baseline_run_started_at_the_former_kl_weight_resumes_with_it() -> None:
+    from pathlib import Path
+
+    from experiments.errors import ExperimentError
+    from experiments.run.config import RunConfig
+    from experiments.run.session import check_agreement, learner_configs
+    from experiments.run.state import RunState
+    from vae.strategies import make_strategy
+
+    cfg, frontal = RunConfig(strategy="joint"), Channels.of("auto", "frontal")
+    configs = learner_configs(cfg, frontal)
+    former = make_strategy("joint", configs["model"], replace(configs["train"], beta=1e-2), configs["replay"],
+                           seed=cfg.seed)
+    assert make_strategy("joint", *configs.values()).train_cfg.beta == 1.0 != former.train_cfg.beta
+    check_agreement(cfg, RunState(), former, Path("run_config.json"), Path("learner"), frontal)  # no error
+    with pytest.raises(ExperimentError, match="field 'train' disagrees"):
+        check_agreement(RunConfig(strategy="joint", learner={"train": {"beta": 1.0}}), RunState(), former,
+                        Path("run_config.json"), Path("learner"), frontal)

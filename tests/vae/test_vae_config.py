@@ -34,6 +34,9 @@ def test_resolved_values_per_strategy_and_optimiser() -> None:
                     StrategyConfig(retrain_repetitions=7))
     assert (given[0].latent_dim, given[1].betas, given[1].lr_decay_demos, given[2].retrain_repetitions) == (
         5, (0.5, 0.5), 0, 7)
+    assert [resolve(name)[1].beta for name in ("class-specific", "replay-continuous", "exemplar-replay", "joint")] == [
+        1e-2, 1e-2, 1.0, 1.0]  # the baselines' KL weight
+    assert resolve("joint", train=TrainConfig(beta=1e-2))[1].beta == 1e-2
     with pytest.raises(ConfigError, match="strategy: 'ewc' is not one of"):
         resolve("ewc")
 
@@ -70,6 +73,7 @@ def test_removed_switches_load_at_their_former_default_only() -> None:
 def test_a_stored_file_without_a_later_field_keeps_its_former_behaviour() -> None:
     assert ModelConfig.from_stored({"d_model": 32}) == ModelConfig(d_model=32, phase_spread=1.0)
     assert StrategyConfig.from_stored({}) == StrategyConfig(replay_weight=1.0, replay_classes=None)
+    assert TrainConfig.from_stored({}).beta == 1e-2
     assert ModelConfig.from_stored({"phase_spread": 2.0}).phase_spread == 2.0  # a stored value wins
     assert ModelConfig.from_dict({}).phase_spread == ModelConfig().phase_spread != 1.0  # what a person writes
     assert ModelConfig.from_stored({}).phase_fit == ModelConfig().phase_fit == "template"
