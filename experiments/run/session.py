@@ -71,7 +71,7 @@ from vae.config import resolve
 from vae.strategies import Strategy, make_strategy
 
 SLACK = 0.03  # a class is done only within this of its best medium robustness, and rehearsed once it is further below
-REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 120  # rehearsal updates between re-judgements; most per demonstration
+REHEARSAL_CHUNK, REHEARSAL_BUDGET = 10, 60  # rehearsal updates between re-judgements; most per demonstration
 # How a frontal run's learner fits each demo's phase (`vae.config.ModelConfig.phase_fit`): net of its amplitude and
 # offset (measured in vae/README.md).
 FRONTAL_PHASE_FIT = "affine"
