@@ -42,7 +42,7 @@ def test_ids_hash_parameters_and_defaults_collapse(tmp_path: Path) -> None:
     assert a[0].trial_id == b[0].trial_id
     # sections hold the config as the strategy runs it (every per-strategy default spelled out)
     resolved = {"repetitions": reps, "lr_decay_demos": train.lr_decay_demos, "output_lr_scale": train.output_lr_scale,
-                "betas": list(train.betas)}
+                "betas": list(train.betas), "beta": train.beta}
     assert a[0].params["model"] == {"latent_dim": latent} and a[0].params["train"] == resolved
     assert a[1].params["train"] == {"batch_size": 5, **resolved}
     assert b[1].params["model"] == {"latent_dim": 3}
