@@ -185,20 +185,22 @@ class Strategy:
         row = learner.row(label)
         demo = len(learner.lengths[row])
         learner.record(row, seqs)
-        shifts = self.align(learner, seqs, row)
+        plain = self.batch(seqs, [row] * len(seqs))  # aligned and recorded as presented
+        shifts = self.align(learner, seqs, row, plain)
         if shifts is not None:
             learner.model.record_phase(row, shifts)
         if self.model_cfg.pose_spread > 0:
-            batch = self.batch(seqs, [row] * len(seqs))
-            learner.model.record_pose(row, batch["x"], batch["mask"])
+            learner.model.record_pose(row, plain["x"], plain["mask"])
         build = self.builder(learner, seqs, row, shifts)
         return learner.trainer.present(build, self.train_cfg.repetitions, demo)
 
-    def align(self, learner: Learner, seqs: list[np.ndarray], row: int) -> torch.Tensor | None:
-        """The sequences' phase shifts against the class's current template (None without an inferred phase)."""
+    def align(self, learner: Learner, seqs: list[np.ndarray], row: int,
+              batch: dict[str, torch.Tensor] | None = None) -> torch.Tensor | None:
+        """The sequences' phase shifts against the class's current template (None without an inferred phase);
+        ``batch``: their batch without shifts when already built."""
         if self.model_cfg.phase_frames == 0:
             return None
-        batch = self.batch(seqs, [row] * len(seqs))
+        batch = self.batch(seqs, [row] * len(seqs)) if batch is None else batch
         return learner.trainer.sampler.eval().align(batch["x"], batch["y"], batch["mask"])
 
     def builder(self, learner: Learner, seqs: list[np.ndarray], row: int,
