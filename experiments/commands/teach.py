@@ -6,7 +6,14 @@ import argparse
 from pathlib import Path
 
 from experiments.errors import ExperimentError
-from experiments.run.config import FIELD_DEFAULTS, FLAG_SETTINGS, FLOOR_SETTINGS, STOP_RULES, RunConfig
+from experiments.run.config import (
+    BALANCE_AGAINST,
+    FIELD_DEFAULTS,
+    FLAG_SETTINGS,
+    FLOOR_SETTINGS,
+    STOP_RULES,
+    RunConfig,
+)
 from pepper_sim.retarget.methods import METHODS
 from vae.config import STRATEGIES
 
@@ -28,6 +35,7 @@ _OPTIONS = {
     "retarget": "retarget",
     "flag_channels": "flag_channels",
     "stop_rule": "stop_rule",
+    "balance_against": "balance_against",
     "noise_floor": "noise_floor",
 }
 
@@ -77,6 +85,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--stop-rule", choices=STOP_RULES,
                    help="generalize (default): a class also ends only once its samples are centred on the person's "
                    "held-out demonstrations (evaluation/README.md, Generalization); paper: the intervals alone")
+    p.add_argument("--balance-against", choices=BALANCE_AGAINST,
+                   help="the demonstrations the generalize rule centres the samples on: unseen (default), every "
+                   "judge demonstration the learner is never shown; heldout: the held-out ones alone")
     p.add_argument("--noise-floor", choices=FLOOR_SETTINGS,
                    help="no interval of the judge narrower than the angle extraction resolves: auto (default) on in "
                    "teaching runs")

@@ -158,7 +158,8 @@ class Session:
         with self.timed("judge"):
             self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget, cfg.flag_channels,
                                             cfg.floored)
-        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature)
+        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature,
+                                              cfg.balance_against == "unseen" and self.source.reference_unseen)
         self.learner = build_learner(cfg, self.judge.channels) if learner is None else Strategy.load(learner)
         if learner is not None:
             check_agreement(cfg, state, self.learner, run_dir / CONFIG_FILE, learner, self.judge.channels)
