@@ -8,6 +8,7 @@ from pathlib import Path
 from experiments.errors import ExperimentError
 from experiments.run.config import (
     BALANCE_AGAINST,
+    BALANCE_CENTRES,
     FIELD_DEFAULTS,
     FLAG_SETTINGS,
     FLOOR_SETTINGS,
@@ -36,6 +37,7 @@ _OPTIONS = {
     "flag_channels": "flag_channels",
     "stop_rule": "stop_rule",
     "balance_against": "balance_against",
+    "balance_centre": "balance_centre",
     "noise_floor": "noise_floor",
 }
 
@@ -88,6 +90,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--balance-against", choices=BALANCE_AGAINST,
                    help="the demonstrations the generalize rule centres the samples on: unseen (default), every "
                    "judge demonstration the learner is never shown; heldout: the held-out ones alone")
+    p.add_argument("--balance-centre", choices=BALANCE_CENTRES,
+                   help="where the generalize rule lets the samples' centre sit: median-or-mean (default), a band of "
+                   "the person's ranks around either; median: around the median alone")
     p.add_argument("--noise-floor", choices=FLOOR_SETTINGS,
                    help="no interval of the judge narrower than the angle extraction resolves: auto (default) on in "
                    "teaching runs")

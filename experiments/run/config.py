@@ -25,6 +25,7 @@ FLAG_SETTINGS = ("auto", "on", "off")  # RunConfig.flag_channels (`experiments.r
 FLOOR_SETTINGS = ("auto", "on", "off")  # RunConfig.noise_floor
 STOP_RULES = ("generalize", "paper")  # RunConfig.stop_rule
 BALANCE_AGAINST = ("unseen", "heldout")  # RunConfig.balance_against
+BALANCE_CENTRES = ("median-or-mean", "median")  # RunConfig.balance_centre
 
 
 def _valid_learner(value: Any) -> bool:
@@ -55,7 +56,8 @@ class RunConfig(Validated):
 
     error = ExperimentError
     introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0, "flag_channels": "off", "noise_floor": "off",
-                                            "stop_rule": "paper", "balance_against": "heldout"}
+                                            "stop_rule": "paper", "balance_against": "heldout",
+                                            "balance_centre": "median"}
 
     # "teach": the feedback loop (a class ends at its target; finished classes are rehearsed; demonstrations in
     # file order). "train": the paper's protocol (every training demonstration, in an order shuffled by the seed;
@@ -81,6 +83,9 @@ class RunConfig(Validated):
     # synthetic judge's reference and held-out batches; recorded data: its test split, since its train split is
     # the stream); "heldout": the held-out ones alone.
     balance_against: str = checked("unseen", choice(*BALANCE_AGAINST))
+    # ... centred on the person's median or mean ("median-or-mean": a learner fit by squared error centres on the
+    # mean, which a skewed feature puts outside the band around the median) or on the median alone ("median").
+    balance_centre: str = checked("median-or-mean", choice(*BALANCE_CENTRES))
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))
     # Class-conditioned samples scored as commands after every demonstration (paper: N = 100).
@@ -141,6 +146,11 @@ class RunConfig(Validated):
             check_budget(model, self.n_samples, "RunConfig.n_samples")
         except ConfigError as exc:
             raise ExperimentError(f"RunConfig.learner: {exc}") from None
+
+    @property
+    def balance_centres(self) -> tuple[str, ...]:
+        """The person's centres of the held-out balance (`evaluation.generalization.CENTRES`)."""
+        return ("median", "mean") if self.balance_centre == "median-or-mean" else ("median",)
 
     @property
     def floored(self) -> bool:

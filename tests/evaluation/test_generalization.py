@@ -62,3 +62,34 @@ def test_the_balance_of_sequences_names_the_feature() -> None:
     assert out == {"share": 0.0, "feature": "LElbowRoll mean"}
     with pytest.raises(EvaluationError, match="heldout_features"):
         side_shares(samples, h[:0])
+
+
+def test_a_skewed_person_accepts_samples_at_the_mean_and_still_refuses_an_edge() -> None:
+    # a person who holds RShoulderRoll within a degree, but 2 of 30 takes 20 degrees above: the mean lies above the
+    # band of ranks around the median, where a learner fit by squared error centres
+    h = heldout(30)
+    h[:, 2, 0] = CENTRES[2, 0] + norm.ppf((np.arange(30) + 0.5) / 30) * 0.5
+    h[:2, 2, 0] += 20.0
+    mean = h[:, 2, 0].mean()
+    assert np.mean(h[:, 2, 0] > mean) < CENTRE_SHARE  # the person's own mean is off-centre by the median's band
+    at_mean = np.repeat(h, 4, axis=0)
+    at_mean[:, 2, 0] = mean + np.random.default_rng(2).normal(0, 0.05, len(at_mean))
+    assert side_shares(at_mean, h)[2, 0] < CENTRE_SHARE
+    assert side_shares(at_mean, h, centres=("median", "mean")).min() >= CENTRE_SHARE
+    at_median = at_mean.copy()
+    at_median[:, 2, 0] += np.median(h[:, 2, 0]) - mean
+    assert side_shares(at_median, h, centres=("median", "mean")).min() >= CENTRE_SHARE
+    for edge in (h[2:, 2, 0].min(), mean + (mean - np.median(h[:, 2, 0]))):  # below every usual take; past the mean
+        at_edge = at_mean.copy()
+        at_edge[:, 2, 0] = edge
+        assert side_shares(at_edge, h, centres=("median", "mean"))[2, 0] < CENTRE_SHARE
+    with pytest.raises(EvaluationError, match="centres"):
+        side_shares(at_mean, h, centres=("mode",))
+
+
+def test_on_a_symmetric_person_the_mean_centre_changes_nothing() -> None:
+    h = heldout(30)
+    rng = np.random.default_rng(3)
+    for shift in (0.0, 0.5, 1.3):
+        samples = CENTRES + shift * SPREAD + rng.normal(0, 0.1, (100, 4, 2)) * SPREAD
+        assert np.allclose(side_shares(samples, h), side_shares(samples, h, centres=("median", "mean")))

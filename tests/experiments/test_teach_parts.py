@@ -29,6 +29,8 @@ from tests.helpers.run_state import run_state
     ("demos", 0, "demos"),
     ("consecutive", True, "consecutive"),
     ("stop_rule", "lucky", "stop_rule"),
+    ("balance_against", "everything", "balance_against"),
+    ("balance_centre", "mode", "balance_centre"),
     ("noise_floor", True, "noise_floor"),
 ])
 def test_config_rejects_bad_values_naming_the_field(field: str, value: object, needle: str) -> None:
@@ -226,3 +228,27 @@ def test_the_judge_has_the_noise_floor_only_when_asked(icdl_dir) -> None:
     assert (floored.reachable.high - floored.reachable.low >= NOISE_FLOOR_DEG - 1e-9).all()
     assert floored.describe()["noise_floor"]["LElbowRoll"] == {"mean": 0.29, "sd": 0.25}
     assert floored.evaluator(10, 0).floor is NOISE_FLOOR_DEG
+
+
+def test_the_balance_counts_every_demonstration_the_learner_never_sees() -> None:
+    from evaluation.generalization import heldout_balance
+    from experiments.run.judge import Judge
+    from experiments.run.sources import RecordedDemos, SyntheticDemos
+
+    rng = np.random.default_rng(0)
+    t = np.arange(30)[:, None]
+    angles = [np.array([40.0, -60.0, -40.0, 60.0]) + 5 * np.sin(t / 4 + rng.uniform(0, 6)) + rng.normal(0, 3, 4)
+              for _ in range(30)]
+    motions = Motions.from_sequences(angles, ["mine"] * 30, fps=10.0, arm_up=[np.zeros((30, 2), bool)] * 30,
+                                     split=["train"] * 20 + ["test"] * 10)
+    judge = Judge.from_motions(motions, "synthetic")
+    samples = np.stack(angles[:5]) + 2.0
+    lengths = np.full(5, 30)
+    heldout, every = judge.evaluator(10, 0), judge.evaluator(10, 0, reference_unseen=True, centres=("median", "mean"))
+    assert len(heldout.unseen["mine"]) == 10 and len(every.unseen["mine"]) == 30
+    expected = heldout_balance(samples, lengths, np.stack(angles), np.full(30, 30), centres=("median", "mean"))
+    row = every(None, samples={"mine": (samples, lengths, None)}, heldout=[])  # no learner asked: samples given
+    assert row["heldout_balance"]["mine"] == expected
+    # the synthetic judge's reference batch is performed apart from the stream; a recording's train split is it
+    assert SyntheticDemos.reference_unseen and not RecordedDemos.reference_unseen
+
