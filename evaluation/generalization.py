@@ -8,9 +8,7 @@ per feature, the share of the person's held-out demonstrations on the less popul
 feature the person holds still is not judged on what the angle extraction cannot resolve). A copy of the held-out
 demonstrations has half of them on each side (0.5); samples at one edge of the held-out spread have none (0.0). The
 class's balance is the smallest over the 4 joints' mean angles (`BALANCED`, `heldout_balance`); the ``generalize``
-stop rule asks for at least `CENTRE_SHARE` on each side of the samples' median. "Held-out" is every demonstration of
-the person the learner never saw: a teaching run on the synthetic demonstrator counts its judge's 20 reference and 10
-held-out demonstrations (6 of 30 on each side), a run on recorded data its test split (2 of 10).
+stop rule asks for at least `CENTRE_SHARE`: 2 of 10 held-out demonstrations on each side of the samples' median.
 
 It asks for the samples' centre, not their spread: the learner's samples vary less than the person (their features'
 SD is a fraction of the demonstrations'), so a criterion of spread (the samples' intervals covering the held-out

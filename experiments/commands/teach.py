@@ -7,7 +7,6 @@ from pathlib import Path
 
 from experiments.errors import ExperimentError
 from experiments.run.config import (
-    BALANCE_AGAINST,
     BALANCE_CENTRES,
     FIELD_DEFAULTS,
     FLAG_SETTINGS,
@@ -36,7 +35,6 @@ _OPTIONS = {
     "retarget": "retarget",
     "flag_channels": "flag_channels",
     "stop_rule": "stop_rule",
-    "balance_against": "balance_against",
     "balance_centre": "balance_centre",
     "noise_floor": "noise_floor",
 }
@@ -87,9 +85,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--stop-rule", choices=STOP_RULES,
                    help="generalize (default): a class also ends only once its samples are centred on the person's "
                    "held-out demonstrations (evaluation/README.md, Generalization); paper: the intervals alone")
-    p.add_argument("--balance-against", choices=BALANCE_AGAINST,
-                   help="the demonstrations the generalize rule centres the samples on: unseen (default), every "
-                   "judge demonstration the learner is never shown; heldout: the held-out ones alone")
     p.add_argument("--balance-centre", choices=BALANCE_CENTRES,
                    help="where the generalize rule lets the samples' centre sit: median-or-mean (default), a band of "
                    "the person's ranks around either; median: around the median alone")

@@ -24,7 +24,6 @@ N_SAMPLES = 100  # class-conditioned samples judged per class (the paper's N)
 FLAG_SETTINGS = ("auto", "on", "off")  # RunConfig.flag_channels (`experiments.run.channels`)
 FLOOR_SETTINGS = ("auto", "on", "off")  # RunConfig.noise_floor
 STOP_RULES = ("generalize", "paper")  # RunConfig.stop_rule
-BALANCE_AGAINST = ("unseen", "heldout")  # RunConfig.balance_against
 BALANCE_CENTRES = ("median-or-mean", "median")  # RunConfig.balance_centre
 
 
@@ -56,8 +55,7 @@ class RunConfig(Validated):
 
     error = ExperimentError
     introduced: ClassVar[dict[str, Any]] = {"min_diversity": 0.0, "flag_channels": "off", "noise_floor": "off",
-                                            "stop_rule": "paper", "balance_against": "heldout",
-                                            "balance_centre": "median"}
+                                            "stop_rule": "paper", "balance_centre": "median"}
 
     # "teach": the feedback loop (a class ends at its target; finished classes are rehearsed; demonstrations in
     # file order). "train": the paper's protocol (every training demonstration, in an order shuffled by the seed;
@@ -79,12 +77,9 @@ class RunConfig(Validated):
     # demonstrations (`evaluation.generalization`: at least 2 of 10 on each side of the samples' median mean angle
     # of every joint); "paper": the intervals alone (robustness, diversity, near its best).
     stop_rule: str = checked("generalize", choice(*STOP_RULES))
-    # ... measured against these of the judge's demonstrations: "unseen", every one the learner is never shown (the
-    # synthetic judge's reference and held-out batches; recorded data: its test split, since its train split is
-    # the stream); "heldout": the held-out ones alone.
-    balance_against: str = checked("unseen", choice(*BALANCE_AGAINST))
-    # ... centred on the person's median or mean ("median-or-mean": a learner fit by squared error centres on the
-    # mean, which a skewed feature puts outside the band around the median) or on the median alone ("median").
+    # ... where the held-out demonstrations are counted around the person's median or mean ("median-or-mean": a
+    # learner fit by squared error centres on the mean, which a skewed feature puts outside the band around the
+    # median) or around the median alone ("median").
     balance_centre: str = checked("median-or-mean", choice(*BALANCE_CENTRES))
     # Most demonstrations asked for one class (the dataset's 20 training demonstrations per class).
     max_demos: int = checked(20, integer(1))

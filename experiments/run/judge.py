@@ -111,16 +111,15 @@ class LearnerEvaluator:
     and test loss.
 
     ``reference`` holds the training demonstrations (diversity's yardstick); ``test`` the held-out ones
-    (class success, test loss); ``unseen`` those the samples' held-out balance is measured against (None: ``test``),
-    around the person's ``centres`` (`evaluation.generalization.CENTRES`).
-    Each class is judged on the samples ``strategy.sample(label, n, seed)`` with the same seed every time, so
-    successive rows differ only by what the model learned.
+    (class success, test loss, and the samples' held-out balance around the person's ``centres``,
+    `evaluation.generalization.CENTRES`). Each class is judged on the samples ``strategy.sample(label, n, seed)``
+    with the same seed every time, so successive rows differ only by what the model learned.
     """
 
     def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = N_SAMPLES,
                  seed: int = 0, temperature: float = DEFAULT_TEMPERATURE, channels: Channels | None = None,
                  shares: ShareIntervals | None = None, floor: np.ndarray | None = None,
-                 unseen: Motions | None = None, centres: tuple[str, ...] = ("median",)) -> None:
+                 centres: tuple[str, ...] = ("median",)) -> None:
         self.intervals = intervals
         self.floor = floor  # the judge's noise floor, also the held-out balance's tolerance
         self.channels = channels or Channels(False, reference.representation)
@@ -131,7 +130,6 @@ class LearnerEvaluator:
         self.reference = {c: spread_rows(reference.where(label=c)) for c in reference.classes}
         self.test = {} if test is None else {c: test.where(label=c) for c in test.classes}
         self.test_seqs = {c: self.channels.encode_all(m) for c, m in self.test.items()}
-        self.unseen = self.test if unseen is None else {c: unseen.where(label=c) for c in unseen.classes}
         self.centres = centres
         self.real = {c: self.real_figures(c) for c in self.test if c in self.reference and len(self.test[c]) > 1}
 
@@ -181,11 +179,11 @@ class LearnerEvaluator:
             figures = spread(deg, lengths, ref.angles_deg, ref.lengths)
             for key in ("coverage", "top_share", "novelty"):
                 row[key][label] = figures[key]
-            if label in self.unseen:  # the samples' centre among the demos the learner never saw
-                unseen = self.unseen[label]
+            if label in self.test:  # the samples' centre among the held-out demos
+                test = self.test[label]
                 row["heldout_balance"][label] = heldout_balance(
-                    self.channels.interval_angles(deg), lengths, self.channels.interval_angles(unseen.angles_deg),
-                    unseen.lengths, self.floor, self.centres)
+                    self.channels.interval_angles(deg), lengths, self.channels.interval_angles(test.angles_deg),
+                    test.lengths, self.floor, self.centres)
         return {**row, **self.heldout_figures(strategy, list(drawn) if heldout is None else heldout)}
 
     def heldout_figures(self, strategy: Any, labels: list[str]) -> dict[str, dict[str, float]]:
@@ -267,14 +265,12 @@ class Judge:
         return self.channels.representation == "frontal"
 
     def evaluator(self, n_samples: int, seed: int, temperature: float = DEFAULT_TEMPERATURE,
-                  reference_unseen: bool = False, centres: tuple[str, ...] = ("median",)) -> LearnerEvaluator:
-        """The learner's evaluation callback on this judge's data; ``reference_unseen``: the learner is never shown
-        the reference demonstrations either, so the held-out balance is measured against both splits; ``centres``:
-        the person's centres of the held-out balance."""
-        unseen = Motions.concatenate([self.reference, self.heldout]) if reference_unseen else None
+                  centres: tuple[str, ...] = ("median",)) -> LearnerEvaluator:
+        """The learner's evaluation callback on this judge's data; ``centres``: the person's centres of the
+        held-out balance (`evaluation.generalization.CENTRES`)."""
         return LearnerEvaluator(self.intervals, self.reference, self.heldout, n_samples=n_samples, seed=seed,
                                 temperature=temperature, channels=self.channels, shares=self.shares, floor=self.floor,
-                                unseen=unseen, centres=centres)
+                                centres=centres)
 
     def targets(self, label: str, planar: np.ndarray, flags: np.ndarray | None,
                 method: str) -> tuple[np.ndarray, np.ndarray | None]:

@@ -108,7 +108,7 @@ def missing_conditions(medium: float, streak: int, diversity: float, best: float
         missing.append(f"near its best: medium {medium:.2f} < best {best:.2f} - {SLACK:.2f}")
     if not generalizes(balance, cfg):
         missing.append(f"generalization: samples off-centre in {balance['feature']} ({balance['share']:.2f} of the "
-                       f"person's unseen demos on one side < {CENTRE_SHARE:.2f})")
+                       f"held-out demos on one side < {CENTRE_SHARE:.2f})")
     return missing
 
 
@@ -158,9 +158,7 @@ class Session:
         with self.timed("judge"):
             self.judge = Judge.from_motions(self.source.judge_motions(), described, cfg.retarget, cfg.flag_channels,
                                             cfg.floored)
-        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature,
-                                              cfg.balance_against == "unseen" and self.source.reference_unseen,
-                                              cfg.balance_centres)
+        self.evaluator = self.judge.evaluator(cfg.n_samples, cfg.eval_seed, cfg.temperature, cfg.balance_centres)
         self.learner = build_learner(cfg, self.judge.channels) if learner is None else Strategy.load(learner)
         if learner is not None:
             check_agreement(cfg, state, self.learner, run_dir / CONFIG_FILE, learner, self.judge.channels)

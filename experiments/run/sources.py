@@ -38,8 +38,6 @@ SPECS_COPY = "specs"  # RUN/specs: the run's copy of the user's spec folder (``-
 class DemoSource(Protocol):
     """What the loop asks of a source of demonstrations."""
 
-    reference_unseen: bool  # the judge's train split is never presented (the held-out balance may use it)
-
     def count(self, label: str) -> int | None:
         """Demonstrations available for a class (None: unlimited)."""
 
@@ -94,8 +92,6 @@ def first_demos(motions: Motions, demos: int | None) -> Motions:
 
 class RecordedDemos:
     """Real demonstrations from an ICDL 2022 folder or a motion file with a train/test split."""
-
-    reference_unseen = False  # the train split is the stream
 
     def __init__(self, data: str | Path, classes: tuple[str, ...], demos: int | None = None,
                  order_seed: int | None = None) -> None:
@@ -163,8 +159,6 @@ def run_specs(specs: str | None, run_dir: Path) -> str | None:
 
 class SyntheticDemos:
     """The built-in demonstrator: rendered human, angles extracted from its pixels."""
-
-    reference_unseen = True  # the judge's batches are performed apart from the stream
 
     def __init__(self, seed: int, classes: tuple[str, ...], reference_demos: int, heldout_demos: int,
                  run_dir: Path, specs: str | None = None) -> None:

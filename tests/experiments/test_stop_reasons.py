@@ -49,8 +49,7 @@ def test_the_generalize_rule_waits_for_samples_centred_on_the_heldout_demos():
     assert cfg.stop_rule == "generalize"
     edge = {"share": 0.1, "feature": "RShoulderRoll mean"}
     assert missing_conditions(0.95, 2, 0.7, 0.96, cfg, edge) == [
-        "generalization: samples off-centre in RShoulderRoll mean (0.10 of the person's unseen demos on one side "
-        "< 0.20)"]
+        "generalization: samples off-centre in RShoulderRoll mean (0.10 of the held-out demos on one side < 0.20)"]
     assert missing_conditions(0.95, 2, 0.7, 0.96, cfg, {"share": 0.2, "feature": "LElbowRoll sd"}) == []
     assert missing_conditions(0.95, 2, 0.7, 0.96, cfg, None) == []  # no held-out demonstrations: nothing to ask
     # the paper's rule: the same numbers, the balance ignored
@@ -58,18 +57,18 @@ def test_the_generalize_rule_waits_for_samples_centred_on_the_heldout_demos():
     line = progress_line(_row(6, 0.95, 0.7, missing=missing_conditions(0.95, 2, 0.7, 0.96, cfg, edge),
                               class_done=False), 0.9)
     assert line.endswith("-> not done: generalization: samples off-centre in RShoulderRoll mean (0.10 of the "
-                         "person's unseen demos on one side < 0.20)")
+                         "held-out demos on one side < 0.20)")
 
 
 def test_runs_started_before_the_rule_and_the_floor_resume_with_their_old_behaviour():
     old = {k: v for k, v in RunConfig().to_dict().items() if k not in ("stop_rule", "noise_floor")}
     cfg = RunConfig.from_stored(old)
     assert (cfg.stop_rule, cfg.noise_floor, cfg.floored) == ("paper", "off", False)
-    # a run of the former generalize rule: the held-out demonstrations alone, around their median
-    former = {k: v for k, v in RunConfig().to_dict().items() if k not in ("balance_against", "balance_centre")}
+    # a run of the former generalize rule: the held-out demonstrations counted around their median alone
+    former = {k: v for k, v in RunConfig().to_dict().items() if k != "balance_centre"}
     cfg = RunConfig.from_stored(former)
-    assert (cfg.stop_rule, cfg.balance_against, cfg.balance_centres) == ("generalize", "heldout", ("median",))
-    assert (RunConfig().balance_against, RunConfig().balance_centres) == ("unseen", ("median", "mean"))
+    assert (cfg.stop_rule, cfg.balance_centres) == ("generalize", ("median",))
+    assert RunConfig().balance_centres == ("median", "mean")
     assert RunConfig().floored and not RunConfig(protocol="train", data="x.npz").floored
     assert RunConfig(protocol="train", data="x.npz", noise_floor="on").floored
     assert not RunConfig(noise_floor="off").floored

@@ -29,7 +29,6 @@ from tests.helpers.run_state import run_state
     ("demos", 0, "demos"),
     ("consecutive", True, "consecutive"),
     ("stop_rule", "lucky", "stop_rule"),
-    ("balance_against", "everything", "balance_against"),
     ("balance_centre", "mode", "balance_centre"),
     ("noise_floor", True, "noise_floor"),
 ])
@@ -230,25 +229,25 @@ def test_the_judge_has_the_noise_floor_only_when_asked(icdl_dir) -> None:
     assert floored.evaluator(10, 0).floor is NOISE_FLOOR_DEG
 
 
-def test_the_balance_counts_every_demonstration_the_learner_never_sees() -> None:
+def test_the_evaluator_counts_the_balance_around_the_runs_centres() -> None:
     from evaluation.generalization import heldout_balance
     from experiments.run.judge import Judge
-    from experiments.run.sources import RecordedDemos, SyntheticDemos
 
     rng = np.random.default_rng(0)
     t = np.arange(30)[:, None]
     angles = [np.array([40.0, -60.0, -40.0, 60.0]) + 5 * np.sin(t / 4 + rng.uniform(0, 6)) + rng.normal(0, 3, 4)
               for _ in range(30)]
+    angles[-1] = angles[-1] + [0.0, 0.0, 40.0, 0.0]  # one held-out take far off: the mean leaves the median's band
     motions = Motions.from_sequences(angles, ["mine"] * 30, fps=10.0, arm_up=[np.zeros((30, 2), bool)] * 30,
                                      split=["train"] * 20 + ["test"] * 10)
     judge = Judge.from_motions(motions, "synthetic")
-    samples = np.stack(angles[:5]) + 2.0
+    heldout = np.stack(angles[20:])
+    samples = np.repeat(heldout.mean(axis=0, keepdims=True), 5, axis=0)  # the held-out mean pose, held
     lengths = np.full(5, 30)
-    heldout, every = judge.evaluator(10, 0), judge.evaluator(10, 0, reference_unseen=True, centres=("median", "mean"))
-    assert len(heldout.unseen["mine"]) == 10 and len(every.unseen["mine"]) == 30
-    expected = heldout_balance(samples, lengths, np.stack(angles), np.full(30, 30), centres=("median", "mean"))
-    row = every(None, samples={"mine": (samples, lengths, None)}, heldout=[])  # no learner asked: samples given
-    assert row["heldout_balance"]["mine"] == expected
-    # the synthetic judge's reference batch is performed apart from the stream; a recording's train split is it
-    assert SyntheticDemos.reference_unseen and not RecordedDemos.reference_unseen
-
+    shares = {}
+    for centres in (("median",), ("median", "mean")):
+        row = judge.evaluator(10, 0, centres=centres)(None, samples={"mine": (samples, lengths, None)}, heldout=[])
+        assert row["heldout_balance"]["mine"] == heldout_balance(samples, lengths, heldout, np.full(10, 30),
+                                                                 centres=centres)
+        shares[centres] = row["heldout_balance"]["mine"]["share"]
+    assert shares[("median",)] < shares[("median", "mean")]
