@@ -43,7 +43,7 @@ CENTRES = ("median", "mean")  # where the person's centre may be: the band of ra
 
 
 def side_shares(sample_features: np.ndarray, heldout_features: np.ndarray, floor: np.ndarray | None = None,
-                centres: tuple[str, ...] = ("median",)) -> np.ndarray:
+                centres: tuple[str, ...] = CENTRES) -> np.ndarray:
     """(N, 4, 2) sample features and (M, 4, 2) held-out features -> (4, 2): per feature the share of held-out
     demonstrations on the less populated side of the samples' median (ties, and with a (4, 2) ``floor`` those within
     floor / 2 of it, count half on each side); the largest over ``centres`` (`CENTRES`: "mean" counts the
@@ -68,7 +68,7 @@ def side_shares(sample_features: np.ndarray, heldout_features: np.ndarray, floor
 
 def heldout_balance(samples_deg: np.ndarray, sample_lengths: np.ndarray, heldout_deg: np.ndarray,
                     heldout_lengths: np.ndarray, floor: np.ndarray | None = None,
-                    centres: tuple[str, ...] = ("median",)) -> dict[str, float | str]:
+                    centres: tuple[str, ...] = CENTRES) -> dict[str, float | str]:
     """{"share": the smallest of `side_shares` over the BALANCED features, "feature": where, e.g. "RShoulderRoll
     mean"} of the (N, T, 4) samples against the (M, T', 4) held-out demonstrations."""
     shares = side_shares(sequence_features(samples_deg, sample_lengths),

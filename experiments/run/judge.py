@@ -34,7 +34,7 @@ from evaluation.coverage import spread
 from evaluation.diversity import diversity
 from evaluation.failures import describe_failures, failure_breakdown
 from evaluation.features import FEATURES
-from evaluation.generalization import heldout_balance
+from evaluation.generalization import CENTRES, heldout_balance
 from evaluation.intervals import DEFAULT_LEVEL, LEVELS, NOISE_FLOOR_DEG, Intervals, ShareIntervals
 from experiments.run.channels import FLAG_CHANNELS, Channels
 from experiments.run.config import N_SAMPLES
@@ -119,7 +119,7 @@ class LearnerEvaluator:
     def __init__(self, intervals: Intervals, reference: Motions, test: Motions | None, *, n_samples: int = N_SAMPLES,
                  seed: int = 0, temperature: float = DEFAULT_TEMPERATURE, channels: Channels | None = None,
                  shares: ShareIntervals | None = None, floor: np.ndarray | None = None,
-                 centres: tuple[str, ...] = ("median",)) -> None:
+                 centres: tuple[str, ...] = CENTRES) -> None:
         self.intervals = intervals
         self.floor = floor  # the judge's noise floor, also the held-out balance's tolerance
         self.channels = channels or Channels(False, reference.representation)
@@ -265,7 +265,7 @@ class Judge:
         return self.channels.representation == "frontal"
 
     def evaluator(self, n_samples: int, seed: int, temperature: float = DEFAULT_TEMPERATURE,
-                  centres: tuple[str, ...] = ("median",)) -> LearnerEvaluator:
+                  centres: tuple[str, ...] = CENTRES) -> LearnerEvaluator:
         """The learner's evaluation callback on this judge's data; ``centres``: the person's centres of the
         held-out balance (`evaluation.generalization.CENTRES`)."""
         return LearnerEvaluator(self.intervals, self.reference, self.heldout, n_samples=n_samples, seed=seed,

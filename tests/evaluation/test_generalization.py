@@ -74,15 +74,15 @@ def test_a_skewed_person_accepts_samples_at_the_mean_and_still_refuses_an_edge()
     assert np.mean(h[:, 2, 0] > mean) < CENTRE_SHARE  # the person's own mean is off-centre by the median's band
     at_mean = np.repeat(h, 4, axis=0)
     at_mean[:, 2, 0] = mean + np.random.default_rng(2).normal(0, 0.05, len(at_mean))
-    assert side_shares(at_mean, h)[2, 0] < CENTRE_SHARE
-    assert side_shares(at_mean, h, centres=("median", "mean")).min() >= CENTRE_SHARE
+    assert side_shares(at_mean, h, centres=("median",))[2, 0] < CENTRE_SHARE
+    assert side_shares(at_mean, h).min() >= CENTRE_SHARE  # both centres: the default
     at_median = at_mean.copy()
     at_median[:, 2, 0] += np.median(h[:, 2, 0]) - mean
-    assert side_shares(at_median, h, centres=("median", "mean")).min() >= CENTRE_SHARE
+    assert side_shares(at_median, h).min() >= CENTRE_SHARE
     for edge in (h[2:, 2, 0].min(), mean + (mean - np.median(h[:, 2, 0]))):  # below every usual take; past the mean
         at_edge = at_mean.copy()
         at_edge[:, 2, 0] = edge
-        assert side_shares(at_edge, h, centres=("median", "mean"))[2, 0] < CENTRE_SHARE
+        assert side_shares(at_edge, h)[2, 0] < CENTRE_SHARE
     with pytest.raises(EvaluationError, match="centres"):
         side_shares(at_mean, h, centres=("mode",))
 
@@ -92,4 +92,4 @@ def test_on_a_symmetric_person_the_mean_centre_changes_nothing() -> None:
     rng = np.random.default_rng(3)
     for shift in (0.0, 0.5, 1.3):
         samples = CENTRES + shift * SPREAD + rng.normal(0, 0.1, (100, 4, 2)) * SPREAD
-        assert np.allclose(side_shares(samples, h), side_shares(samples, h, centres=("median", "mean")))
+        assert np.allclose(side_shares(samples, h, centres=("median",)), side_shares(samples, h))
