@@ -56,9 +56,10 @@ def side_shares(sample_features: np.ndarray, heldout_features: np.ndarray, floor
         raise EvaluationError(f"field 'centres': {centres!r} must be one or more of {CENTRES}")
     tolerance = np.zeros((4, 2)) if floor is None else np.asarray(floor, dtype=np.float64) / 2
     shift = {"median": 0.0, "mean": h.mean(axis=0) - np.median(h, axis=0)}
+    sample_median = np.median(s, axis=0)
     shares = []
     for centre in centres:
-        offset = h + shift[centre] - np.median(s, axis=0)
+        offset = h + shift[centre] - sample_median
         tie = np.abs(offset) <= tolerance
         half = tie.sum(axis=0) / 2
         below, above = ((offset < 0) & ~tie).sum(axis=0) + half, ((offset > 0) & ~tie).sum(axis=0) + half
